@@ -17,10 +17,11 @@ pub mod stipple;
 pub mod tessellation;
 
 use std::fmt;
+use std::ops::RangeInclusive;
 use std::rc::Rc;
 use std::str::FromStr;
 
-use ndarray::{ArrayView2, ArrayView3, ArrayViewD, Ix2, Ix3};
+use ndarray::{Array2, ArrayView2, ArrayView3, ArrayViewD, Ix2, Ix3};
 
 use crate::report::{CheckImages, GrayImage};
 use crate::rubric::CheckSpec;
@@ -287,6 +288,32 @@ pub fn image(l: &Loaded) -> Result<ArrayView2<'_, f64>, String> {
     }
 }
 
+/// A label array (`superpixels.npy`, `cells.npy`, `regions.npy`): `(H, W)` whole numbers in
+/// `range`. `what` says what a label is, for the message naming the first one that is not
+/// ("a site index").
+pub fn labels(
+    l: &Loaded,
+    name: &str,
+    range: RangeInclusive<i64>,
+    what: &str,
+) -> Result<Array2<i64>, String> {
+    let a = image(l).map_err(|e| format!("{name}: {e}"))?;
+    let (lo, hi) = (*range.start() as f64, *range.end() as f64);
+    if let Some(((r, c), v)) = a
+        .indexed_iter()
+        .find(|(_, v)| !(v.fract() == 0.0 && (lo..=hi).contains(*v)))
+    {
+        return Err(format!(
+            "{name}: the label {} at row {r}, column {c} is not {what} (a whole number from {} to {})",
+            fmt_num(*v),
+            range.start(),
+            range.end()
+        ));
+    }
+    // Whole numbers inside an i64 range after the test, so the casts are exact.
+    Ok(a.mapv(|v| v as i64))
+}
+
 /// An RGB image (a file of kind `rgb`, or an `(H, W, 3)` array).
 pub fn rgb(l: &Loaded) -> Result<ArrayView3<'_, f64>, String> {
     match l {
@@ -339,6 +366,33 @@ pub fn images(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn labels_are_whole_numbers_in_range() {
+        let array = |data: ndarray::ArrayD<f64>| Loaded::Array {
+            data,
+            dtype: "float64".into(),
+        };
+        let ok = array(ndarray::array![[0.0, 3.0], [-1.0, 2.0]].into_dyn());
+        assert_eq!(
+            labels(&ok, "l.npy", -1..=3, "a label").unwrap(),
+            ndarray::array![[0, 3], [-1, 2]]
+        );
+        // The first offender in row-major order is named, with the range.
+        let e = labels(&ok, "l.npy", 0..=2, "a site index").unwrap_err();
+        assert_eq!(
+            e,
+            "l.npy: the label 3 at row 0, column 1 is not a site index (a whole number from 0 to 2)"
+        );
+        for bad in [0.5, f64::NAN, f64::INFINITY] {
+            let l = array(ndarray::array![[1.0, bad]].into_dyn());
+            let e = labels(&l, "l.npy", 0..=9, "a label").unwrap_err();
+            assert!(e.contains("at row 0, column 1"), "{e}");
+        }
+        let cube = array(ndarray::Array3::zeros((2, 2, 3)).into_dyn());
+        let e = labels(&cube, "l.npy", 0..=9, "a label").unwrap_err();
+        assert_eq!(e, "l.npy: expected a 2-D image, found shape [2, 2, 3]");
+    }
 
     #[test]
     fn numbers_read_well() {

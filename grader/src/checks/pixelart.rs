@@ -21,6 +21,7 @@ use npar_ref::pixelart::{box_downsample, delta_e, image_to_lab, srgb_to_lab, Col
 
 use super::{describe_range, fmt_num, numeric, rgb, Files, Measurement};
 use crate::rubric::{Against, CheckSpec};
+use crate::submission::Loaded;
 
 super::metric_family! {
     /// Metrics of Assignment 8.
@@ -186,7 +187,7 @@ pub fn measure(
             ))
         }
         Metric::Connected | Metric::Compact => {
-            let labels = label_image(&numeric(&submitted)?, &spec.file)?;
+            let labels = label_image(&submitted, &spec.file)?;
             let stats = region_stats(&labels);
             if metric == Metric::Connected {
                 let total: usize = stats.values().map(|r| r.area).sum();
@@ -462,26 +463,10 @@ fn mean_delta_e(a: ArrayView3<'_, f64>, b: ArrayView3<'_, f64>) -> (f64, (usize,
     (sum / (h * w).max(1) as f64, worst)
 }
 
-/// An `(H, W)` array of non-negative integer labels.
-fn label_image(a: &ArrayViewD<'_, f64>, name: &str) -> Result<Array2<u32>, String> {
-    let shape = a.shape();
-    if shape.len() != 2 {
-        return Err(format!(
-            "{name}: expected an (H, W) array of labels, found shape {shape:?}"
-        ));
-    }
-    let mut out = Array2::zeros((shape[0], shape[1]));
-    for ((y, x), v) in out.indexed_iter_mut() {
-        let l = a[[y, x]];
-        if !(0.0..=f64::from(u32::MAX)).contains(&l) || l.fract() != 0.0 {
-            return Err(format!(
-                "{name}: label {} at row {y}, column {x} is not a non-negative integer",
-                fmt_num(l)
-            ));
-        }
-        *v = l as u32;
-    }
-    Ok(out)
+/// Superpixel labels: `(H, W)` whole numbers that fit a `u32`.
+fn label_image(l: &Loaded, name: &str) -> Result<Array2<u32>, String> {
+    let range = 0..=i64::from(u32::MAX);
+    Ok(super::labels(l, name, range, "a superpixel index")?.mapv(|v| v as u32))
 }
 
 /// Area, perimeter (pixel edges between it and another label or the border), number of

@@ -11,7 +11,7 @@
 //! References: A. Secord, "Weighted Voronoi Stippling", NPAR 2002, Sec. 3, Eq. 4; Wang et al.,
 //! "Image quality assessment: from error visibility to structural similarity", IEEE TIP 2004.
 
-use ndarray::{Array2, ArrayView2, ArrayView3, Ix2};
+use ndarray::{Array2, ArrayView2, ArrayView3};
 use npar_ref::stipple::{cell_colours, label_cells, weighted_centroids, Diagram, RowIntegrals};
 
 use super::{describe_range, fmt_num, image, numeric, rgb, Files, Measurement};
@@ -176,23 +176,10 @@ fn site_distance(
         ),
     ))
 }
-
-/// The labels of a loaded `cells.npy`, checked to be whole numbers in `[0, limit)`.
+/// `name`'s labels as site indices: whole numbers below `limit`.
 fn labels(l: &Loaded, name: &str, limit: usize) -> Result<Array2<usize>, String> {
-    let a = numeric(l)?
-        .into_dimensionality::<Ix2>()
-        .map_err(|_| format!("{name}: expected an (H, W) label array"))?;
-    if let Some(((r, c), v)) = a
-        .indexed_iter()
-        .find(|(_, v)| !(v.fract() == 0.0 && **v >= 0.0 && **v < limit as f64))
-    {
-        return Err(format!(
-            "{name}: the label {v} at row {r}, column {c} is not a site index (a whole number from 0 to {})",
-            limit - 1
-        ));
-    }
-    // Whole numbers below `limit` convert exactly.
-    Ok(a.mapv(|v| v as usize))
+    let range = 0..=limit as i64 - 1;
+    Ok(super::labels(l, name, range, "a site index")?.mapv(|v| v as usize))
 }
 
 fn cell_labels(

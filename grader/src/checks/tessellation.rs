@@ -45,7 +45,7 @@ pub fn measure(
             let curves_name = option_file(spec, "curves")?;
             let labels = files.submitted(&spec.file)?;
             let curves = files.submitted(&curves_name)?;
-            let labels = label_ids(&labels)?;
+            let labels = region_ids(&labels, &spec.file)?;
             let curves = image(&curves)?.mapv(|v| v > 0.5);
             same_shape(labels.shape(), curves.shape())
                 .map_err(|e| format!("{e} (of {curves_name})"))?;
@@ -57,7 +57,7 @@ pub fn measure(
             let mosaic = files.submitted(&spec.file)?;
             let labels = files.submitted(&labels_name)?;
             let mosaic = rgb(&mosaic)?;
-            let labels = label_ids(&labels)?;
+            let labels = region_ids(&labels, &labels_name)?;
             same_shape(&mosaic.shape()[..2], labels.shape())
                 .map_err(|e| format!("{e} (of {labels_name})"))?;
             let regions = Regions::new(labels.view());
@@ -85,20 +85,10 @@ fn option_file(spec: &CheckSpec, name: &str) -> Result<String, String> {
     }
 }
 
-/// A 2-D array of whole-number region ids.
-fn label_ids(l: &Loaded) -> Result<Array2<i64>, String> {
-    let a = image(l)?;
-    if let Some(((r, c), v)) = a
-        .indexed_iter()
-        .find(|(_, v)| v.fract() != 0.0 || v.abs() > 2f64.powi(31))
-    {
-        return Err(format!(
-            "region ids must be whole numbers (int32); found {} at row {r}, column {c}",
-            fmt_num(*v)
-        ));
-    }
-    // Whole numbers below 2^31 after the test, so the casts are exact.
-    Ok(a.mapv(|v| v as i64))
+/// Region ids: int32, −1 on the curves.
+fn region_ids(l: &Loaded, name: &str) -> Result<Array2<i64>, String> {
+    let range = i64::from(i32::MIN)..=i64::from(i32::MAX);
+    super::labels(l, name, range, "an int32 region id")
 }
 
 fn at(p: usize, w: usize) -> String {
@@ -557,8 +547,10 @@ mod tests {
             data: array![[0.0, 0.5]].into_dyn(),
             dtype: "float32".into(),
         };
-        assert!(label_ids(&l)
-            .unwrap_err()
-            .contains("found 0.5 at row 0, column 1"));
+        let e = region_ids(&l, "regions.npy").unwrap_err();
+        assert!(
+            e.starts_with("regions.npy: the label 0.5 at row 0, column 1 is not an int32"),
+            "{e}"
+        );
     }
 }
