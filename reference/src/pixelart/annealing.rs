@@ -28,6 +28,8 @@
 //! §4.1–4.4; δ = 0.8, ε_cluster = 1.6 and the safety factor 1.1 from the authors' implementation
 //! (github.com/timgerst/pix).
 
+use rayon::prelude::*;
+
 use super::lab::{delta_e, Color};
 
 /// The constants of the annealing.
@@ -94,26 +96,39 @@ impl Palette {
         shown
     }
 
-    /// Associate: P(c_k | p_s), P(c_k) and the colour each superpixel is drawn with.
+    /// Associate: P(c_k | p_s), P(c_k) and the colour each superpixel is drawn with. The
+    /// superpixels' probabilities are computed in parallel, P(c_k) summed in superpixel order.
     pub fn associate(&mut self, sp_colors: &[Color], sp_weight: &[f64], temperature: f64) {
         let k_n = self.colors.len();
+        let (colors, mass) = (&self.colors, &self.mass);
+        // probs[s·K + k] = P(c_k | p_s).
+        let mut probs = vec![0.0; sp_colors.len() * k_n];
+        probs
+            .par_chunks_mut(k_n.max(1))
+            .zip(sp_colors.par_iter())
+            .for_each(|(probs, &m)| {
+                for (p, &c) in probs.iter_mut().zip(colors) {
+                    *p = delta_e(m, c);
+                }
+                // Factor out the nearest colour's exponential so that exp never underflows
+                // to 0/0.
+                let d_min = probs.iter().copied().fold(f64::INFINITY, f64::min);
+                let mut z = 0.0;
+                for (p, &mass) in probs.iter_mut().zip(mass) {
+                    *p = mass * (-(*p - d_min) / temperature).exp();
+                    z += *p;
+                }
+                for p in probs.iter_mut() {
+                    *p = if z > 0.0 { *p / z } else { 0.0 };
+                }
+            });
         let mut mass = vec![0.0; k_n];
-        let mut probs = vec![0.0; k_n];
-        for (s, &m) in sp_colors.iter().enumerate() {
-            // Factor out the nearest colour's exponential so that exp never underflows to 0/0.
-            let d: Vec<f64> = self.colors.iter().map(|&c| delta_e(m, c)).collect();
-            let d_min = d.iter().copied().fold(f64::INFINITY, f64::min);
-            let mut z = 0.0;
-            for k in 0..k_n {
-                probs[k] = self.mass[k] * (-(d[k] - d_min) / temperature).exp();
-                z += probs[k];
-            }
+        for (s, probs) in probs.chunks(k_n.max(1)).enumerate() {
             let mut best = 0;
-            for k in 0..k_n {
-                let p = if z > 0.0 { probs[k] / z } else { 0.0 };
+            for (k, &p) in probs.iter().enumerate() {
                 self.conditional[k][s] = p;
                 mass[k] += p * sp_weight[s];
-                if p > self.conditional[best][s] {
+                if p > probs[best] {
                     best = k;
                 }
             }

@@ -343,7 +343,7 @@ pub fn pixelate(
         iterations += 1;
         let shown = palette.shown_colors();
         let drawn: Vec<Color> = palette.drawn.iter().map(|&k| shown[k]).collect();
-        sp.step(&pixels, &drawn, &slic);
+        sp.step(&drawn, &slic);
         palette.associate(&sp.color, &sp.weight, t);
         let change = palette.refine(&sp.color, &sp.weight);
         if change < params.epsilon_palette {
@@ -370,7 +370,8 @@ pub fn pixelate(
     let out = Array2::from_shape_fn((setting.height, setting.width), |(gy, gx)| {
         palette.drawn[gy * setting.width + gx]
     });
-    let labels = Array2::from_shape_vec((h, w), sp.labels).map_err(|e| e.to_string())?;
+    let labels = Array2::from_shape_vec((h, w), sp.labels.iter().map(|&s| s as usize).collect())
+        .map_err(|e| e.to_string())?;
     Ok(Pixelated {
         palette: palette.colors,
         pixels: out,
