@@ -96,8 +96,12 @@ impl Superpixels {
                 ]
             })
             .collect();
-        let labels: Vec<u32> = (0..h * w)
-            .map(|i| (cell_of(i / w, h, out_h) * out_w + cell_of(i % w, w, out_w)) as u32)
+        let columns: Vec<usize> = (0..w).map(|x| cell_of(x, w, out_w)).collect();
+        let labels: Vec<u32> = (0..h)
+            .flat_map(|y| {
+                let row = cell_of(y, h, out_h) * out_w;
+                columns.iter().map(move |&gx| (row + gx) as u32)
+            })
             .collect();
         let mut sp = Self {
             out_w,
@@ -276,7 +280,15 @@ impl Superpixels {
     /// ‖s − t‖² = 0, 1, 2.
     fn smooth_colors(&mut self, sigma_color: f64, sigma_position: f64) {
         let (ow, oh) = (self.out_w, self.out_h);
-        let gauss = |d2: f64, sigma: f64| (-d2 / (2.0 * sigma * sigma)).exp();
+        let gauss = |d2: f64, sigma: f64| {
+            let x = -d2 / (2.0 * sigma * sigma);
+            // exp(x) is 0 below ln(2⁻¹⁰⁷⁵) ≈ −745.13; libm's underflow path is slow.
+            if x < -746.0 {
+                0.0
+            } else {
+                x.exp()
+            }
+        };
         let spatial = [0.0, 1.0, 2.0].map(|d2| gauss(d2, sigma_position));
         let old = &self.color;
         let edges: Vec<[f64; 4]> = (0..ow * oh)
