@@ -36,7 +36,7 @@ use rayon::prelude::*;
 use super::lab::{cell_of, Color};
 
 /// Input rows assigned together by one thread in [`Superpixels::step`].
-const BAND: usize = 8;
+const BAND: usize = 16;
 
 /// The state of the superpixels between steps.
 #[derive(Debug, Clone, PartialEq)]
