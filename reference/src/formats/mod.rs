@@ -1,5 +1,5 @@
-//! File formats shared by every assignment and the grader: PNG images, NumPy `.npy` arrays
-//! and JSON documents with a `format`/`version` header.
+//! File formats shared by every assignment and the grader: PNG images, NumPy `.npy` arrays,
+//! JSON documents with a `format`/`version` header, and SVG drawings.
 
 use std::path::{Path, PathBuf};
 
@@ -26,6 +26,7 @@ impl FileError {
 pub mod json;
 pub mod npy;
 pub mod png;
+pub mod svg;
 
 use std::fs;
 use std::io::{self, Read, Write};

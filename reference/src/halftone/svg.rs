@@ -1,35 +1,22 @@
 //! SVG output of the line styles, for pen plotters: one `<path>` per polyline, black strokes on
-//! no fill, coordinates in pixels with 3 decimals so that the text is deterministic.
-//!
-//! Written by hand: the document is a fixed header and one `M … L … Z` line per polyline, and a
-//! writer crate would add nothing but a dependency and less control over the number format.
+//! no fill, in the shared [`crate::formats::svg`] document.
 //!
 //! References: W3C, Scalable Vector Graphics (SVG) 1.1, Sec. 8.3 (path data).
 
 use std::fmt::Write;
 
 use super::render::Polyline;
+use crate::formats::svg::{document, num};
 
 /// The SVG document of `lines` stroked `line_width` px wide on a white `width` × `height`
 /// canvas (`viewBox` in pixels, so 1 user unit = 1 input pixel).
 pub fn to_svg(lines: &[Polyline], line_width: f64, width: usize, height: usize) -> String {
-    let mut s = String::new();
-    // Writing into a String cannot fail.
-    let _ = writeln!(
-        s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" \
-         viewBox=\"0 0 {width} {height}\">"
-    );
-    let _ = writeln!(
-        s,
-        "<rect width=\"{width}\" height=\"{height}\" fill=\"white\"/>"
-    );
-    let _ = writeln!(
-        s,
-        "<g fill=\"none\" stroke=\"black\" stroke-width=\"{}\" stroke-linecap=\"butt\" \
-         stroke-linejoin=\"miter\">",
+    let group = format!(
+        "fill=\"none\" stroke=\"black\" stroke-width=\"{}\" stroke-linecap=\"butt\" \
+         stroke-linejoin=\"miter\"",
         num(line_width)
     );
+    let mut s = String::new();
     for line in lines {
         let mut d = String::new();
         for (i, &(x, y)) in line.points.iter().enumerate() {
@@ -48,20 +35,10 @@ pub fn to_svg(lines: &[Polyline], line_width: f64, width: usize, height: usize) 
         if line.closed {
             d.push_str(" Z");
         }
+        // Writing into a String cannot fail.
         let _ = writeln!(s, "<path d=\"{d}\"/>");
     }
-    s.push_str("</g>\n</svg>\n");
-    s
-}
-
-/// `v` with 3 decimals, negative zero written as `0.000`.
-fn num(v: f64) -> String {
-    let t = format!("{v:.3}");
-    if t == "-0.000" {
-        "0.000".into()
-    } else {
-        t
-    }
+    document(width, height, &group, &s)
 }
 
 #[cfg(test)]

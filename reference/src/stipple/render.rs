@@ -7,6 +7,7 @@
 
 use std::fmt::Write;
 
+use crate::formats::svg::{document, num};
 use ndarray::{Array3, ArrayView2, ArrayView3};
 
 /// The mean colour of `rgb` (`(H, W, 3)`) over each label's pixels: entry `l` is the mean over
@@ -49,28 +50,10 @@ pub fn mosaic(labels: ArrayView2<'_, usize>, rgb: ArrayView3<'_, f64>) -> Array3
 /// The SVG document of black disks of `radius` px at `sites` (`(x, y)` px) on a white
 /// `width` × `height` canvas, `viewBox` in pixels, coordinates with 3 decimals.
 pub fn stipples_svg(sites: &[[f64; 2]], radius: f64, width: usize, height: usize) -> String {
-    let num = |v: f64| {
-        let t = format!("{v:.3}");
-        if t == "-0.000" {
-            "0.000".to_string()
-        } else {
-            t
-        }
-    };
-    let mut s = String::new();
-    // Writing into a String cannot fail.
-    let _ = writeln!(
-        s,
-        "<svg xmlns=\"http://www.w3.org/2000/svg\" width=\"{width}\" height=\"{height}\" \
-         viewBox=\"0 0 {width} {height}\">"
-    );
-    let _ = writeln!(
-        s,
-        "<rect width=\"{width}\" height=\"{height}\" fill=\"white\"/>"
-    );
-    let _ = writeln!(s, "<g fill=\"black\" stroke=\"none\">");
     let r = num(radius);
+    let mut s = String::new();
     for p in sites {
+        // Writing into a String cannot fail.
         let _ = writeln!(
             s,
             "<circle cx=\"{}\" cy=\"{}\" r=\"{r}\"/>",
@@ -78,8 +61,7 @@ pub fn stipples_svg(sites: &[[f64; 2]], radius: f64, width: usize, height: usize
             num(p[1])
         );
     }
-    s.push_str("</g>\n</svg>\n");
-    s
+    document(width, height, "fill=\"black\" stroke=\"none\"", &s)
 }
 
 #[cfg(test)]
