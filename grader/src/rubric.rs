@@ -154,6 +154,15 @@ pub struct CheckSpec {
 }
 
 impl CheckSpec {
+    /// The fixture file a metric that needs one reads: the check's `against` file, or
+    /// `default` when the check is against the input photo.
+    pub fn fixture_or<'a>(&'a self, default: &'a str) -> &'a str {
+        match &self.against {
+            Against::Fixture(name) => name,
+            Against::Input => default,
+        }
+    }
+
     /// The number option `name`, or `default` when the rubric does not set it.
     pub fn option_f64(&self, name: &str, default: f64) -> Result<f64, String> {
         match self.options.get(name) {

@@ -6,7 +6,7 @@
 //! build uses the `wheel-test` profile (its own target folder, unoptimised), so it costs one
 //! unoptimised compile of the dependencies and never replaces the workspace's binaries.
 
-use npar_tests::project_root;
+use npar_tests::{project_root, stdout};
 use std::path::Path;
 use std::process::{Command, Output};
 
@@ -18,7 +18,7 @@ fn ok(what: &str, out: Output) -> String {
         String::from_utf8_lossy(&out.stdout),
         String::from_utf8_lossy(&out.stderr)
     );
-    String::from_utf8_lossy(&out.stdout).into_owned()
+    stdout(&out)
 }
 
 fn has_maturin() -> bool {

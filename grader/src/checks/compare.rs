@@ -46,10 +46,7 @@ pub fn measure(
     files: &mut dyn Files,
 ) -> Result<Measurement, String> {
     let submitted = files.submitted(&spec.file)?;
-    let expected = match &spec.against {
-        Against::Input => files.input()?,
-        Against::Fixture(name) => files.expected(name)?,
-    };
+    let expected = files.against(spec)?;
     let mask = match &spec.mask {
         Some((name, below)) => Some((files.expected(name)?, *below)),
         None => None,

@@ -10,7 +10,7 @@ use ndarray::{ArrayView2, ArrayViewD, Ix3};
 
 use super::{describe_range, fmt_num, image, images, numeric, same_shape, Files, Measurement};
 use crate::metrics;
-use crate::rubric::{Against, CheckSpec};
+use crate::rubric::CheckSpec;
 
 super::metric_family! {
     /// Metrics of the coherent line drawing assignment.
@@ -38,10 +38,7 @@ pub fn measure(
     files: &mut dyn Files,
 ) -> Result<Measurement, String> {
     let submitted = files.submitted(&spec.file)?;
-    let expected = match &spec.against {
-        Against::Input => files.input()?,
-        Against::Fixture(name) => files.expected(name)?,
-    };
+    let expected = files.against(spec)?;
     let range = describe_range(spec);
     match metric {
         Metric::EtfUnitLength | Metric::EtfOrientation => {

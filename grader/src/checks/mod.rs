@@ -24,7 +24,7 @@ use std::str::FromStr;
 use ndarray::{Array2, ArrayView2, ArrayView3, ArrayViewD, Ix2, Ix3};
 
 use crate::report::{CheckImages, GrayImage};
-use crate::rubric::CheckSpec;
+use crate::rubric::{Against, CheckSpec};
 use crate::submission::Loaded;
 
 /// Defines a family of metrics: an enum whose variants each have the name rubrics use and
@@ -197,6 +197,13 @@ pub trait Files {
     fn input(&mut self) -> Result<Rc<Loaded>, String>;
     /// The input photo, RGB in [0, 1] ([`Loaded::Rgb`]).
     fn input_rgb(&mut self) -> Result<Rc<Loaded>, String>;
+    /// What `spec`'s file is compared with: the gray input photo or a fixture file.
+    fn against(&mut self, spec: &CheckSpec) -> Result<Rc<Loaded>, String> {
+        match &spec.against {
+            Against::Input => self.input(),
+            Against::Fixture(name) => self.expected(name),
+        }
+    }
 }
 
 /// What a check measured.

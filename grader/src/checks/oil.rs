@@ -16,7 +16,7 @@ use npar_ref::oil::{normals, shade, OilParams};
 
 use super::{describe_range, fmt_num, image, images, Files, Measurement};
 use crate::metrics;
-use crate::rubric::{Against, CheckSpec};
+use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
 /// The height field the normals must come from.
@@ -169,11 +169,8 @@ fn height_error(
     files: &mut dyn Files,
     range: &str,
 ) -> Result<Measurement, String> {
-    let name = match &spec.against {
-        Against::Fixture(name) => name.clone(),
-        Against::Input => spec.file.clone(),
-    };
-    let (s, e) = (files.submitted(&spec.file)?, files.expected(&name)?);
+    let name = spec.fixture_or(&spec.file);
+    let (s, e) = (files.submitted(&spec.file)?, files.expected(name)?);
     let (s, e) = (image(&s)?, image(&e)?);
     let diff = metrics::compare_arrays(s, e, None).map_err(|e| e.to_string())?;
     let scale = e

@@ -20,7 +20,7 @@ use ndarray::{Array2, ArrayView3, ArrayViewD};
 use npar_ref::pixelart::{box_downsample, delta_e, image_to_lab, srgb_to_lab, Color};
 
 use super::{describe_range, fmt_num, numeric, rgb, Files, Measurement};
-use crate::rubric::{Against, CheckSpec};
+use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
 super::metric_family! {
@@ -55,14 +55,11 @@ pub fn measure(
 ) -> Result<Measurement, String> {
     let range = describe_range(spec);
     let submitted = files.submitted(&spec.file)?;
-    let expected_name = match &spec.against {
-        Against::Fixture(name) => name.clone(),
-        Against::Input => spec.file.clone(),
-    };
+    let expected_name = spec.fixture_or(&spec.file);
     match metric {
         Metric::Size => {
             let s = rgb(&submitted)?;
-            let e = files.expected(&expected_name)?;
+            let e = files.expected(expected_name)?;
             let e = rgb(&e)?;
             let (sh, sw, _) = s.dim();
             let (eh, ew, _) = e.dim();
@@ -79,7 +76,7 @@ pub fn measure(
         }
         Metric::ExtraColors => {
             let s = rgb(&submitted)?;
-            let e = files.expected(&expected_name)?;
+            let e = files.expected(expected_name)?;
             let k = numeric(&e)?.shape().first().copied().unwrap_or(0);
             let distinct = distinct_colors(s);
             let extra = distinct.len().saturating_sub(k);
@@ -132,8 +129,8 @@ pub fn measure(
         }
         Metric::PaletteDeltaE => {
             let s = palette_rows(&numeric(&submitted)?, &spec.file)?;
-            let e = files.expected(&expected_name)?;
-            let e = palette_rows(&numeric(&e)?, &expected_name)?;
+            let e = files.expected(expected_name)?;
+            let e = palette_rows(&numeric(&e)?, expected_name)?;
             palette_delta_e(&s, &e, &range)
         }
         Metric::DownsampleDeltaE => {
@@ -164,7 +161,7 @@ pub fn measure(
         }
         Metric::OutputDeltaE => {
             let s = rgb(&submitted)?;
-            let e = files.expected(&expected_name)?;
+            let e = files.expected(expected_name)?;
             let e = rgb(&e)?;
             if s.dim() != e.dim() {
                 let ((sh, sw, _), (eh, ew, _)) = (s.dim(), e.dim());

@@ -15,7 +15,7 @@ use ndarray::{Array2, ArrayView2, ArrayView3};
 use npar_ref::stipple::{cell_colours, label_cells, weighted_centroids, Diagram, RowIntegrals};
 
 use super::{describe_range, fmt_num, image, numeric, rgb, Files, Measurement};
-use crate::rubric::{Against, CheckSpec};
+use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
 /// The sites file every metric of this family reads besides its own.
@@ -134,11 +134,8 @@ fn site_distance(
     range: &str,
 ) -> Result<Measurement, String> {
     let sites = points(&*files.submitted(&spec.file)?, &spec.file)?;
-    let name = match &spec.against {
-        Against::Fixture(name) => name.clone(),
-        Against::Input => SITES.to_string(),
-    };
-    let canonical = points(&*files.expected(&name)?, &name)?;
+    let name = spec.fixture_or(SITES);
+    let canonical = points(&*files.expected(name)?, name)?;
     let d = diagram(&sites)?;
     let (mut sum, mut hint, mut worst) = (0.0, 0, (0usize, 0usize, -1.0f64));
     for (k, &c) in canonical.iter().enumerate() {
