@@ -75,6 +75,7 @@ pub fn grade(
                 expected_dir,
                 submitted: HashMap::new(),
                 expected: HashMap::new(),
+                canonical: HashMap::new(),
             };
             Ok(rubric.checks.iter().map(|spec| grader.run(spec)).collect())
         })
@@ -120,6 +121,9 @@ struct InputGrader<'a> {
     expected_dir: Folder,
     submitted: HashMap<String, Result<Rc<Loaded>, FileError>>,
     expected: HashMap<String, Result<Rc<Loaded>, FileError>>,
+    /// The fixture's files read as if they were a submission (declared shapes checked), for
+    /// the reference's own value of a check whose thresholds depend on it.
+    canonical: HashMap<String, Result<Rc<Loaded>, FileError>>,
 }
 
 impl InputGrader<'_> {
@@ -139,14 +143,25 @@ impl InputGrader<'_> {
             artifacts: Vec::new(),
             images: None,
         };
-        match self.measure(spec) {
+        let (spec, neutral) = match self.resolve(spec) {
+            Ok(resolved) => resolved,
+            Err(message) => {
+                result.message = message;
+                return result;
+            }
+        };
+        result.threshold = Some(spec.threshold);
+        match checks::measure(&spec, self) {
             Err(message) => result.message = message,
             Ok(Measurement {
                 value,
                 summary,
                 images,
             }) => {
-                let fraction = credit(value, &spec.threshold);
+                let fraction = match neutral {
+                    Some(_) => 1.0,
+                    None => credit(value, &spec.threshold),
+                };
                 result.value = Some(value);
                 result.score = round_points(spec.points * fraction);
                 result.status = match fraction {
@@ -154,7 +169,10 @@ impl InputGrader<'_> {
                     f if f <= 0.0 => Status::Failed,
                     _ => Status::Partial,
                 };
-                result.message = summary;
+                result.message = match neutral {
+                    Some(why) => format!("{why} {summary}"),
+                    None => summary,
+                };
                 if result.status != Status::Passed {
                     if let Some(hint) = &spec.hint {
                         result.message.push_str(&format!(" Hint: {hint}"));
@@ -166,8 +184,75 @@ impl InputGrader<'_> {
         result
     }
 
-    fn measure(&mut self, spec: &CheckSpec) -> Result<Measurement, String> {
-        checks::measure(spec, self)
+    /// The check with this input's thresholds, and the reason it is neutral on this input if
+    /// it is. A rubric whose thresholds depend on the reference measures the check on the
+    /// fixture's own files first.
+    fn resolve(&mut self, spec: &CheckSpec) -> Result<(CheckSpec, Option<String>), String> {
+        let mut spec = spec.clone();
+        if !spec.bounds.needs_reference() {
+            return Ok((spec, None));
+        }
+        let reference = checks::measure(&spec, &mut Canonical(self))
+            .map_err(|e| {
+                format!("fixture problem, tell your instructor: the canonical files cannot be measured for this check: {e}")
+            })?
+            .value;
+        let higher = spec.metric.higher_is_better();
+        let neutral = (!spec.bounds.discriminates(reference, higher)).then(|| {
+            format!(
+                "Neutral on this photo (full marks): the reference itself measures {} here, {} {}, so this photo cannot tell right from wrong for this check.",
+                checks::fmt_num(reference),
+                if higher { "below" } else { "above" },
+                checks::fmt_num(spec.bounds.neutral_unless_reference.unwrap_or(reference)),
+            )
+        });
+        spec.threshold = match spec.bounds.resolve(reference, higher) {
+            Ok(t) => t,
+            // A neutral photo needs no thresholds of its own.
+            Err(_) if neutral.is_some() => spec.threshold,
+            Err(e) => {
+                return Err(format!(
+                    "rubric problem on this photo, tell your instructor: {e}"
+                ))
+            }
+        };
+        Ok((spec, neutral))
+    }
+}
+
+/// The fixture's canonical files seen as the submission: what the reference scores.
+struct Canonical<'g, 'a>(&'g mut InputGrader<'a>);
+
+impl Files for Canonical<'_, '_> {
+    fn submitted(&mut self, name: &str) -> Result<Rc<Loaded>, String> {
+        let g = &mut *self.0;
+        let spec = g
+            .rubric
+            .file(name)
+            .cloned()
+            .unwrap_or_else(|| spec_for(name));
+        let (dir, height, width) = (&g.expected_dir, g.height, g.width);
+        g.canonical
+            .entry(name.to_string())
+            .or_insert_with(|| {
+                let shown = dir.path().join(name);
+                let path = dir.open_file(Path::new(name), &shown)?;
+                submission::load(&path, &shown, &spec, height, width).map(Rc::new)
+            })
+            .clone()
+            .map_err(|e| e.to_string())
+    }
+
+    fn expected(&mut self, name: &str) -> Result<Rc<Loaded>, String> {
+        self.0.expected(name)
+    }
+
+    fn input(&mut self) -> Result<Rc<Loaded>, String> {
+        self.0.input()
+    }
+
+    fn input_rgb(&mut self) -> Result<Rc<Loaded>, String> {
+        self.0.input_rgb()
     }
 }
 

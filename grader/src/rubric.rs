@@ -134,8 +134,13 @@ pub struct CheckSpec {
     pub file: String,
     /// What it is compared with.
     pub against: Against,
-    /// Score thresholds.
+    /// Score thresholds for the input being graded. When the rubric writes them relative to
+    /// the reference ([`Bounds`]), the grading engine fills in this input's values before the
+    /// check runs; until then they hold the rubric's values with the reference's taken as 0.
     pub threshold: Threshold,
+    /// The thresholds as the rubric writes them: numbers, or expressions in the reference's
+    /// own value on the input, and the neutral rule.
+    pub bounds: Bounds,
     /// Points available.
     pub points: f64,
     /// Who sees it.
@@ -177,6 +182,133 @@ impl CheckSpec {
     }
 }
 
+/// One threshold as a rubric writes it: `0.5`, or linear in the value the check measures on
+/// the canonical files of the same input (`"reference - 0.05"`, `"0.9 * reference"`,
+/// `"1.1 * reference + 0.2"`).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// A fixed value.
+    Fixed(f64),
+    /// `scale × reference + offset`.
+    Relative {
+        /// Factor on the reference's value.
+        scale: f64,
+        /// Added after scaling.
+        offset: f64,
+    },
+}
+
+impl Bound {
+    /// The value for a reference value `reference`.
+    pub fn resolve(self, reference: f64) -> f64 {
+        match self {
+            Bound::Fixed(v) => v,
+            Bound::Relative { scale, offset } => scale * reference + offset,
+        }
+    }
+
+    /// Parses `"reference"`, `"reference ± c"`, `"k * reference"`, `"k * reference ± c"` (`×`
+    /// for `*` too), or a number.
+    pub fn parse(text: &str) -> Result<Self, String> {
+        let bad = || {
+            format!("'{text}' is not a threshold: a number, or k * reference + c (e.g. \"reference - 0.05\", \"0.9 * reference\")")
+        };
+        let s: String = text.chars().filter(|c| !c.is_whitespace()).collect();
+        let s = s.replace('×', "*").replace('−', "-");
+        let Some(at) = s.find("reference") else {
+            return s.parse::<f64>().map(Bound::Fixed).map_err(|_| bad());
+        };
+        let (before, after) = (&s[..at], &s[at + "reference".len()..]);
+        let scale = match before {
+            "" => 1.0,
+            b => b
+                .strip_suffix('*')
+                .and_then(|k| k.parse::<f64>().ok())
+                .ok_or_else(bad)?,
+        };
+        let offset = match after {
+            "" => 0.0,
+            a if a.starts_with('+') || a.starts_with('-') => a.parse::<f64>().map_err(|_| bad())?,
+            _ => return Err(bad()),
+        };
+        if !(scale.is_finite() && offset.is_finite()) || scale <= 0.0 {
+            return Err(bad());
+        }
+        Ok(Bound::Relative { scale, offset })
+    }
+}
+
+/// A check's thresholds as the rubric writes them.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Bounds {
+    /// Where the check scores nothing.
+    pub zero_at: Bound,
+    /// Where it scores full marks.
+    pub full_at: Bound,
+    /// `neutral_unless_reference`: on a photo where the reference's own value is worse than
+    /// this, the photo cannot tell right from wrong for this check, which is then neutral
+    /// there (full points, with a message saying so).
+    pub neutral_unless_reference: Option<f64>,
+}
+
+impl Bounds {
+    /// Whether the grader needs the reference's own value on each input.
+    pub fn needs_reference(&self) -> bool {
+        self.neutral_unless_reference.is_some()
+            || matches!(self.zero_at, Bound::Relative { .. })
+            || matches!(self.full_at, Bound::Relative { .. })
+    }
+
+    /// This input's thresholds for the reference's value, or the reason the rubric cannot be
+    /// applied (the two bounds cross for this value).
+    pub fn resolve(&self, reference: f64, higher_is_better: bool) -> Result<Threshold, String> {
+        let t = Threshold {
+            zero_at: self.zero_at.resolve(reference),
+            full_at: self.full_at.resolve(reference),
+        };
+        if !(t.zero_at.is_finite() && t.full_at.is_finite()) {
+            return Err(format!(
+                "the reference measures {reference}, which gives no finite thresholds"
+            ));
+        }
+        if (t.full_at > t.zero_at) != higher_is_better || t.full_at == t.zero_at {
+            return Err(format!(
+                "with the reference's value {} the thresholds cross (zero_at {}, full_at {})",
+                crate::checks::fmt_num(reference),
+                crate::checks::fmt_num(t.zero_at),
+                crate::checks::fmt_num(t.full_at)
+            ));
+        }
+        Ok(t)
+    }
+
+    /// Whether a reference value this good leaves the check meaningful on the photo.
+    pub fn discriminates(&self, reference: f64, higher_is_better: bool) -> bool {
+        match self.neutral_unless_reference {
+            None => true,
+            Some(at) if higher_is_better => reference >= at,
+            Some(at) => reference <= at,
+        }
+    }
+}
+
+/// A threshold in a rubric file: a number or an expression.
+#[derive(Deserialize)]
+#[serde(untagged)]
+enum RawBound {
+    Number(f64),
+    Text(String),
+}
+
+impl RawBound {
+    fn parse(&self) -> Result<Bound, String> {
+        match self {
+            RawBound::Number(v) => Ok(Bound::Fixed(*v)),
+            RawBound::Text(s) => Bound::parse(s),
+        }
+    }
+}
+
 #[derive(Deserialize)]
 struct RawManifest {
     assignment: RawHeader,
@@ -213,8 +345,9 @@ struct RawCheck {
     metric: Metric,
     file: String,
     against: Option<String>,
-    zero_at: f64,
-    full_at: f64,
+    zero_at: RawBound,
+    full_at: RawBound,
+    neutral_unless_reference: Option<f64>,
     points: f64,
     #[serde(default)]
     visibility: Visibility,
@@ -286,12 +419,39 @@ impl Rubric {
                     c.file
                 )));
             }
-            if !(c.zero_at.is_finite() && c.full_at.is_finite()) || c.zero_at == c.full_at {
+            let bounds = Bounds {
+                zero_at: c
+                    .zero_at
+                    .parse()
+                    .map_err(|e| problem(format!("zero_at: {e}")))?,
+                full_at: c
+                    .full_at
+                    .parse()
+                    .map_err(|e| problem(format!("full_at: {e}")))?,
+                neutral_unless_reference: c.neutral_unless_reference,
+            };
+            // Bounds whose difference does not depend on the reference (both fixed, or both
+            // relative with one scale) are checked here; others for each input as it is graded.
+            let (zero_at, full_at, checkable) = match (bounds.zero_at, bounds.full_at) {
+                (Bound::Fixed(z), Bound::Fixed(f)) => (z, f, true),
+                (
+                    Bound::Relative {
+                        scale: a,
+                        offset: z,
+                    },
+                    Bound::Relative {
+                        scale: b,
+                        offset: f,
+                    },
+                ) => (z, f, a == b),
+                (z, f) => (z.resolve(0.0), f.resolve(0.0), false),
+            };
+            if !(zero_at.is_finite() && full_at.is_finite()) || (checkable && zero_at == full_at) {
                 return Err(problem(
                     "zero_at and full_at must be finite and differ".into(),
                 ));
             }
-            if c.metric.higher_is_better() != (c.full_at > c.zero_at) {
+            if checkable && c.metric.higher_is_better() != (full_at > zero_at) {
                 let want = if c.metric.higher_is_better() {
                     "above"
                 } else {
@@ -338,10 +498,8 @@ impl Rubric {
                 metric: c.metric,
                 file: c.file,
                 against,
-                threshold: Threshold {
-                    zero_at: c.zero_at,
-                    full_at: c.full_at,
-                },
+                threshold: Threshold { zero_at, full_at },
+                bounds,
                 points: c.points,
                 visibility: c.visibility,
                 hint: c.hint,
@@ -433,6 +591,51 @@ mod tests {
         let bad_dim =
             parse("[[files]]\nname = \"a.npy\"\nkind = \"npy\"\nshape = [\"Q\"]\n[[checks]]\n");
         assert!(bad_dim.unwrap_err().problem.starts_with("line"));
+    }
+
+    #[test]
+    fn thresholds_relative_to_the_reference() {
+        assert_eq!(Bound::parse("0.5"), Ok(Bound::Fixed(0.5)));
+        assert_eq!(
+            Bound::parse("reference - 0.05"),
+            Ok(Bound::Relative {
+                scale: 1.0,
+                offset: -0.05
+            })
+        );
+        assert_eq!(
+            Bound::parse("0.9 × reference"),
+            Ok(Bound::Relative {
+                scale: 0.9,
+                offset: 0.0
+            })
+        );
+        let b = Bound::parse("1.1*reference+0.2").unwrap();
+        assert!((b.resolve(2.0) - 2.4).abs() < 1e-12);
+        for bad in [
+            "reference -",
+            "x * reference",
+            "reference * 2",
+            "-1 * reference",
+            "r",
+        ] {
+            assert!(Bound::parse(bad).is_err(), "{bad}");
+        }
+        let r = parse(&format!("{FILE}[[checks]]\nid = \"a\"\nname = \"A\"\nmetric = \"ssim\"\nfile = \"a.npy\"\nzero_at = \"0.5 * reference\"\nfull_at = \"reference - 0.05\"\nneutral_unless_reference = 0.2\npoints = 1\n")).unwrap();
+        let bounds = r.checks[0].bounds;
+        assert!(bounds.needs_reference());
+        // Reference 0.8: zero at 0.4, full at 0.75.
+        let t = bounds.resolve(0.8, true).unwrap();
+        assert!((t.zero_at - 0.4).abs() < 1e-12 && (t.full_at - 0.75).abs() < 1e-12);
+        // Reference 0.08: the bounds cross (0.04 vs 0.03), and the photo is neutral anyway.
+        assert!(bounds.resolve(0.08, true).unwrap_err().contains("cross"));
+        assert!(!bounds.discriminates(0.1, true) && bounds.discriminates(0.2, true));
+        // One scale on both sides: the direction is checked when the rubric is read.
+        let backwards = parse(&format!("{FILE}[[checks]]\nid = \"a\"\nname = \"A\"\nmetric = \"ssim\"\nfile = \"a.npy\"\nzero_at = \"reference\"\nfull_at = \"reference - 0.1\"\npoints = 1\n"));
+        assert!(backwards
+            .unwrap_err()
+            .problem
+            .contains("full_at must be above zero_at"));
     }
 
     #[test]

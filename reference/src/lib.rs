@@ -5,6 +5,7 @@
 //! named for its technique.
 
 pub mod assignment;
+pub mod calibration;
 pub mod edge;
 pub mod filters;
 pub mod fixtures;

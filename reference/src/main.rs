@@ -78,6 +78,15 @@ enum Command {
         #[arg(long)]
         check: bool,
     },
+    /// Write the synthetic calibration photos (calibration/photos/LICENSES.md lists them).
+    CalibrationPhotos {
+        /// Output folder (default: the project's calibration/photos/).
+        #[arg(long)]
+        out: Option<PathBuf>,
+        /// Also the two large ones (1–2 Mpx) that are drawn at run time and never committed.
+        #[arg(long)]
+        large: bool,
+    },
 }
 
 #[derive(Args)]
@@ -604,6 +613,15 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             assignment,
             check,
         } => return fixtures_command(inputs, out, assignment, check),
+        Command::CalibrationPhotos { out, large } => {
+            let out = match out {
+                Some(out) => out,
+                None => ProjectRoot::discover()?.path().join("calibration/photos"),
+            };
+            let stems = npar_ref::calibration::photos::write_synthetic(&out, large)
+                .map_err(|e| e.to_string())?;
+            eprintln!("wrote {} photos into {}", stems.len(), out.display());
+        }
     }
     Ok(ExitCode::SUCCESS)
 }
