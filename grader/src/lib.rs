@@ -5,10 +5,12 @@
 //! with the [`metrics`]; [`grade`] scores the measurements into one [`report::Report`], which
 //! every output format writes. [`run`] runs a student's program on the fixture inputs under
 //! limits before grading; [`batch`] grades a whole class into one gradebook;
-//! [`bundle`] packs a Gradescope autograder.
+//! [`bundle`] packs a Gradescope autograder; [`calibrate`] proves every check against the
+//! legitimate variants and typical bugs of `npar_ref::calibration`.
 
 pub mod batch;
 pub mod bundle;
+pub mod calibrate;
 pub mod checks;
 pub mod compare;
 pub mod grade;

@@ -11,6 +11,7 @@ use clap::{ArgMatches, Args, Command, FromArgMatches, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use npar_grade::batch;
 use npar_grade::bundle::write_gradescope_bundle;
+use npar_grade::calibrate;
 use npar_grade::compare::{compare, CompareMetric};
 use npar_grade::grade::{grade, grade_all, GradeContext};
 use npar_grade::report::{
@@ -91,6 +92,29 @@ struct BundleArgs {
     fixtures: Option<PathBuf>,
 }
 
+/// `npar-grade calibrate`.
+#[derive(Args, Debug)]
+struct CalibrateArgs {
+    /// The assignment (a1 .. a8, a name or a folder name), or all.
+    assignment: String,
+    /// A folder of photos (every *.png); repeatable. Default: calibration/photos/ and
+    /// fixtures/inputs/.
+    #[arg(long, value_name = "DIR")]
+    inputs: Vec<PathBuf>,
+    /// Where calibration.md, calibration.json and plots/ go.
+    #[arg(long, default_value = "calibration")]
+    out: PathBuf,
+    /// Also the two large synthetic photos (1–2 Mpx), drawn at run time.
+    #[arg(long)]
+    large: bool,
+    /// Only these cases (ids, comma-separated); the reference is always graded.
+    #[arg(long, value_delimiter = ',')]
+    cases: Vec<String>,
+    /// Keep the fixtures and submissions here (default: a temporary folder).
+    #[arg(long, value_name = "DIR")]
+    keep: Option<PathBuf>,
+}
+
 /// `npar-grade compare`.
 #[derive(Args, Debug)]
 struct CompareArgs {
@@ -129,6 +153,9 @@ fn cli() -> Command {
                 "Write a Gradescope autograder zip (setup.sh, run_autograder, grader, fixtures)",
             ),
         ))
+        .subcommand(CalibrateArgs::augment_args(Command::new("calibrate").about(
+            "Grade the reference, every legitimate variant and every typical bug on the calibration photos; write calibration.md",
+        )))
         .subcommand(BatchArgs::augment_args(Command::new("batch").about(
             "Grade every student folder of a roster: one report each and gradebook.csv",
         )))
@@ -181,6 +208,9 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
     }
     if name == "batch" {
         return batch(sub);
+    }
+    if name == "calibrate" {
+        return calibrate(sub);
     }
     if name == "gradescope-bundle" {
         let args = BundleArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
@@ -255,6 +285,71 @@ fn batch(sub: &ArgMatches) -> Result<ExitCode, String> {
         args.out.join(batch::GRADEBOOK).display()
     );
     Ok(ExitCode::SUCCESS)
+}
+
+/// `npar-grade calibrate`: runs the harness with a progress bar and writes its table; exits 1
+/// when a promise is broken (each one is listed on stderr).
+fn calibrate(sub: &ArgMatches) -> Result<ExitCode, String> {
+    let args = CalibrateArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
+    let root = ProjectRoot::discover()?;
+    let assignments = match args.assignment.as_str() {
+        "all" => Assignment::ALL.to_vec(),
+        one => vec![one.parse::<Assignment>()?],
+    };
+    let photos = if args.inputs.is_empty() {
+        calibrate::default_photos(&root)
+    } else {
+        args.inputs
+            .iter()
+            .map(|d| calibrate::pngs_in(d))
+            .collect::<Result<Vec<_>, _>>()
+            .map(|v| v.concat())
+    }
+    .map_err(|e| e.to_string())?;
+    let scratch = tempfile::tempdir().map_err(|e| e.to_string())?;
+    let opts = calibrate::Options {
+        assignments,
+        photos,
+        large: args.large,
+        only_cases: args.cases,
+        work: args
+            .keep
+            .clone()
+            .unwrap_or_else(|| scratch.path().to_path_buf()),
+    };
+    let bar = ProgressBar::new(calibrate::steps(&opts) as u64).with_style(
+        ProgressStyle::with_template("{bar:30} {pos}/{len} {elapsed} {msg}")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    let started = std::time::Instant::now();
+    let results = calibrate::calibrate(&root, &opts, &|step| {
+        bar.set_message(step.to_string());
+        bar.inc(1);
+    })
+    .map_err(|e| e.to_string())?;
+    bar.finish_and_clear();
+    let command = std::env::args().collect::<Vec<_>>().join(" ");
+    let command = format!(
+        "{} ({} photos, {:.0} s)",
+        command.replace(&*root.path().to_string_lossy(), "."),
+        opts.photos.len() + if opts.large { 2 } else { 0 },
+        started.elapsed().as_secs_f64()
+    );
+    calibrate::write(&results, &args.out, &command).map_err(|e| e.to_string())?;
+    let violations: Vec<&String> = results.iter().flat_map(|a| &a.violations).collect();
+    for v in &violations {
+        eprintln!("npar-grade: calibration: {v}");
+    }
+    eprintln!(
+        "npar-grade: calibration written to {} ({} violations)",
+        args.out.join("calibration.md").display(),
+        violations.len()
+    );
+    Ok(if violations.is_empty() {
+        ExitCode::SUCCESS
+    } else {
+        ExitCode::from(1)
+    })
 }
 
 /// `path` made absolute with its existing part canonical (the rest need not exist yet).
