@@ -765,3 +765,132 @@ fn strip_plot(a: &AssignmentCalibration, check: &str) -> String {
         &shapes,
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::report::{CheckResult, Threshold, Visibility};
+
+    const RUBRIC: &str = "[assignment]\nid = \"a5\"\nname = \"mosaic\"\ntitle = \"T\"\n\
+        [fixtures]\ninputs = [\"p\"]\n\
+        [[files]]\nname = \"a.png\"\nkind = \"png\"\n\
+        [[checks]]\nid = \"tone\"\nname = \"Tone\"\nmetric = \"ssim\"\nfile = \"a.png\"\n\
+        zero_at = 0.5\nfull_at = 0.9\nneutral_unless_reference = 0.8\npoints = 10\n\
+        [[checks]]\nid = \"err\"\nname = \"Error\"\nmetric = \"relative_error\"\nfile = \"a.png\"\n\
+        zero_at = 1.0\nfull_at = 0.0\npoints = 10\n";
+
+    fn result(photo: &str, check: &str, value: Option<f64>, t: Threshold) -> CheckResult {
+        let fraction = value.map_or(0.0, |v| credit_of(v, t));
+        CheckResult {
+            id: format!("{photo}/{check}"),
+            name: check.into(),
+            file: None,
+            status: match fraction {
+                f if f >= 1.0 => Status::Passed,
+                f if f <= 0.0 => Status::Failed,
+                _ => Status::Partial,
+            },
+            score: 10.0 * fraction,
+            max_score: 10.0,
+            value,
+            threshold: Some(t),
+            message: String::new(),
+            visibility: Visibility::Visible,
+            artifacts: Vec::new(),
+            images: None,
+        }
+    }
+
+    fn credit_of(v: f64, t: Threshold) -> f64 {
+        crate::rubric::credit(v, &t)
+    }
+
+    /// A report on photos `p` and `q` with the values (tone, err) on each.
+    fn report(values: [(Option<f64>, Option<f64>); 2]) -> Report {
+        let tone = Threshold {
+            zero_at: 0.5,
+            full_at: 0.9,
+        };
+        let err = Threshold {
+            zero_at: 1.0,
+            full_at: 0.0,
+        };
+        let checks = ["p", "q"]
+            .iter()
+            .zip(values)
+            .flat_map(|(photo, (t, e))| {
+                [result(photo, "tone", t, tone), result(photo, "err", e, err)]
+            })
+            .collect();
+        Report::new("a5", checks)
+    }
+
+    fn nothing(_: &CaseInput<'_>) -> Result<(), FileError> {
+        Ok(())
+    }
+
+    const fn case(id: &'static str, kind: Kind, checks: &'static [&'static str]) -> Case {
+        Case {
+            id,
+            kind,
+            about: "",
+            checks,
+            make: nothing,
+        }
+    }
+
+    #[test]
+    fn margins_and_violations() {
+        let rubric = Rubric::parse(Path::new("assignment.toml"), RUBRIC).unwrap();
+        let stems = vec!["p".to_string(), "q".to_string()];
+        // Photo q: the reference only reaches 0.7 on tone, below neutral_unless_reference.
+        let reference = report([(Some(0.95), Some(0.0)), (Some(0.7), Some(0.0))]);
+        let graded = vec![
+            // A variant that keeps full marks on tone (0.92: margin (0.92 − 0.9) / 0.4 = 0.05)
+            // but loses 30 % of err, which it does not list.
+            (
+                case("v", Kind::Variant, &[]),
+                Ok(report([(Some(0.92), Some(0.3)), (Some(0.95), Some(0.0))])),
+            ),
+            // A bug listed on tone: caught on p (0.6, below the middle 0.7: margin 0.25), not on
+            // q, where tone is neutral; err is not its business.
+            (
+                case("b", Kind::Bug, &["tone"]),
+                Ok(report([(Some(0.6), Some(0.0)), (Some(0.95), Some(0.0))])),
+            ),
+            // A bug whose file cannot be graded: caught (an error scores 0).
+            (
+                case("e", Kind::Bug, &["err", "nope"]),
+                Ok(report([(None, None), (None, None)])),
+            ),
+        ];
+        let cal = summarise(Assignment::Mosaic, &rubric, &stems, &reference, &graded);
+        let row = |check: &str, photo: &str| {
+            cal.rows
+                .iter()
+                .find(|r| r.check == check && r.photo == photo)
+                .unwrap()
+        };
+        let tone_p = row("tone", "p");
+        assert!(!tone_p.neutral && row("tone", "q").neutral);
+        let v = tone_p.worst_variant.as_ref().unwrap();
+        assert_eq!(v.case, "v");
+        assert!((v.margin.unwrap() - 0.05).abs() < 1e-12);
+        let b = tone_p.best_bug.as_ref().unwrap();
+        assert!((b.margin.unwrap() - 0.25).abs() < 1e-12, "{b:?}");
+        // err: the variant's 0.3 is 0.3 bands short of full marks; the erroring bug is caught.
+        let err_p = row("err", "p");
+        assert!((err_p.worst_variant.as_ref().unwrap().margin.unwrap() + 0.3).abs() < 1e-12);
+        assert_eq!(err_p.best_bug.as_ref().unwrap().margin, None);
+        assert!((cal.percent["v"]["p"] - 85.0).abs() < 1e-9);
+        assert_eq!(
+            cal.violations,
+            vec![
+                "the reference loses 5 of 10 points on q/tone: ".to_string(),
+                "case e lists 'nope', which is not a check of the rubric".into(),
+                "variant v loses 30 % of p/err (value 0.3, full marks at 0)".into(),
+                "variant v scores 85.0 % on p (at least 90 %)".into(),
+            ]
+        );
+    }
+}
