@@ -21,9 +21,8 @@ use std::collections::{BTreeMap, HashSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use npar_ref::assignment::{Assignment, Manifest, ProjectRoot};
+use npar_ref::assignment::{self, Assignment, Manifest, ProjectRoot};
 use npar_ref::calibration::{self, photos, Case, CaseInput, Kind};
-use npar_ref::fixtures::{self, FixtureOptions};
 use npar_ref::formats::{svg, write_atomic, FileError};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -177,7 +176,9 @@ pub fn calibrate(
     opts: &Options,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<AssignmentCalibration>, GradeError> {
-    let photo_dir = opts.work.join("photos");
+    // The grader reads each input photo from `<fixtures>/inputs/`.
+    let photo_dir = opts.work.join("fixtures/inputs");
+    let _ = std::fs::remove_dir_all(&photo_dir);
     std::fs::create_dir_all(&photo_dir)
         .map_err(|e| GradeError(format!("{}: {e}", photo_dir.display())))?;
     let mut stems = HashSet::new();
@@ -231,21 +232,30 @@ fn calibrate_one(
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<AssignmentCalibration, GradeError> {
     let fixtures_dir = opts.work.join("fixtures");
-    let fixture_opts = FixtureOptions {
-        inputs: Some(photo_dir.to_path_buf()),
-        out: fixtures_dir.clone(),
-        only: Some(a),
-    };
-    fixtures::generate(root, &fixture_opts, &|job| {
-        progress(&format!("{} fixtures {}", a.id(), job.input.display()))
-    })?;
     let manifest = Manifest::load(root, a)?;
+    // One photo at a time, so that a photo the reference cannot run on is a finding of the
+    // table rather than the end of the run.
+    let canonical = fixtures_dir.join(a.folder());
+    let photos = pngs_in(photo_dir)?;
+    let failed: Vec<String> = photos
+        .par_iter()
+        .filter_map(|photo| {
+            let stem = photo.file_stem()?.to_string_lossy().into_owned();
+            let out = canonical.join(&stem);
+            let _ = std::fs::remove_dir_all(&out);
+            let ran = assignment::run(a, photo, &out, &manifest.parameters);
+            progress(&format!("{} fixtures {stem}", a.id()));
+            ran.err().map(|e| {
+                let _ = std::fs::remove_dir_all(&out);
+                format!("the reference cannot run on {stem}: {}", e.problem)
+            })
+        })
+        .collect();
     let rubric = Rubric::load(&root.manifest_path(a))?;
     let ctx = GradeContext {
         root: root.clone(),
         fixtures: fixtures_dir.clone(),
     };
-    let canonical = fixtures_dir.join(a.folder());
     let stems = crate::grade::fixture_inputs(&canonical)?;
     let reference = grade(&ctx, a, &canonical, "")?;
     progress(&format!("{} reference", a.id()));
@@ -269,7 +279,9 @@ fn calibrate_one(
             (*case, report)
         })
         .collect();
-    Ok(summarise(a, &rubric, &stems, &reference, &graded))
+    let mut cal = summarise(a, &rubric, &stems, &reference, &graded);
+    cal.violations.splice(0..0, failed);
+    Ok(cal)
 }
 
 fn make_case(
@@ -379,9 +391,11 @@ fn summarise(
             let zero_at = r.zero_at.unwrap_or(spec.threshold.zero_at);
             let full_at = r.full_at.unwrap_or(spec.threshold.full_at);
             let band = (full_at - zero_at).abs();
-            let neutral = r
-                .value
-                .is_some_and(|v| !spec.bounds.discriminates(v, higher));
+            let neutral = match r.value {
+                Some(v) => !spec.bounds.discriminates(v, higher),
+                // Unmeasurable on the canonical files: neutral when the rubric allows it.
+                None => spec.bounds.neutral_unless_reference.is_some() && r.credit >= 1.0,
+            };
             let mut worst_variant: Option<Extreme> = None;
             let mut best_bug: Option<Extreme> = None;
             for (case, _) in graded {

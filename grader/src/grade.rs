@@ -152,6 +152,16 @@ impl InputGrader<'_> {
         };
         result.threshold = Some(spec.threshold);
         match checks::measure(&spec, self) {
+            // On a neutral photo a file that reads but cannot be measured costs nothing; one
+            // that cannot be read is still an error.
+            Err(message) if neutral.is_some() && self.submitted(&spec.file).is_ok() => {
+                result.status = Status::Passed;
+                result.score = spec.points;
+                result.message = format!(
+                    "{} Your file cannot be measured here either: {message}",
+                    neutral.unwrap_or_default()
+                );
+            }
             Err(message) => result.message = message,
             Ok(Measurement {
                 value,
@@ -192,12 +202,24 @@ impl InputGrader<'_> {
         if !spec.bounds.needs_reference() {
             return Ok((spec, None));
         }
-        let reference = checks::measure(&spec, &mut Canonical(self))
-            .map_err(|e| {
-                format!("fixture problem, tell your instructor: the canonical files cannot be measured for this check: {e}")
-            })?
-            .value;
         let higher = spec.metric.higher_is_better();
+        let reference = match checks::measure(&spec, &mut Canonical(self)) {
+            Ok(m) => m.value,
+            // A check that may be neutral and cannot even be measured on the canonical files
+            // (a photo without edges for a check of strokes at edges) is neutral there.
+            Err(e) if spec.bounds.neutral_unless_reference.is_some() => {
+                let why = format!(
+                    "Neutral on this photo (full marks): the reference's own files cannot be measured for this check here ({}), so this photo cannot tell right from wrong.",
+                    e.trim_end_matches('.')
+                );
+                return Ok((spec, Some(why)));
+            }
+            Err(e) => {
+                return Err(format!(
+                    "fixture problem, tell your instructor: the canonical files cannot be measured for this check: {e}"
+                ))
+            }
+        };
         let neutral = (!spec.bounds.discriminates(reference, higher)).then(|| {
             format!(
                 "Neutral on this photo (full marks): the reference itself measures {} here, {} {}, so this photo cannot tell right from wrong for this check.",
