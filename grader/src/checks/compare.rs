@@ -2,7 +2,7 @@
 //! value or image by image, with a message that says what was measured and where the
 //! difference is.
 
-use ndarray::{Array2, ArrayView2, ArrayView3, ArrayViewD, Axis, CowArray, Dimension, Ix2, Zip};
+use ndarray::{ArrayView2, ArrayView3, ArrayViewD, Axis, CowArray, Dimension, Ix2, Zip};
 
 use super::{describe_range, fmt_num, image, images, numeric, rgb, same_shape, Files, Measurement};
 use crate::metrics;
@@ -58,7 +58,7 @@ pub fn measure(
         Metric::RelativeError => {
             let (s, e) = (numeric(submitted)?, numeric(expected)?);
             same_shape(s.shape(), e.shape())?;
-            relative_error(&s, &e, &range)
+            relative_error(&s, &e, &range, spec.threshold.full_at)
         }
         Metric::AngleError => {
             let (s, e) = (numeric(submitted)?, numeric(expected)?);
@@ -261,10 +261,15 @@ fn index_text(index: &[usize]) -> String {
     }
 }
 
-fn relative_error(
+/// `max|S − E| / max|E|` with the worst element named. Above `full_at` (where the message
+/// has something to explain) a 2-D message also says whether only the border differs or the
+/// interior too, and whether the interior is the canonical one shifted by one row or column
+/// (a kernel centre or crop start off by one).
+pub(crate) fn relative_error(
     s: &ArrayViewD<f64>,
     e: &ArrayViewD<f64>,
     range: &str,
+    full_at: f64,
 ) -> Result<Measurement, String> {
     let scale = e
         .iter()
@@ -283,26 +288,13 @@ fn relative_error(
                 fmt_num(e[at]),
                 fmt_num(s[at])
             ));
-            if e.ndim() == 2 && e.shape().iter().all(|&n| n > 2 * BORDER) {
-                let (h, w) = (e.shape()[0], e.shape()[1]);
-                let interior = Array2::from_shape_fn((h, w), |(r, c)| {
-                    (BORDER..h - BORDER).contains(&r) && (BORDER..w - BORDER).contains(&c)
-                })
-                .into_dyn();
-                let (inner, _) = array_diff(s, e, Some(&interior.view()), Compare::Values)?;
-                let interior_rel = inner / scale;
-                if interior_rel <= 1e-9 {
-                    summary.push_str(&format!(
-                        ". Pixels more than {BORDER} px from the border match; only the border differs: look at the boundary rule."
-                    ));
-                } else {
-                    summary.push_str(&format!(
-                        ". The interior differs too (relative error {}).",
-                        fmt_num(interior_rel)
-                    ));
+            let s2 = s.view().into_dimensionality::<Ix2>().ok();
+            let e2 = e.view().into_dimensionality::<Ix2>().ok();
+            match (s2, e2) {
+                (Some(s2), Some(e2)) if value > full_at => {
+                    summary.push_str(&where_it_differs(s2, e2, scale));
                 }
-            } else {
-                summary.push('.');
+                _ => summary.push('.'),
             }
         }
     }
@@ -313,7 +305,64 @@ fn relative_error(
     })
 }
 
-fn angle_error(
+/// Relative differences at or below this count as "equal" when the message locates the
+/// difference (float64 rounding is ~1e-16, float32 ~1e-7).
+const EQUAL: f64 = 1e-6;
+
+/// ". Only the border differs ...", ". The interior is shifted by one row ..." or ". The
+/// interior differs too ...": where a failing 2-D array differs from the canonical one.
+fn where_it_differs(s: ArrayView2<'_, f64>, e: ArrayView2<'_, f64>, scale: f64) -> String {
+    let (h, w) = e.dim();
+    if h <= 2 * BORDER || w <= 2 * BORDER {
+        return ".".into();
+    }
+    // Largest relative difference of s(r, c) and e(r + dr, c + dc) over the interior.
+    let interior = |dr: isize, dc: isize| {
+        let mut max = 0.0f64;
+        for r in BORDER..h - BORDER {
+            for c in BORDER..w - BORDER {
+                let (rr, cc) = ((r as isize + dr) as usize, (c as isize + dc) as usize);
+                max = max.max((s[[r, c]] - e[[rr, cc]]).abs());
+            }
+        }
+        max / scale
+    };
+    let inner = interior(0, 0);
+    if inner <= EQUAL {
+        return format!(
+            ". Pixels more than {BORDER} px from the border match; only the border differs: look at the boundary rule."
+        );
+    }
+    for (dr, dc) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+        if interior(dr, dc) <= EQUAL {
+            let mut moves = Vec::new();
+            if dr != 0 {
+                moves.push(if dr > 0 { "up by one row" } else { "down by one row" });
+            }
+            if dc != 0 {
+                moves.push(if dc > 0 {
+                    "left by one column"
+                } else {
+                    "right by one column"
+                });
+            }
+            return format!(
+                ". The interior is the canonical array shifted {}: your value at (r, c) is the canonical one at (r {} {}, c {} {}). The kernel centre or the crop start is off by one: MATLAB's centre of a p-tap kernel is floor((p + 1) / 2) (1-based), (p − 1) // 2 0-based, e.g. row 1 of a 4-row kernel.",
+                moves.join(" and "),
+                if dr < 0 { '−' } else { '+' },
+                dr.unsigned_abs(),
+                if dc < 0 { '−' } else { '+' },
+                dc.unsigned_abs(),
+            );
+        }
+    }
+    format!(
+        ". The interior differs too (relative error {}).",
+        fmt_num(inner)
+    )
+}
+
+pub(crate) fn angle_error(
     s: &ArrayViewD<f64>,
     e: &ArrayViewD<f64>,
     mask: Option<&ArrayViewD<bool>>,
@@ -496,7 +545,7 @@ mod tests {
         let e = Array2::<f64>::from_elem((8, 8), 2.0).into_dyn();
         let mut s = e.clone();
         s[[0, 5]] = 2.5;
-        let m = relative_error(&s.view(), &e.view(), "r").unwrap();
+        let m = relative_error(&s.view(), &e.view(), "r", 1e-6).unwrap();
         assert_eq!(m.value, 0.25);
         assert!(
             m.summary
@@ -510,7 +559,7 @@ mod tests {
             m.summary
         );
         s[[4, 4]] = 1.0;
-        let m = relative_error(&s.view(), &e.view(), "r").unwrap();
+        let m = relative_error(&s.view(), &e.view(), "r", 1e-6).unwrap();
         assert_eq!(m.value, 0.5);
         assert!(
             m.summary

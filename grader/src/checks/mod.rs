@@ -8,6 +8,7 @@
 //! [`Files`], which loads each once per input and turns every problem into a message.
 
 pub mod compare;
+pub mod filters;
 pub mod halftone;
 pub mod impressionist;
 pub mod line_drawing;
@@ -83,6 +84,8 @@ pub(crate) use is_higher;
 pub enum Metric {
     /// A file against its fixture or the input.
     Compare(compare::Metric),
+    /// A1: filters recomputed from the student's own gray image.
+    Filters(filters::Metric),
     /// Assignment 2: halftoning by recursive density subdivision.
     Halftone(halftone::Metric),
     /// A3: the edge tangent flow and the FDoG line drawing.
@@ -104,6 +107,7 @@ impl Metric {
     pub fn higher_is_better(self) -> bool {
         match self {
             Metric::Compare(m) => m.higher_is_better(),
+            Metric::Filters(m) => m.higher_is_better(),
             Metric::Halftone(m) => m.higher_is_better(),
             Metric::LineDrawing(m) => m.higher_is_better(),
             Metric::Stipple(m) => m.higher_is_better(),
@@ -118,6 +122,7 @@ impl Metric {
     pub fn name(self) -> &'static str {
         match self {
             Metric::Compare(m) => m.name(),
+            Metric::Filters(m) => m.name(),
             Metric::Halftone(m) => m.name(),
             Metric::LineDrawing(m) => m.name(),
             Metric::Stipple(m) => m.name(),
@@ -131,6 +136,7 @@ impl Metric {
     /// Every metric name, for error messages.
     pub fn names() -> Vec<&'static str> {
         let compare = compare::Metric::ALL.iter().map(|m| m.name());
+        let filters = filters::Metric::ALL.iter().map(|m| m.name());
         let halftone = halftone::Metric::ALL.iter().map(|m| m.name());
         let line_drawing = line_drawing::Metric::ALL.iter().map(|m| m.name());
         let stipple = stipple::Metric::ALL.iter().map(|m| m.name());
@@ -139,6 +145,7 @@ impl Metric {
         let pixelart = pixelart::Metric::ALL.iter().map(|m| m.name());
         let oil = oil::Metric::ALL.iter().map(|m| m.name());
         compare
+            .chain(filters)
             .chain(halftone)
             .chain(line_drawing)
             .chain(tessellation)
@@ -162,6 +169,7 @@ impl FromStr for Metric {
     fn from_str(s: &str) -> Result<Self, String> {
         compare::Metric::from_name(s)
             .map(Metric::Compare)
+            .or_else(|| filters::Metric::from_name(s).map(Metric::Filters))
             .or_else(|| halftone::Metric::from_name(s).map(Metric::Halftone))
             .or_else(|| line_drawing::Metric::from_name(s).map(Metric::LineDrawing))
             .or_else(|| stipple::Metric::from_name(s).map(Metric::Stipple))
@@ -232,6 +240,7 @@ impl Measurement {
 pub fn measure(spec: &CheckSpec, files: &mut dyn Files) -> Result<Measurement, String> {
     match spec.metric {
         Metric::Compare(m) => compare::measure(m, spec, files),
+        Metric::Filters(m) => filters::measure(m, spec, files),
         Metric::Halftone(m) => halftone::measure(m, spec, files),
         Metric::LineDrawing(m) => line_drawing::measure(m, spec, files),
         Metric::Stipple(m) => stipple::measure(m, spec, files),

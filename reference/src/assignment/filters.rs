@@ -1,6 +1,6 @@
 //! Assignment 1's canonical set: what a student's `utils.py` writes for one photo.
 //!
-//! For the gray photo `I` (SPEC.md's `rgb2gray` convention) and the handed-out 4×3 kernel `K`
+//! For the gray photo `I` (MATLAB's `rgb2gray` of the 8-bit channels, [`crate::formats::png::read_gray`]) and the handed-out 4×3 kernel `K`
 //! (`kernel.npy`, even-sized on purpose so that centre and `same` rules matter):
 //!
 //! | file | what |
@@ -139,7 +139,10 @@ struct ParamsFile<'a> {
     parameters: &'a FiltersParams,
 }
 
-fn write_set(
+/// Writes every file of the canonical set but `params.json` for the gray image `gray` and the
+/// kernel `kernel` into the existing folder `out` (also used by the calibration cases, which
+/// start from a gray image of their own).
+pub fn write_set(
     gray: ArrayView2<'_, f64>,
     kernel: ArrayView2<'_, f64>,
     out: &Path,

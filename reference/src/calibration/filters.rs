@@ -1,9 +1,340 @@
-//! Calibration cases of A1 filters (MATLAB conv2, imfilter, fspecial, imgradient, edge): the legitimate variants a correct
-//! student may write and the typical bugs the grader must catch (see [`super`]).
+//! Calibration cases of A1 filters (MATLAB conv2, imfilter, fspecial, imgradient, edge): the
+//! legitimate variants a correct student may write and the typical bugs the grader must catch
+//! (see [`super`]).
+//!
+//! Every case writes the whole canonical set with
+//! [`crate::assignment::filters::write_set`] from a gray image of its own (the canonical one,
+//! an unrounded or PIL one), then overwrites the files its reading or its mistake changes.
+//! The kernel is the handed-out `kernel.npy` of the fixture.
 
-use super::Case;
+use std::path::Path;
+
+use ndarray::{s, Array2, ArrayView2};
+
+use super::{Case, CaseInput, Kind};
+use crate::assignment::filters::{write_set, IMFILTER_VARIANTS};
+use crate::edge::{edge, EdgeMethod, EdgeOptions, Thinning};
+use crate::filters::{
+    conv2, imfilter, imgradient, GradientMethod, ImfilterOptions, Shape,
+};
+use crate::filters::{FilterMode, OutputSize};
+use crate::formats::png::GRAY_WEIGHTS;
+use crate::formats::{npy, png, FileError};
 
 /// Every case, variants first.
 pub fn cases() -> Vec<Case> {
-    Vec::new()
+    vec![
+        Case {
+            id: "float32",
+            kind: Kind::Variant,
+            about: "every array computed in float64 and saved as float32 (the handout allows float32)",
+            checks: &[],
+            make: float32,
+        },
+        Case {
+            id: "float32-pipeline",
+            kind: Kind::Variant,
+            about: "the gray image rounded to float32 first and every operation (edge maps and thresholds too) computed from it, arrays saved as float32",
+            checks: &[],
+            make: float32_pipeline,
+        },
+        Case {
+            id: "gray-unrounded",
+            kind: Kind::Variant,
+            about: "gray = rgb2gray(im2double(I)): MATLAB's formula on doubles, not rounded to 8 bits (numpy's float64 formula); every other file from that gray",
+            checks: &["gray"],
+            make: gray_unrounded,
+        },
+        Case {
+            id: "direction-0-360",
+            kind: Kind::Variant,
+            about: "gradient direction in [0, 360) instead of (-180, 180]: the same angles",
+            checks: &[],
+            make: direction_0_360,
+        },
+        Case {
+            id: "pil-gray",
+            kind: Kind::Bug,
+            about: "gray from PIL's convert(\"L\") (weights 299/587/114 in fixed point), up to 1/255 off; every other file correct for that gray",
+            checks: &["gray"],
+            make: pil_gray,
+        },
+        Case {
+            id: "gray-0-255",
+            kind: Kind::Bug,
+            about: "gray left on the 0..255 scale (no im2double); every other file correct for that gray",
+            checks: &["gray"],
+            make: gray_0_255,
+        },
+        Case {
+            id: "conv2-as-correlation",
+            kind: Kind::Bug,
+            about: "conv2 without flipping the kernel (correlation)",
+            checks: &["conv2_full", "conv2_same", "conv2_valid"],
+            make: conv2_as_correlation,
+        },
+        Case {
+            id: "even-centre-off-by-one",
+            kind: Kind::Bug,
+            about: "imfilter's centre of the 4-row kernel taken as p // 2 = 2 (0-based) instead of MATLAB's (p - 1) // 2 = 1",
+            checks: &[
+                "imfilter_zero",
+                "imfilter_symmetric",
+                "imfilter_replicate",
+                "imfilter_circular",
+                "imfilter_conv",
+            ],
+            make: even_centre_off_by_one,
+        },
+        Case {
+            id: "symmetric-as-reflect",
+            kind: Kind::Bug,
+            about: "'symmetric' padding as numpy's 'reflect' (the border pixel not repeated)",
+            checks: &["imfilter_symmetric", "imfilter_conv"],
+            make: symmetric_as_reflect,
+        },
+        Case {
+            id: "direction-radians",
+            kind: Kind::Bug,
+            about: "gradient direction in radians",
+            checks: &["gradient_dir"],
+            make: direction_radians,
+        },
+        Case {
+            id: "direction-y-down",
+            kind: Kind::Bug,
+            about: "gradient direction atan2(Gy, Gx) with y pointing down (MATLAB's is atan2(-Gy, Gx))",
+            checks: &["gradient_dir"],
+            make: direction_y_down,
+        },
+        Case {
+            id: "log-not-zero-sum",
+            kind: Kind::Bug,
+            about: "fspecial('log') without MATLAB's final step that makes the kernel sum to 0",
+            checks: &["fspecial_log"],
+            make: log_not_zero_sum,
+        },
+        Case {
+            id: "edge-no-thinning",
+            kind: Kind::Bug,
+            about: "sobel, prewitt and roberts edges without thinning (every pixel above the threshold)",
+            checks: &["edge_sobel", "edge_prewitt", "edge_roberts"],
+            make: edge_no_thinning,
+        },
+    ]
+}
+
+/// The fixture's kernel.
+fn kernel(input: &CaseInput<'_>) -> Result<Array2<f64>, FileError> {
+    npy::read_f64_2d(&input.fixture.join("kernel.npy"))
+}
+
+/// The canonical set from the canonical gray (the photo read as [`png::read_gray`] does).
+fn canonical(input: &CaseInput<'_>) -> Result<Array2<f64>, FileError> {
+    let gray = png::read_gray(input.photo)?;
+    write_set(gray.view(), kernel(input)?.view(), input.out)?;
+    Ok(gray)
+}
+
+/// The set from `gray` instead of the canonical gray.
+fn from_gray(input: &CaseInput<'_>, gray: &Array2<f64>) -> Result<(), FileError> {
+    write_set(gray.view(), kernel(input)?.view(), input.out)
+}
+
+fn write(input: &CaseInput<'_>, stem: &str, a: &Array2<f64>) -> Result<(), FileError> {
+    npy::write_f64(&input.out.join(format!("{stem}.npy")), a)
+}
+
+/// Rewrites every `.npy` of the output folder but the kernel as float32.
+fn all_float32(out: &Path) -> Result<(), FileError> {
+    let entries = std::fs::read_dir(out).map_err(|e| FileError::new(out, e.to_string()))?;
+    for entry in entries {
+        let path = entry.map_err(|e| FileError::new(out, e.to_string()))?.path();
+        let is_npy = path.extension().is_some_and(|x| x == "npy");
+        if is_npy && path.file_name().is_some_and(|n| n != "kernel.npy") {
+            let a = npy::read_f64_2d(&path)?;
+            npy::write_f32(&path, &a.mapv(|v| v as f32))?;
+        }
+    }
+    Ok(())
+}
+
+/// The photo's 8-bit RGB channels.
+fn rgb8(input: &CaseInput<'_>) -> Result<ndarray::Array3<f64>, FileError> {
+    Ok(png::read_rgb(input.photo)?.mapv(|v| (v * 255.0).round()))
+}
+
+fn float32(input: &CaseInput<'_>) -> Result<(), FileError> {
+    canonical(input)?;
+    all_float32(input.out)
+}
+
+fn float32_pipeline(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = png::read_gray(input.photo)?.mapv(|v| f64::from(v as f32));
+    from_gray(input, &gray)?;
+    all_float32(input.out)
+}
+
+fn gray_unrounded(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let rgb = rgb8(input)?;
+    let gray = Array2::from_shape_fn((rgb.dim().0, rgb.dim().1), |(r, c)| {
+        (0..3).map(|k| GRAY_WEIGHTS[k] * rgb[[r, c, k]]).sum::<f64>() / 255.0
+    });
+    from_gray(input, &gray)
+}
+
+fn direction_0_360(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let (_, dir) = imgradient(gray.view(), GradientMethod::Sobel);
+    write(
+        input,
+        "gradient_dir",
+        &dir.mapv(|d| if d < 0.0 { d + 360.0 } else { d }),
+    )
+}
+
+fn pil_gray(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let rgb = rgb8(input)?;
+    // PIL's ImagingConvertRGB2L: (R·19595 + G·38470 + B·7471 + 0x8000) >> 16.
+    let gray = Array2::from_shape_fn((rgb.dim().0, rgb.dim().1), |(r, c)| {
+        let [red, green, blue] = [0, 1, 2].map(|k| rgb[[r, c, k]] as u32);
+        f64::from((red * 19595 + green * 38470 + blue * 7471 + 0x8000) >> 16) / 255.0
+    });
+    from_gray(input, &gray)
+}
+
+fn gray_0_255(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = png::read_gray(input.photo)?.mapv(|v| (v * 255.0).round());
+    from_gray(input, &gray)
+}
+
+/// `k` turned by 180° (what conv2 correlates with).
+fn rot180(k: ArrayView2<'_, f64>) -> Array2<f64> {
+    k.slice(s![..;-1, ..;-1]).to_owned()
+}
+
+fn conv2_as_correlation(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let k = rot180(kernel(input)?.view());
+    for (stem, shape) in [
+        ("conv2_full", Shape::Full),
+        ("conv2_same", Shape::Same),
+        ("conv2_valid", Shape::Valid),
+    ] {
+        write(input, stem, &conv2(gray.view(), k.view(), shape))?;
+    }
+    Ok(())
+}
+
+fn even_centre_off_by_one(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let k = kernel(input)?;
+    // A zero row below the kernel moves the (p − 1) // 2 centre of the padded kernel onto
+    // row p // 2 of the original; 'conv' correlates with the flipped kernel, centred the same
+    // wrong way.
+    let with_zero_row = |k: ArrayView2<'_, f64>| {
+        let mut z = Array2::zeros((k.nrows() + 1, k.ncols()));
+        z.slice_mut(s![..k.nrows(), ..]).assign(&k);
+        z
+    };
+    for (stem, boundary, size, mode) in IMFILTER_VARIANTS {
+        if size != OutputSize::Same {
+            continue;
+        }
+        let shifted = match mode {
+            FilterMode::Corr => with_zero_row(k.view()),
+            FilterMode::Conv => with_zero_row(rot180(k.view()).view()),
+        };
+        let opts = ImfilterOptions {
+            boundary,
+            size,
+            mode: FilterMode::Corr,
+        };
+        write(input, stem, &imfilter(gray.view(), shifted.view(), &opts))?;
+    }
+    Ok(())
+}
+
+/// numpy's `np.pad(a, ..., mode='reflect')`: mirrored about the border pixel, which is not
+/// repeated (`[3 2 | 1 2 3 | 2 1]`); `n` px on every side, `n` below the image's size.
+fn pad_reflect(a: ArrayView2<'_, f64>, (pr, pc): (usize, usize)) -> Array2<f64> {
+    let (h, w) = a.dim();
+    let reflect = |i: isize, n: usize| -> usize {
+        let n = n as isize;
+        let period = (2 * n - 2).max(1);
+        let m = i.rem_euclid(period);
+        (if m < n { m } else { period - m }) as usize
+    };
+    Array2::from_shape_fn((h + 2 * pr, w + 2 * pc), |(r, c)| {
+        a[[
+            reflect(r as isize - pr as isize, h),
+            reflect(c as isize - pc as isize, w),
+        ]]
+    })
+}
+
+fn symmetric_as_reflect(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let k = kernel(input)?;
+    let (kh, kw) = k.dim();
+    // Correlation with the centre (p − 1) // 2: pad by the larger side on all sides, then
+    // crop the valid correlation to the 'same' window.
+    let (pr, pc) = (kh, kw);
+    let padded = pad_reflect(gray.view(), (pr, pc));
+    let same = |kernel: ArrayView2<'_, f64>| {
+        // conv2 'valid' with the flipped kernel is the valid correlation.
+        let valid = conv2(padded.view(), rot180(kernel).view(), Shape::Valid);
+        let (r0, c0) = (pr - (kh - 1) / 2, pc - (kw - 1) / 2);
+        valid
+            .slice(s![r0..r0 + gray.nrows(), c0..c0 + gray.ncols()])
+            .to_owned()
+    };
+    write(input, "imfilter_symmetric", &same(k.view()))?;
+    write(input, "imfilter_conv", &same(rot180(k.view()).view()))
+}
+
+fn direction_radians(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let (_, dir) = imgradient(gray.view(), GradientMethod::Sobel);
+    write(input, "gradient_dir", &dir.mapv(f64::to_radians))
+}
+
+fn direction_y_down(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let (_, dir) = imgradient(gray.view(), GradientMethod::Sobel);
+    // atan2(Gy, Gx) = −atan2(−Gy, Gx).
+    write(input, "gradient_dir", &dir.mapv(|d| -d))
+}
+
+fn log_not_zero_sum(input: &CaseInput<'_>) -> Result<(), FileError> {
+    canonical(input)?;
+    // MATLAB's fspecial('log', 5, 0.5) up to its last line: the normalised Gaussian h times
+    // (x² + y² − 2σ²) / σ⁴, without subtracting the mean.
+    let sigma: f64 = 0.5;
+    let at = |i: usize| i as f64 - 2.0;
+    let g = Array2::from_shape_fn((5, 5), |(r, c)| {
+        (-(at(r).powi(2) + at(c).powi(2)) / (2.0 * sigma * sigma)).exp()
+    });
+    let g = &g / g.sum();
+    let h = Array2::from_shape_fn((5, 5), |(r, c)| {
+        g[[r, c]] * (at(r).powi(2) + at(c).powi(2) - 2.0 * sigma * sigma) / sigma.powi(4)
+    });
+    write(input, "fspecial_log", &h)
+}
+
+fn edge_no_thinning(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let opts = EdgeOptions {
+        thinning: Thinning::Off,
+        ..Default::default()
+    };
+    for method in [EdgeMethod::Sobel, EdgeMethod::Prewitt, EdgeMethod::Roberts] {
+        let r = edge(gray.view(), method, &opts)
+            .map_err(|e| FileError::new(input.out, e.to_string()))?;
+        png::write_gray(
+            &input.out.join(format!("edge_{method}.png")),
+            &r.map.mapv(|b| f64::from(u8::from(b))),
+        )?;
+    }
+    Ok(())
 }

@@ -14,7 +14,7 @@
 //! is added, tangents being sign-free). 1/k normalises t_new to unit length. ĝ stays the initial
 //! one across passes (the paper iterates on t only).
 //!
-//! Vectors are `[x, y]` = (column, row) components, y pointing down (SPEC.md). Where the
+//! Vectors are `[x, y]` = (column, row) components, y pointing down. Where the
 //! gradient vanishes the tangent is the zero vector and stays zero: w_d is 0 there.
 //!
 //! References: H. Kang, S. Lee, C. K. Chui, "Coherent Line Drawing", Proc. NPAR 2007,

@@ -34,7 +34,7 @@ use super::flow::{bilinear, flat, half_gaussian, Flow};
 /// Gaussian).
 pub const SIGMA_RATIO: f64 = 1.6;
 
-/// Parameters of the FDoG (Eqs. 6–10, Sec. 3.2). Intensities are SPEC.md's gray in [0, 1].
+/// Parameters of the FDoG (Eqs. 6–10, Sec. 3.2). Intensities are the gray image of [`crate::formats::png::read_gray`], in [0, 1].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct FdogParams {

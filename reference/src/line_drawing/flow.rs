@@ -2,7 +2,7 @@
 //! image at the real-valued points they visit (Kang, Lee, Chui, NPAR 2007, Sec. 3.1, the curve
 //! c_x(s) of the FDoG and Fig. 6; also the line integral convolution of [`super::lic`]).
 //!
-//! Positions are real `(x, y)` with pixel (r, c) at (c, r) (its centre; SPEC.md's centre
+//! Positions are real `(x, y)` with pixel (r, c) at (c, r) (its centre; the pixel-centre convention
 //! (c + 0.5, r + 0.5) shifted by half a pixel so that indices and coordinates agree). A curve
 //! starts at a pixel centre and takes unit steps: each step moves by the tangent of the pixel
 //! nearest to the current point, its sign flipped when needed so that it keeps the direction

@@ -83,7 +83,7 @@ struct ParamsFile<'a> {
 }
 
 /// Writes the canonical set (see the module doc) for the photo `input` into `out` (created if
-/// needed): gray (SPEC.md) → [`edge_tangent_flow`] → [`fdog()`] → files, and the LIC of
+/// needed): gray ([`png::read_gray`]) → [`edge_tangent_flow`] → [`fdog()`] → files, and the LIC of
 /// [`white_noise`]`(seed)` along the ETF. The same input and parameters give byte-identical
 /// files.
 pub fn run(input: &Path, out: &Path, params: &LinesParams) -> Result<(), FileError> {
