@@ -6,7 +6,8 @@
 //! the generic `ssim`; the generic `fmeasure` does not apply: it takes white (> 0.5) as the
 //! line.
 
-use ndarray::{ArrayView2, ArrayViewD, Ix3};
+use ndarray::{Array2, ArrayView2, ArrayViewD, Ix3};
+use npar_ref::line_drawing::initial_etf;
 
 use super::{describe_range, fmt_num, image, images, numeric, same_shape, Files, Measurement};
 use crate::metrics;
@@ -19,9 +20,15 @@ super::metric_family! {
         /// vector has length 1 within `options.tolerance` (default 0.01) (higher is better).
         EtfUnitLength = "etf_unit_length", higher;
         /// Mean |cos| of the angle between submitted and canonical tangents over the pixels
-        /// where the canonical ETF is non-zero; 0 where the submitted vector is zero
-        /// (higher is better).
+        /// where the canonical ETF is non-zero and the photo's normalised gradient magnitude ĝ
+        /// exceeds `options.strong` (default 0: every defined pixel); 0 where the submitted
+        /// vector is zero (higher is better).
         EtfOrientation = "etf_orientation", higher;
+        /// Pearson correlation of the submitted FDoG response H with the canonical one over
+        /// the pixels where the canonical ETF (`options.mask`, default `etf.npy`) is non-zero:
+        /// at flat pixels (zero tangent) H is a convention, not the paper's (higher is
+        /// better).
+        FdogCorrelation = "fdog_correlation", higher;
         /// F-measure of the black (< 0.5) pixels of two drawings, a pixel matched when the
         /// other drawing has a black pixel within `tolerance` px (higher is better).
         LineFmeasure = "line_fmeasure", higher;
@@ -49,8 +56,32 @@ pub fn measure(
                 let tolerance = spec.option_f64("tolerance", 0.01)?;
                 unit_length(s, e, tolerance, &range)
             } else {
-                orientation(s, e, &range)
+                let strong = spec.option_f64("strong", 0.0)?;
+                let magnitude = if strong > 0.0 {
+                    let photo = files.input()?;
+                    let gray = image(&photo)?.to_owned();
+                    same_shape(gray.shape(), &e.shape()[..2])?;
+                    Some(initial_etf(&gray).1)
+                } else {
+                    None
+                };
+                let strong = magnitude.as_ref().map(|m| (m, strong));
+                orientation(s, e, strong, &range)
             }
+        }
+        Metric::FdogCorrelation => {
+            let (s, e) = (image(&submitted)?, image(&expected)?);
+            same_shape(s.shape(), e.shape())?;
+            let mask_name = match spec.options.get("mask") {
+                None => "etf.npy".to_string(),
+                Some(toml::Value::String(m)) => m.clone(),
+                Some(other) => return Err(format!("rubric problem, tell your instructor: option mask of check '{}' should be a file name, found {other}", spec.id)),
+            };
+            let etf = files.expected(&mask_name)?;
+            let etf = numeric(&etf)?;
+            let etf = field(&etf).map_err(|e| format!("fixture {mask_name}: {e}"))?;
+            same_shape(&etf.shape()[..2], e.shape())?;
+            fdog_correlation(s, e, etf, &range)
         }
         Metric::LineFmeasure => {
             let (s, e) = (image(&submitted)?, image(&expected)?);
@@ -82,12 +113,20 @@ fn line_fmeasure(
     summary.push_str(if share(pr.found_count) > 0.5 {
         ". Most of your image is black: lines are black (0) on white (255), black where H < 0 and 1 + tanh(H) < τ."
     } else if pr.precision + 0.1 < pr.recall {
-        ". You draw lines where the canonical drawing has none: is your DoG taken across the flow and smoothed along it, and is your threshold Eq. 10?"
+        ". You draw lines where the canonical drawing has none: is your DoG taken across the flow and smoothed along it, is your threshold Eq. 10 (black where H < 0 and 1 + tanh(H) < τ), and do τ and the intensity scale go together (τ = 0.99 for gray in [0, 1]; on 0..255 H is 255 times larger and τ must shrink to match)?"
     } else if pr.recall + 0.1 < pr.precision {
-        ". Canonical lines are missing from yours: check τ and the flow-curve length (σ_m)."
+        ". Canonical lines are missing from yours: check τ (0.99 for gray in [0, 1]; on 0..255 H is 255 times larger and τ must shrink to match) and the flow-curve length (σ_m)."
     } else {
         "."
     });
+    // Eq. 10 is binary: anything between black and white is a soft drawing.
+    let soft = s.iter().filter(|&&v| v > 0.0 && v < 1.0).count();
+    if soft > 0 {
+        summary.push_str(&format!(
+            " Your lines.png is not binary: {soft} pixels ({} %) are neither black nor white (read as black below 0.5). Eq. 10 gives H̃ = 0 or 1: write 0 or 255, not 1 + tanh(H) as a gray level.",
+            fmt_num(100.0 * share(soft))
+        ));
+    }
     // 1 where the two drawings agree, 0 where they differ.
     let agree = ndarray::Zip::from(&fs)
         .and(&fe)
@@ -178,44 +217,62 @@ fn unit_length(
     Ok(Measurement::new(value, summary))
 }
 
-/// |cos| of the angle between the vectors at (r, c); 0 when either is zero.
+/// |cos| of the angle between the vectors at (r, c), the submitted one's components swapped
+/// when `swap`; 0 when either is zero.
 fn abs_cos(
     s: &ndarray::ArrayView3<'_, f64>,
     e: &ndarray::ArrayView3<'_, f64>,
     r: usize,
     c: usize,
+    swap: bool,
 ) -> f64 {
     let (ns, ne) = (length(s, r, c), length(e, r, c));
     if ns == 0.0 || ne == 0.0 {
         return 0.0;
     }
-    let dot = s[[r, c, 0]] * e[[r, c, 0]] + s[[r, c, 1]] * e[[r, c, 1]];
+    let (sx, sy) = if swap {
+        (s[[r, c, 1]], s[[r, c, 0]])
+    } else {
+        (s[[r, c, 0]], s[[r, c, 1]])
+    };
+    let dot = sx * e[[r, c, 0]] + sy * e[[r, c, 1]];
     (dot / (ns * ne)).abs().min(1.0)
 }
 
+/// Mean |cos| over the pixels where the canonical ETF is defined and, with `strong =
+/// Some((ĝ, t))`, the photo's normalised gradient magnitude ĝ exceeds t: where the edge is
+/// strong the paper's flow is determined by the edge itself, so a correct ETF agrees to
+/// rounding there, while refinement bugs (a pass refined in place, w_m's sign flipped) turn
+/// tangents along real edges.
 fn orientation(
     s: ndarray::ArrayView3<'_, f64>,
     e: ndarray::ArrayView3<'_, f64>,
+    strong: Option<(&Array2<f64>, f64)>,
     range: &str,
 ) -> Result<Measurement, String> {
     let (h, w, _) = e.dim();
-    let (mut total, mut defined) = (0.0, 0usize);
+    let selected = |r: usize, c: usize| {
+        length(&e, r, c) > 0.0 && strong.is_none_or(|(g, t)| g[[r, c]] > t)
+    };
+    let (mut total, mut swapped, mut defined) = (0.0, 0.0, 0usize);
     let mut worst: Option<(f64, usize, usize)> = None;
     for br in (0..h).step_by(BLOCK) {
         for bc in (0..w).step_by(BLOCK) {
             let (mut sum, mut n) = (0.0, 0usize);
             for r in br..(br + BLOCK).min(h) {
                 for c in bc..(bc + BLOCK).min(w) {
-                    if length(&e, r, c) > 0.0 {
-                        sum += abs_cos(&s, &e, r, c);
+                    if selected(r, c) {
+                        sum += abs_cos(&s, &e, r, c, false);
+                        swapped += abs_cos(&s, &e, r, c, true);
                         n += 1;
                     }
                 }
             }
             total += sum;
             defined += n;
-            // Blocks with few defined pixels say little about where the field goes wrong.
-            if n * 4 >= BLOCK * BLOCK {
+            // Blocks with few compared pixels say little about where the field goes wrong.
+            let enough = if strong.is_some() { 8 } else { BLOCK * BLOCK / 4 };
+            if n >= enough {
                 let mean = sum / n as f64;
                 if worst.is_none_or(|(m, ..)| mean < m) {
                     worst = Some((mean, br, bc));
@@ -223,17 +280,28 @@ fn orientation(
             }
         }
     }
+    let where_ = match strong {
+        Some((_, t)) => format!(
+            "where the canonical ETF is defined and the edge is strong (normalised gradient magnitude ĝ > {})",
+            fmt_num(t)
+        ),
+        None => "where the canonical ETF is defined".to_string(),
+    };
     if defined == 0 {
-        return Err("the canonical ETF is zero everywhere (a flat photo): nothing to check".into());
+        return Ok(Measurement::new(
+            1.0,
+            format!("No pixel {where_} (a flat photo): nothing to compare, full marks ({range})."),
+        ));
     }
     let value = total / defined as f64;
+    let swapped = swapped / defined as f64;
     let degrees = |cos: f64| cos.clamp(0.0, 1.0).acos().to_degrees();
     let mut summary = format!(
-        "mean |cos| between your tangents and the canonical ones {} (a typical angle of {}°, sign ignored) over the {defined} pixels where the canonical ETF is defined ({range})",
+        "mean |cos| between your tangents and the canonical ones {} (a typical angle of {}°, sign ignored) over the {defined} pixels {where_} ({range})",
         fmt_num(value),
         fmt_num(degrees(value))
     );
-    if let Some((mean, br, bc)) = worst {
+    if let Some((mean, br, bc)) = worst.filter(|(m, ..)| *m < 1.0) {
         summary.push_str(&format!(
             "; the worst {BLOCK}×{BLOCK} block, rows {br}–{}, columns {bc}–{}, has mean |cos| {} ({}°)",
             (br + BLOCK).min(h) - 1,
@@ -242,12 +310,77 @@ fn orientation(
             fmt_num(degrees(mean))
         ));
     }
-    summary.push_str(if value < 0.5 {
+    summary.push_str(if swapped > 0.99 && swapped > value + 0.01 {
+        ". Your x and y components are swapped (the field is transposed): with them exchanged your tangents agree. etf.npy[..., 0] is x (the column direction), etf.npy[..., 1] is y (the row direction, down)."
+    } else if value < 0.5 {
         ". Your field is closer to perpendicular than parallel: tangents are the gradient rotated by 90°, t = (−g_y, g_x) / ‖g‖, with x = column, y = row (down)."
+    } else if strong.is_some() && value < 0.999 {
+        ". Along strong edges the refined tangents should follow the edge: does each pass read only the previous pass's field (not tangents already updated in this pass), and is w_m = ½(1 + tanh(η(ĝ(y) − ĝ(x)))) larger for stronger neighbours y?"
     } else {
         "."
     });
     Ok(Measurement::new(value, summary))
+}
+
+/// Pearson r of `s` and `e` over the pixels where the tangent field `etf` is non-zero.
+fn fdog_correlation(
+    s: ArrayView2<'_, f64>,
+    e: ArrayView2<'_, f64>,
+    etf: ndarray::ArrayView3<'_, f64>,
+    range: &str,
+) -> Result<Measurement, String> {
+    let mut pairs = Vec::new();
+    let mut worst: Option<(f64, usize, usize)> = None;
+    for ((r, c), &ev) in e.indexed_iter() {
+        if length(&etf, r, c) == 0.0 {
+            continue;
+        }
+        let sv = s[[r, c]];
+        pairs.push((sv, ev));
+        let d = (sv - ev).abs();
+        if worst.is_none_or(|(w, ..)| d > w) {
+            worst = Some((d, r, c));
+        }
+    }
+    let flat = e.len() - pairs.len();
+    if pairs.len() < 2 {
+        return Ok(Measurement::new(
+            1.0,
+            format!("The canonical ETF is zero at every pixel (a flat photo): no FDoG response to compare, full marks ({range})."),
+        ));
+    }
+    let n = pairs.len() as f64;
+    let (ms, me) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (x, y) in &pairs {
+        sxy += (x - ms) * (y - me);
+        sxx += (x - ms) * (x - ms);
+        syy += (y - me) * (y - me);
+    }
+    if sxx == 0.0 || syy == 0.0 {
+        return Err(format!(
+            "fdog.npy is constant{} where the canonical ETF is defined, so its correlation with the canonical H is undefined: is your file all one value?",
+            if syy == 0.0 { " (the canonical H too)" } else { "" }
+        ));
+    }
+    let r = sxy / (sxx * syy).sqrt();
+    let mut summary = format!(
+        "correlation {} of your H with the canonical one, pixel by pixel over the {} pixels where the canonical ETF is defined ({flat} flat pixels left out: H there is a convention) ({range})",
+        fmt_num(r),
+        pairs.len()
+    );
+    if let Some((d, row, col)) = worst.filter(|(d, ..)| *d > 0.0) {
+        summary.push_str(&format!(
+            "; largest difference {} at row {row}, column {col}: expected {}, found {}",
+            fmt_num(d),
+            fmt_num(e[[row, col]]),
+            fmt_num(s[[row, col]])
+        ));
+    }
+    summary.push_str(if r < 0.0 { ". The sign is flipped." } else { "." });
+    Ok(Measurement::new(r, summary))
 }
 
 #[cfg(test)]
@@ -280,12 +413,26 @@ mod tests {
         // Opposite vectors agree (|cos| = 1); perpendicular ones score 0.
         let e = Array3::from_shape_fn((4, 4, 2), |(_, _, k)| if k == 0 { 1.0 } else { 0.0 });
         let flipped = e.mapv(|v| -v);
-        let m = orientation(flipped.view(), e.view(), &rubric_range()).unwrap();
+        let m = orientation(flipped.view(), e.view(), None, &rubric_range()).unwrap();
         assert_eq!(m.value, 1.0);
-        let rotated = Array3::from_shape_fn((4, 4, 2), |(_, _, k)| if k == 1 { 1.0 } else { 0.0 });
-        let m = orientation(rotated.view(), e.view(), &rubric_range()).unwrap();
-        assert_eq!(m.value, 0.0);
+        // A field turning from pixel to pixel: rotated by 90° it scores 0 and is not mistaken
+        // for a transposed one; transposed it is diagnosed as such.
+        let angle = |r: usize, c: usize| 0.37 * (4 * r + c) as f64;
+        let turning = Array3::from_shape_fn((4, 4, 2), |(r, c, k)| {
+            let a = angle(r, c);
+            if k == 0 { a.cos() } else { a.sin() }
+        });
+        let rotated = Array3::from_shape_fn((4, 4, 2), |(r, c, k)| {
+            let a = angle(r, c);
+            if k == 0 { -a.sin() } else { a.cos() }
+        });
+        let m = orientation(rotated.view(), turning.view(), None, &rubric_range()).unwrap();
+        assert!(m.value < 1e-12, "{}", m.summary);
         assert!(m.summary.contains("rotated by 90°"), "{}", m.summary);
+        let transposed = Array3::from_shape_fn((4, 4, 2), |(r, c, k)| turning[[r, c, 1 - k]]);
+        let m = orientation(transposed.view(), turning.view(), None, &rubric_range()).unwrap();
+        assert!(m.value < 0.9, "{}", m.summary);
+        assert!(m.summary.contains("components are swapped"), "{}", m.summary);
     }
 
     #[test]

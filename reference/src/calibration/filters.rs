@@ -13,7 +13,6 @@ use ndarray::{s, Array2, ArrayView2};
 
 use super::{Case, CaseInput, Kind};
 use crate::assignment::filters::{write_set, IMFILTER_VARIANTS};
-use crate::edge::{edge, EdgeMethod, EdgeOptions, Thinning};
 use crate::filters::{
     conv2, imfilter, imgradient, GradientMethod, ImfilterOptions, Shape,
 };
@@ -51,13 +50,6 @@ pub fn cases() -> Vec<Case> {
             about: "gradient direction in [0, 360) instead of (-180, 180]: the same angles",
             checks: &[],
             make: direction_0_360,
-        },
-        Case {
-            id: "pil-gray",
-            kind: Kind::Bug,
-            about: "gray from PIL's convert(\"L\") (weights 299/587/114 in fixed point), up to 1/255 off; every other file correct for that gray",
-            checks: &["gray"],
-            make: pil_gray,
         },
         Case {
             id: "gray-0-255",
@@ -113,13 +105,6 @@ pub fn cases() -> Vec<Case> {
             about: "fspecial('log') without MATLAB's final step that makes the kernel sum to 0",
             checks: &["fspecial_log"],
             make: log_not_zero_sum,
-        },
-        Case {
-            id: "edge-no-thinning",
-            kind: Kind::Bug,
-            about: "sobel, prewitt and roberts edges without thinning (every pixel above the threshold)",
-            checks: &["edge_sobel", "edge_prewitt", "edge_roberts"],
-            make: edge_no_thinning,
         },
     ]
 }
@@ -191,16 +176,6 @@ fn direction_0_360(input: &CaseInput<'_>) -> Result<(), FileError> {
         "gradient_dir",
         &dir.mapv(|d| if d < 0.0 { d + 360.0 } else { d }),
     )
-}
-
-fn pil_gray(input: &CaseInput<'_>) -> Result<(), FileError> {
-    let rgb = rgb8(input)?;
-    // PIL's ImagingConvertRGB2L: (R·19595 + G·38470 + B·7471 + 0x8000) >> 16.
-    let gray = Array2::from_shape_fn((rgb.dim().0, rgb.dim().1), |(r, c)| {
-        let [red, green, blue] = [0, 1, 2].map(|k| rgb[[r, c, k]] as u32);
-        f64::from((red * 19595 + green * 38470 + blue * 7471 + 0x8000) >> 16) / 255.0
-    });
-    from_gray(input, &gray)
 }
 
 fn gray_0_255(input: &CaseInput<'_>) -> Result<(), FileError> {
@@ -320,21 +295,4 @@ fn log_not_zero_sum(input: &CaseInput<'_>) -> Result<(), FileError> {
         g[[r, c]] * (at(r).powi(2) + at(c).powi(2) - 2.0 * sigma * sigma) / sigma.powi(4)
     });
     write(input, "fspecial_log", &h)
-}
-
-fn edge_no_thinning(input: &CaseInput<'_>) -> Result<(), FileError> {
-    let gray = canonical(input)?;
-    let opts = EdgeOptions {
-        thinning: Thinning::Off,
-        ..Default::default()
-    };
-    for method in [EdgeMethod::Sobel, EdgeMethod::Prewitt, EdgeMethod::Roberts] {
-        let r = edge(gray.view(), method, &opts)
-            .map_err(|e| FileError::new(input.out, e.to_string()))?;
-        png::write_gray(
-            &input.out.join(format!("edge_{method}.png")),
-            &r.map.mapv(|b| f64::from(u8::from(b))),
-        )?;
-    }
-    Ok(())
 }

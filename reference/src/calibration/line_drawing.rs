@@ -1,9 +1,335 @@
-//! Calibration cases of A3 coherent line drawing (Kang, Lee, Chui 2007): the legitimate variants a correct
-//! student may write and the typical bugs the grader must catch (see [`super`]).
+//! Calibration cases of A3 coherent line drawing (Kang, Lee, Chui 2007): the legitimate
+//! variants a correct student may write and the typical bugs the grader must catch (see
+//! [`super`]).
+//!
+//! Every case computes its ETF, its FDoG response H and its drawing from the photo with the
+//! reference's building blocks ([`edge_tangent_flow`], [`initial_etf`], [`fdog()`], [`threshold`]) and
+//! the manifest's parameters, changing only the rule under test; the refinement bugs use
+//! [`refine_with`], Eq. 1 written out plainly with that rule switched.
 
-use super::Case;
+use ndarray::{Array2, Array3};
+
+use super::{Case, CaseInput, Kind};
+use crate::filters::{fspecial, imfilter, Boundary, ImfilterOptions, Kernel};
+use crate::formats::{npy, png, FileError};
+use crate::line_drawing::{
+    edge_tangent_flow, fdog, initial_etf, threshold, EtfParams, FdogParams, LinesParams,
+    SIGMA_RATIO,
+};
 
 /// Every case, variants first.
 pub fn cases() -> Vec<Case> {
-    Vec::new()
+    vec![
+        Case {
+            id: "float64",
+            kind: Kind::Variant,
+            about: "etf.npy and fdog.npy saved as float64 (the reference saves float32)",
+            checks: &[],
+            make: float64,
+        },
+        Case {
+            id: "scale-255",
+            kind: Kind::Variant,
+            about: "gray on the 0..255 scale with the matching τ' = 1 + tanh(255 · atanh(τ − 1)): H is 255 times larger, the same lines",
+            checks: &[],
+            make: scale_255,
+        },
+        Case {
+            id: "clockwise-tangents",
+            kind: Kind::Variant,
+            about: "t⁰ = (g_y, −g_x): the gradient rotated clockwise, every tangent negated (tangents are sign-free)",
+            checks: &[],
+            make: clockwise_tangents,
+        },
+        Case {
+            id: "flat-h-max",
+            kind: Kind::Variant,
+            about: "H at flat pixels (zero tangent) set to the maximum of H, as a well-known re-implementation does; the lines are the same",
+            checks: &[],
+            make: flat_h_max,
+        },
+        Case {
+            id: "etf-in-place",
+            kind: Kind::Bug,
+            about: "each ETF pass refined in place, row by row (neighbours already updated in this pass are read)",
+            checks: &["etf_orientation"],
+            make: etf_in_place,
+        },
+        Case {
+            id: "tanh-sign-flipped",
+            kind: Kind::Bug,
+            about: "w_m = ½(1 + tanh(η(ĝ(x) − ĝ(y)))): weaker neighbours win",
+            checks: &["etf_orientation"],
+            make: tanh_sign_flipped,
+        },
+        Case {
+            id: "phi-omitted",
+            kind: Kind::Bug,
+            about: "Eq. 5's φ left out: opposite neighbours cancel instead of being flipped",
+            checks: &["etf_orientation"],
+            make: phi_omitted,
+        },
+        Case {
+            id: "gradient-not-rotated",
+            kind: Kind::Bug,
+            about: "the gradient direction written as the tangent (not rotated by 90°)",
+            checks: &["etf_orientation"],
+            make: gradient_not_rotated,
+        },
+        Case {
+            id: "xy-swapped",
+            kind: Kind::Bug,
+            about: "etf.npy with its x and y components swapped ([..., 0] = row direction)",
+            checks: &["etf_orientation"],
+            make: xy_swapped,
+        },
+        Case {
+            id: "etf-not-renormalised",
+            kind: Kind::Bug,
+            about: "the weighted sum of Eq. 1 not divided by k: tangents are not unit vectors",
+            checks: &["etf_unit"],
+            make: etf_not_renormalised,
+        },
+        Case {
+            id: "isotropic-dog",
+            kind: Kind::Bug,
+            about: "the DoG of Eq. 8 applied with 2-D Gaussians, neither across nor along the flow",
+            checks: &["fdog_correlation"],
+            make: isotropic_dog,
+        },
+        Case {
+            id: "threshold-sign",
+            kind: Kind::Bug,
+            about: "Eq. 10 on −H: lines on the bright side of every edge",
+            checks: &["lines_fmeasure", "lines_ssim"],
+            make: threshold_sign,
+        },
+    ]
+}
+
+/// The manifest's parameters (absent ones take the reference's defaults).
+fn params(input: &CaseInput<'_>) -> Result<LinesParams, FileError> {
+    toml::Value::Table(input.parameters.clone())
+        .try_into()
+        .map_err(|e| FileError::new(input.fixture, format!("parameters: {e}")))
+}
+
+/// Writes `etf.npy`, `fdog.npy` (float32, as the reference) and `lines.png`.
+fn write(
+    input: &CaseInput<'_>,
+    etf: &Array3<f64>,
+    response: &Array2<f64>,
+    lines: &Array2<f64>,
+) -> Result<(), FileError> {
+    npy::write_f32(&input.out.join("etf.npy"), &etf.mapv(|v| v as f32))?;
+    npy::write_f32(&input.out.join("fdog.npy"), &response.mapv(|v| v as f32))?;
+    png::write_gray(&input.out.join("lines.png"), lines)
+}
+
+/// The drawing of `gray` along `etf` with the manifest's FDoG parameters, written out.
+fn draw(input: &CaseInput<'_>, gray: &Array2<f64>, etf: &Array3<f64>) -> Result<(), FileError> {
+    let d = fdog(gray, etf, &params(input)?.fdog);
+    write(input, etf, &d.response, &d.lines)
+}
+
+fn float64(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    let d = fdog(&gray, &etf, &p.fdog);
+    npy::write_f64(&input.out.join("etf.npy"), &etf)?;
+    npy::write_f64(&input.out.join("fdog.npy"), &d.response)?;
+    png::write_gray(&input.out.join("lines.png"), &d.lines)
+}
+
+fn scale_255(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let mut p = params(input)?;
+    let gray = png::read_gray(input.photo)?.mapv(|v| v * 255.0);
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    // 1 + tanh(H') < τ' with H' = 255 H is 1 + tanh(H) < τ.
+    p.fdog.tau = 1.0 + (255.0 * (p.fdog.tau - 1.0).atanh()).tanh();
+    let d = fdog(&gray, &etf, &p.fdog);
+    write(input, &etf, &d.response, &d.lines)
+}
+
+fn clockwise_tangents(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf).mapv(|v| -v);
+    draw(input, &gray, &etf)
+}
+
+fn flat_h_max(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    let d = fdog(&gray, &etf, &p.fdog);
+    let max = d.response.iter().fold(f64::MIN, |m, &v| m.max(v));
+    let mut response = d.response;
+    for ((r, c), v) in response.indexed_iter_mut() {
+        if etf[[r, c, 0]] == 0.0 && etf[[r, c, 1]] == 0.0 {
+            *v = max;
+        }
+    }
+    let lines = threshold(&response, p.fdog.tau);
+    write(input, &etf, &response, &lines)
+}
+
+/// The rule of Eq. 1 a refinement bug changes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Rule {
+    /// Each pass reads the field it is writing (Gauss–Seidel, row by row).
+    InPlace,
+    /// w_m = ½(1 + tanh(η(ĝ(x) − ĝ(y)))).
+    TanhFlipped,
+    /// No φ: w = |t(x)·t(y)| w_m, opposite neighbours not flipped.
+    NoPhi,
+    /// No 1/k: the weighted sum as it is.
+    NoNormalisation,
+}
+
+/// `p.iterations` passes of Eq. 1 from [`initial_etf`], written out plainly (disk of radius
+/// r, w_m with tanh, w_d · φ = t(x)·t(y)), with `rule` changed.
+pub fn refine_with(gray: &Array2<f64>, p: &EtfParams, rule: Rule) -> Array3<f64> {
+    let (t0, g) = initial_etf(gray);
+    let (h, w) = g.dim();
+    let reach = p.radius.ceil() as isize;
+    let disk: Vec<(isize, isize)> = (-reach..=reach)
+        .flat_map(|dr| (-reach..=reach).map(move |dc| (dr, dc)))
+        .filter(|(dr, dc)| ((dr * dr + dc * dc) as f64) < p.radius * p.radius)
+        .collect();
+    let mut cur: Vec<[f64; 2]> = (0..h * w)
+        .map(|i| [t0[[i / w, i % w, 0]], t0[[i / w, i % w, 1]]])
+        .collect();
+    let gv: Vec<f64> = g.iter().copied().collect();
+    for _ in 0..p.iterations {
+        let mut next = cur.clone();
+        for r in 0..h {
+            for c in 0..w {
+                let i = r * w + c;
+                let source = if rule == Rule::InPlace { &next } else { &cur };
+                let [tx, ty] = source[i];
+                let (mut sx, mut sy) = (0.0, 0.0);
+                for &(dr, dc) in &disk {
+                    let (rr, cc) = (r as isize + dr, c as isize + dc);
+                    if rr < 0 || cc < 0 || rr >= h as isize || cc >= w as isize {
+                        continue;
+                    }
+                    let j = rr as usize * w + cc as usize;
+                    let [ux, uy] = source[j];
+                    let dot = tx * ux + ty * uy;
+                    let phi_wd = if rule == Rule::NoPhi { dot.abs() } else { dot };
+                    let dg = if rule == Rule::TanhFlipped {
+                        gv[i] - gv[j]
+                    } else {
+                        gv[j] - gv[i]
+                    };
+                    let weight = phi_wd * 0.5 * (1.0 + (p.eta * dg).tanh());
+                    sx += weight * ux;
+                    sy += weight * uy;
+                }
+                let n = if rule == Rule::NoNormalisation {
+                    1.0
+                } else {
+                    sx.hypot(sy)
+                };
+                next[i] = if n > 0.0 && (sx != 0.0 || sy != 0.0) {
+                    [sx / n, sy / n]
+                } else {
+                    [0.0, 0.0]
+                };
+            }
+        }
+        cur = next;
+    }
+    Array3::from_shape_fn((h, w, 2), |(r, c, k)| cur[r * w + c][k])
+}
+
+fn with_rule(input: &CaseInput<'_>, rule: Rule) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = refine_with(&gray, &p.etf, rule);
+    draw(input, &gray, &etf)
+}
+
+fn etf_in_place(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_rule(input, Rule::InPlace)
+}
+
+fn tanh_sign_flipped(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_rule(input, Rule::TanhFlipped)
+}
+
+fn phi_omitted(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_rule(input, Rule::NoPhi)
+}
+
+fn etf_not_renormalised(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_rule(input, Rule::NoNormalisation)
+}
+
+/// The reference's drawing with the field written to `etf.npy` replaced by `change(t)`.
+fn etf_file_changed(
+    input: &CaseInput<'_>,
+    change: impl Fn(&Array3<f64>) -> Array3<f64>,
+) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    let d = fdog(&gray, &etf, &p.fdog);
+    write(input, &change(&etf), &d.response, &d.lines)
+}
+
+fn gradient_not_rotated(input: &CaseInput<'_>) -> Result<(), FileError> {
+    // The gradient direction: the tangent turned back by 90°, (t_y, −t_x).
+    etf_file_changed(input, |t| {
+        Array3::from_shape_fn(t.dim(), |(r, c, k)| {
+            if k == 0 {
+                t[[r, c, 1]]
+            } else {
+                -t[[r, c, 0]]
+            }
+        })
+    })
+}
+
+fn xy_swapped(input: &CaseInput<'_>) -> Result<(), FileError> {
+    etf_file_changed(input, |t| {
+        Array3::from_shape_fn(t.dim(), |(r, c, k)| t[[r, c, 1 - k]])
+    })
+}
+
+fn isotropic_dog(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    let f = &p.fdog;
+    let blur = |sigma: f64| -> Result<Array2<f64>, FileError> {
+        let size = 2 * (3.0 * sigma).ceil() as usize + 1;
+        let k = fspecial(&Kernel::Gaussian {
+            hsize: (size, size),
+            sigma,
+        })
+        .map_err(|e| FileError::new(input.out, e.to_string()))?;
+        let opts = ImfilterOptions {
+            boundary: Boundary::Replicate,
+            ..Default::default()
+        };
+        Ok(imfilter(gray.view(), k.view(), &opts))
+    };
+    let h = &blur(f.sigma_c)? - &(blur(SIGMA_RATIO * f.sigma_c)? * f.rho);
+    write(input, &etf, &h, &threshold(&h, f.tau))
+}
+
+fn threshold_sign(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p: FdogParams = params(input)?.fdog;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &params(input)?.etf);
+    let d = fdog(&gray, &etf, &p);
+    write(
+        input,
+        &etf,
+        &d.response,
+        &threshold(&d.response.mapv(|v| -v), p.tau),
+    )
 }
