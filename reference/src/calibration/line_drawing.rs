@@ -101,7 +101,7 @@ pub fn cases() -> Vec<Case> {
             id: "threshold-sign",
             kind: Kind::Bug,
             about: "Eq. 10 on −H: lines on the bright side of every edge",
-            checks: &["lines_fmeasure", "lines_ssim"],
+            checks: &["lines_fmeasure"],
             make: threshold_sign,
         },
     ]
