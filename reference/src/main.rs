@@ -461,7 +461,7 @@ enum FilterTool {
     Conv2 {
         a: PathBuf,
         b: PathBuf,
-        #[arg(long, value_enum, default_value_t = ShapeArg::Full)]
+        #[arg(long, value_enum, ignore_case = true, default_value_t = ShapeArg::Full)]
         shape: ShapeArg,
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
@@ -471,11 +471,11 @@ enum FilterTool {
         a: PathBuf,
         h: PathBuf,
         /// zero | symmetric | replicate | circular | a number X.
-        #[arg(long, default_value = "zero", value_parser = parse_boundary)]
+        #[arg(long, default_value = "zero", value_parser = parse_boundary, allow_negative_numbers = true)]
         boundary: Boundary,
-        #[arg(long, value_enum, default_value_t = SizeArg::Same)]
+        #[arg(long, value_enum, ignore_case = true, default_value_t = SizeArg::Same)]
         size: SizeArg,
-        #[arg(long, value_enum, default_value_t = ModeArg::Corr)]
+        #[arg(long, value_enum, ignore_case = true, default_value_t = ModeArg::Corr)]
         mode: ModeArg,
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
@@ -492,7 +492,7 @@ enum FilterTool {
     /// imgradient(A, method): magnitude and direction (degrees).
     Imgradient {
         a: PathBuf,
-        #[arg(long, value_enum, default_value_t = GradientArg::Sobel)]
+        #[arg(long, value_enum, ignore_case = true, default_value_t = GradientArg::Sobel)]
         method: GradientArg,
         /// Magnitude output.
         #[arg(short = 'o', long = "output")]
@@ -508,9 +508,9 @@ enum FilterTool {
         #[arg(long, default_value = "sobel")]
         method: EdgeMethod,
         /// T, or LOW,HIGH for canny.
-        #[arg(long, value_parser = parse_threshold)]
+        #[arg(long, value_parser = parse_threshold, allow_negative_numbers = true)]
         threshold: Option<Threshold>,
-        #[arg(long)]
+        #[arg(long, allow_negative_numbers = true)]
         sigma: Option<f64>,
         #[arg(short = 'o', long = "output")]
         output: PathBuf,
@@ -542,8 +542,9 @@ enum GradientArg {
     Prewitt,
 }
 
+/// MATLAB's boundary option, ignoring case (`'Symmetric'` works in MATLAB too).
 fn parse_boundary(s: &str) -> Result<Boundary, String> {
-    match s {
+    match s.to_ascii_lowercase().as_str() {
         "zero" => Ok(Boundary::Zero),
         "symmetric" => Ok(Boundary::Symmetric),
         "replicate" => Ok(Boundary::Replicate),
@@ -743,16 +744,16 @@ struct KernelFlags {
     /// R or R,C.
     #[arg(long, value_parser = parse_hsize)]
     hsize: Option<(usize, usize)>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     sigma: Option<f64>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     radius: Option<f64>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     alpha: Option<f64>,
-    #[arg(long)]
+    #[arg(long, allow_negative_numbers = true)]
     len: Option<f64>,
-    /// Degrees, counter-clockwise.
-    #[arg(long)]
+    /// Degrees, counter-clockwise (negative: clockwise).
+    #[arg(long, allow_negative_numbers = true)]
     theta: Option<f64>,
 }
 
@@ -804,7 +805,7 @@ fn kernel_from_flags(name: &str, f: KernelFlags) -> Result<Kernel, String> {
     }
 }
 
-/// A matrix argument: a `.png` is read as gray (SPEC.md's convention), anything else as a
+/// A matrix argument: a `.png` is read as gray (MATLAB's `rgb2gray` of the 8-bit channels), anything else as a
 /// 2-D `.npy` array.
 fn read_matrix(path: &Path) -> Result<ndarray::Array2<f64>, formats::FileError> {
     let is_png = path

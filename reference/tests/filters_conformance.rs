@@ -329,3 +329,109 @@ fn imgradient_with_replicate_borders_matches_scipy() {
         }
     }
 }
+
+/// `npar-ref filters ...` with `args`, in a scratch folder: (exit code, stderr).
+fn npar_ref(args: &[&str], dir: &std::path::Path) -> (Option<i32>, String) {
+    let out = std::process::Command::new(env!("CARGO_BIN_EXE_npar-ref"))
+        .arg("filters")
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("npar-ref runs");
+    (
+        out.status.code(),
+        String::from_utf8_lossy(&out.stderr).into_owned(),
+    )
+}
+
+#[test]
+fn the_cli_takes_negative_numbers_and_matlab_option_case() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = Array2::from_shape_fn((5, 6), |(r, c)| (r * 6 + c) as f64 / 30.0);
+    let k = Array2::from_shape_fn((2, 3), |(r, c)| (r + 2 * c) as f64 - 2.0);
+    npar_ref::formats::npy::write_f64(&dir.path().join("a.npy"), &a).unwrap();
+    npar_ref::formats::npy::write_f64(&dir.path().join("k.npy"), &k).unwrap();
+    // --boundary -1 is the constant -1 (MATLAB's imfilter(A, K, -1)).
+    let (code, err) = npar_ref(
+        &[
+            "imfilter",
+            "a.npy",
+            "k.npy",
+            "--boundary",
+            "-1",
+            "-o",
+            "c.npy",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, Some(0), "{err}");
+    let got = npar_ref::formats::npy::read_f64_2d(&dir.path().join("c.npy")).unwrap();
+    let opts = ImfilterOptions {
+        boundary: Boundary::Constant(-1.0),
+        ..Default::default()
+    };
+    assert_eq!(got, imfilter(a.view(), k.view(), &opts));
+    // Option strings ignore case, as MATLAB's do.
+    for args in [
+        &[
+            "imfilter",
+            "a.npy",
+            "k.npy",
+            "--boundary",
+            "Symmetric",
+            "--size",
+            "Full",
+            "--mode",
+            "CONV",
+            "-o",
+            "d.npy",
+        ][..],
+        &["conv2", "a.npy", "k.npy", "--shape", "Same", "-o", "e.npy"][..],
+        &[
+            "fspecial", "motion", "--len", "5", "--theta", "-45", "-o", "m.npy",
+        ][..],
+    ] {
+        let (code, err) = npar_ref(args, dir.path());
+        assert_eq!(code, Some(0), "{args:?}: {err}");
+    }
+    let got = npar_ref::formats::npy::read_f64_2d(&dir.path().join("d.npy")).unwrap();
+    let opts = ImfilterOptions {
+        boundary: Boundary::Symmetric,
+        size: OutputSize::Full,
+        mode: FilterMode::Conv,
+    };
+    assert_eq!(got, imfilter(a.view(), k.view(), &opts));
+    let got = npar_ref::formats::npy::read_f64_2d(&dir.path().join("m.npy")).unwrap();
+    let motion = fspecial(&Kernel::Motion {
+        len: 5.0,
+        theta_deg: -45.0,
+    })
+    .unwrap();
+    assert_eq!(got, motion);
+}
+
+#[test]
+fn the_cli_names_thresholds_as_matlab_writes_them() {
+    let dir = tempfile::tempdir().unwrap();
+    let a = Array2::from_shape_fn((8, 8), |(r, c)| if c > r { 1.0 } else { 0.0 });
+    npar_ref::formats::npy::write_f64(&dir.path().join("a.npy"), &a).unwrap();
+    let (code, err) = npar_ref(
+        &[
+            "edge",
+            "a.npy",
+            "--method",
+            "canny",
+            "--threshold",
+            "0.7,0.2",
+            "-o",
+            "e.npy",
+        ],
+        dir.path(),
+    );
+    assert_eq!(code, Some(2), "{err}");
+    assert!(
+        err.contains("threshold [0.7 0.2] is invalid for canny"),
+        "{err}"
+    );
+    assert!(!err.contains("Pair"), "{err}");
+}

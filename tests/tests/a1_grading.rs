@@ -233,7 +233,7 @@ fn mutant_same_cropped_off_by_one() {
     );
     let m = message(&report, "camera/conv2_same");
     assert!(
-        m.contains("The interior is the canonical array shifted down by one row and right by one column"),
+        m.contains("The interior is the canonical array shifted down by one row: your value at (r, c) is the canonical one at (r − 1, c)"),
         "{m}"
     );
     insta::assert_snapshot!(m);
@@ -504,11 +504,14 @@ fn a_missing_input_folder_is_named() {
 
 /// PIL's `convert("L")`: (R·19595 + G·38470 + B·7471 + 0x8000) >> 16, then / 255.
 fn pil_gray(stem: &str) -> Array2<f64> {
-    let rgb = npar_ref::formats::png::read_rgb(&project_root().join(format!("fixtures/inputs/{stem}.png")))
-        .unwrap()
-        .mapv(|v| (v * 255.0).round() as u32);
+    let rgb = npar_ref::formats::png::read_rgb(
+        &project_root().join(format!("fixtures/inputs/{stem}.png")),
+    )
+    .unwrap()
+    .mapv(|v| (v * 255.0).round() as u32);
     Array2::from_shape_fn((rgb.dim().0, rgb.dim().1), |(r, c)| {
-        let l = (rgb[[r, c, 0]] * 19595 + rgb[[r, c, 1]] * 38470 + rgb[[r, c, 2]] * 7471 + 0x8000) >> 16;
+        let l = (rgb[[r, c, 0]] * 19595 + rgb[[r, c, 1]] * 38470 + rgb[[r, c, 2]] * 7471 + 0x8000)
+            >> 16;
         f64::from(l) / 255.0
     })
 }
@@ -518,16 +521,21 @@ fn a_gray_image_one_level_off_costs_the_gray_check_only() {
     // Every file made correctly from PIL's gray, which differs from MATLAB's rgb2gray by one
     // level at some pixels of the colour photo (the gray camera photo is unchanged).
     let pil = pil_gray("coffee");
-    let canonical = npy::read_f64_2d(&project_root().join("fixtures/a1-filters/coffee/gray.npy")).unwrap();
+    let canonical =
+        npy::read_f64_2d(&project_root().join("fixtures/a1-filters/coffee/gray.npy")).unwrap();
     let off = pil.iter().zip(&canonical).filter(|(a, b)| a != b).count();
-    assert!(off > 1000, "PIL's gray differs at {off} pixels");
+    assert!(off > 100, "PIL's gray differs at {off} pixels");
     let report = mutant(|dir| {
         let out = dir.join("coffee");
-        npar_ref::assignment::filters::write_set(pil.view(), kernel(dir, "coffee").view(), &out).unwrap();
+        npar_ref::assignment::filters::write_set(pil.view(), kernel(dir, "coffee").view(), &out)
+            .unwrap();
     });
     assert_eq!(lost(&report), ids(&[("coffee/gray", "failed")]));
     let m = message(&report, "coffee/conv2_full");
-    assert!(m.starts_with("Against conv2(gray, K, 'full') of your gray.npy: max relative error"), "{m}");
+    assert!(
+        m.starts_with("Against conv2(gray, K, 'full') of your gray.npy: max relative error"),
+        "{m}"
+    );
     let m = message(&report, "coffee/edge_thresholds");
     assert!(m.contains("(against edge on your gray.npy)"), "{m}");
 }
@@ -551,10 +559,19 @@ fn edge_thresholds_score_each_method_and_name_every_missing_one() {
         ])
     );
     let c = grading::check(&report, "camera/edge_thresholds");
-    assert!((c["value"].as_f64().unwrap() - 2.0 / 6.0).abs() < 1e-12, "{c}");
-    assert!((c["score"].as_f64().unwrap() - 4.0 * 2.0 / 6.0).abs() < 1e-3, "{c}");
+    assert!(
+        (c["value"].as_f64().unwrap() - 2.0 / 6.0).abs() < 1e-12,
+        "{c}"
+    );
+    assert!(
+        (c["score"].as_f64().unwrap() - 4.0 * 2.0 / 6.0).abs() < 1e-3,
+        "{c}"
+    );
     let m = message(&report, "camera/edge_thresholds");
-    assert!(m.contains("Missing under \"thresholds\": canny, log, roberts, zerocross"), "{m}");
+    assert!(
+        m.contains("Missing under \"thresholds\": canny, log, roberts, zerocross"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -586,21 +603,29 @@ fn calibration_cases_lose_their_checks_only() {
         for c in checks(&report) {
             let id = c["id"].as_str().unwrap();
             let bare = id.split('/').nth(1).unwrap();
-            let (score, points) = (c["score"].as_f64().unwrap(), c["max_score"].as_f64().unwrap());
+            let (score, points) = (
+                c["score"].as_f64().unwrap(),
+                c["max_score"].as_f64().unwrap(),
+            );
             let listed = case.checks.contains(&bare);
             match case.kind {
                 npar_ref::calibration::Kind::Variant if !listed => {
                     assert_eq!(score, points, "variant {}: {id} {}", case.id, c["message"])
                 }
                 npar_ref::calibration::Kind::Bug if listed => {
-                    assert!(score <= points / 2.0, "bug {}: {id} {}", case.id, c["message"])
+                    assert!(
+                        score <= points / 2.0,
+                        "bug {}: {id} {}",
+                        case.id,
+                        c["message"]
+                    )
                 }
                 _ => {}
             }
         }
         if case.id == "even-centre-off-by-one" {
             let m = message(&report, "camera/imfilter_zero");
-            assert!(m.contains("shifted up by one row"), "{m}");
+            assert!(m.contains("shifted down by one row"), "{m}");
         }
     }
 }

@@ -262,3 +262,124 @@ fn bad_files_are_errors_on_their_checks_only() {
     assert!(message(&report, "camera/lines_ssim").contains("lines.png"));
     assert_eq!(report["score"], 100.0, "astronaut still scores");
 }
+
+/// Grades every input's submission written by the calibration case `id`.
+fn case_report(id: &str) -> (npar_ref::calibration::Case, Value) {
+    let case = npar_ref::calibration::line_drawing::cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap_or_else(|| panic!("no case {id}"));
+    let manifest = npar_ref::assignment::Manifest::load(
+        &npar_ref::assignment::ProjectRoot::new(project_root()),
+        npar_ref::assignment::Assignment::Lines,
+    )
+    .unwrap();
+    let sub = tempfile::tempdir().unwrap();
+    for stem in INPUTS {
+        let out = sub.path().join(stem);
+        std::fs::create_dir_all(&out).unwrap();
+        let photo = project_root().join(format!("fixtures/inputs/{stem}.png"));
+        let fixture = project_root().join(format!("fixtures/a3-lines/{stem}"));
+        (case.make)(&npar_ref::calibration::CaseInput {
+            photo: &photo,
+            fixture: &fixture,
+            parameters: &manifest.parameters,
+            out: &out,
+        })
+        .unwrap();
+    }
+    (case, grade_json("a3", sub.path()))
+}
+
+#[test]
+fn calibration_cases_lose_their_checks_only() {
+    // On both fixture photos: a variant keeps every check it does not list; a bug loses at
+    // least half of each check it lists.
+    for case in npar_ref::calibration::line_drawing::cases() {
+        let (_, report) = case_report(case.id);
+        for c in npar_tests::grading::checks(&report) {
+            let id = c["id"].as_str().unwrap();
+            let bare = id.split('/').nth(1).unwrap();
+            let (score, points) = (
+                c["score"].as_f64().unwrap(),
+                c["max_score"].as_f64().unwrap(),
+            );
+            let listed = case.checks.contains(&bare);
+            match case.kind {
+                npar_ref::calibration::Kind::Variant if !listed => {
+                    assert_eq!(score, points, "variant {}: {id} {}", case.id, c["message"])
+                }
+                npar_ref::calibration::Kind::Bug if listed => {
+                    assert!(
+                        score <= points / 2.0,
+                        "bug {}: {id} {}",
+                        case.id,
+                        c["message"]
+                    )
+                }
+                _ => {}
+            }
+        }
+    }
+}
+
+#[test]
+fn refinement_bugs_are_caught_along_strong_edges() {
+    // In place (Gauss–Seidel) and w_m's sign flipped: above 0.98 over all pixels (the old
+    // check's full marks), below 0.9995 where ĝ > 0.1.
+    for id in ["etf-in-place", "tanh-sign-flipped"] {
+        let (_, report) = case_report(id);
+        for stem in INPUTS {
+            let c = check(&report, &format!("{stem}/etf_orientation"));
+            let v = c["value"].as_f64().unwrap();
+            assert!(v < 0.9995, "{id} {stem}: {v}");
+            let m = c["message"].as_str().unwrap();
+            assert!(m.contains("ĝ > 0.1"), "{m}");
+            assert!(m.contains("previous pass's field"), "{m}");
+        }
+    }
+}
+
+#[test]
+fn a_transposed_field_is_named() {
+    let (_, report) = case_report("xy-swapped");
+    let m = message(&report, "camera/etf_orientation");
+    assert!(m.contains("x and y components are swapped"), "{m}");
+    assert_eq!(status(&report, "camera/etf_orientation"), "failed");
+}
+
+#[test]
+fn h_at_flat_pixels_is_not_graded() {
+    // Setting H to its maximum where the tangent is zero keeps full marks; the message says
+    // how many flat pixels were left out.
+    let (_, report) = case_report("flat-h-max");
+    assert_eq!(report["score"], report["max_score"], "{:?}", lost(&report));
+    let m = message(&report, "camera/fdog_correlation");
+    assert!(m.contains("flat pixels left out"), "{m}");
+}
+
+#[test]
+fn a_soft_drawing_and_extra_lines_are_explained() {
+    let report = mutant(|dir, _| {
+        let h = npy::read_f64_2d(&dir.join("fdog.npy")).unwrap();
+        // 1 + tanh(H) as a gray level instead of Eq. 10's binary H̃.
+        png::write_gray(
+            &dir.join("lines.png"),
+            &h.mapv(|v| (1.0 + v.tanh()).min(1.0)),
+        )
+        .unwrap();
+    });
+    let m = message(&report, "camera/lines_fmeasure");
+    assert!(m.contains("Your lines.png is not binary"), "{m}");
+    let report = mutant(|dir, _| {
+        let h = npy::read_f64_2d(&dir.join("fdog.npy")).unwrap();
+        // τ = 0.9999 instead of 0.99: weak edges drawn too, many more black pixels.
+        png::write_gray(&dir.join("lines.png"), &threshold(&h, 0.9999)).unwrap();
+    });
+    let m = message(&report, "camera/lines_fmeasure");
+    assert!(
+        m.contains("lines where the canonical drawing has none"),
+        "{m}"
+    );
+    assert!(m.contains("τ = 0.99 for gray in [0, 1]"), "{m}");
+}

@@ -333,11 +333,24 @@ fn where_it_differs(s: ArrayView2<'_, f64>, e: ArrayView2<'_, f64>, scale: f64) 
             ". Pixels more than {BORDER} px from the border match; only the border differs: look at the boundary rule."
         );
     }
-    for (dr, dc) in [(-1, 0), (1, 0), (0, -1), (0, 1), (-1, -1), (-1, 1), (1, -1), (1, 1)] {
+    for (dr, dc) in [
+        (-1, 0),
+        (1, 0),
+        (0, -1),
+        (0, 1),
+        (-1, -1),
+        (-1, 1),
+        (1, -1),
+        (1, 1),
+    ] {
         if interior(dr, dc) <= EQUAL {
             let mut moves = Vec::new();
             if dr != 0 {
-                moves.push(if dr > 0 { "up by one row" } else { "down by one row" });
+                moves.push(if dr > 0 {
+                    "up by one row"
+                } else {
+                    "down by one row"
+                });
             }
             if dc != 0 {
                 moves.push(if dc > 0 {
@@ -346,13 +359,16 @@ fn where_it_differs(s: ArrayView2<'_, f64>, e: ArrayView2<'_, f64>, scale: f64) 
                     "right by one column"
                 });
             }
+            let at = |name: &str, d: isize| match d {
+                0 => name.to_string(),
+                d if d < 0 => format!("{name} − {}", d.unsigned_abs()),
+                d => format!("{name} + {d}"),
+            };
             return format!(
-                ". The interior is the canonical array shifted {}: your value at (r, c) is the canonical one at (r {} {}, c {} {}). The kernel centre or the crop start is off by one: MATLAB's centre of a p-tap kernel is floor((p + 1) / 2) (1-based), (p − 1) // 2 0-based, e.g. row 1 of a 4-row kernel.",
+                ". The interior is the canonical array shifted {}: your value at (r, c) is the canonical one at ({}, {}). The kernel centre or the crop start is off by one: MATLAB's centre of a p-tap kernel is floor((p + 1) / 2) (1-based), (p − 1) // 2 0-based, e.g. row 1 of a 4-row kernel.",
                 moves.join(" and "),
-                if dr < 0 { '−' } else { '+' },
-                dr.unsigned_abs(),
-                if dc < 0 { '−' } else { '+' },
-                dc.unsigned_abs(),
+                at("r", dr),
+                at("c", dc),
             );
         }
     }
@@ -564,6 +580,28 @@ mod tests {
         assert!(
             m.summary
                 .contains("The interior differs too (relative error 0.5)"),
+            "{}",
+            m.summary
+        );
+    }
+
+    #[test]
+    fn a_passing_array_gets_no_diagnosis_and_a_shifted_one_is_named() {
+        // 3e-16 off in the border only: passes, so nothing is said about boundary rules.
+        let e = Array2::from_shape_fn((12, 12), |(r, c)| (r * 12 + c) as f64).into_dyn();
+        let mut s = e.clone();
+        s[[0, 0]] += 3e-14;
+        let m = relative_error(&s.view(), &e.view(), "r", 1e-6).unwrap();
+        assert!(m.value < 1e-15, "{}", m.summary);
+        assert!(!m.summary.contains("border"), "{}", m.summary);
+        // The interior one row down: s(r, c) = e(r − 1, c).
+        let e = Array2::from_shape_fn((12, 12), |(r, c)| ((r * 7 + c * 3) % 11) as f64);
+        let s = Array2::from_shape_fn((12, 12), |(r, c)| e[[r.saturating_sub(1), c]]);
+        let m = relative_error(&s.into_dyn().view(), &e.into_dyn().view(), "r", 1e-6).unwrap();
+        assert!(
+            m.summary.contains(
+                "shifted down by one row: your value at (r, c) is the canonical one at (r − 1, c)"
+            ),
             "{}",
             m.summary
         );

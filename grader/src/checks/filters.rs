@@ -73,7 +73,11 @@ pub fn measure(
             let op = Operation::parse(spec)?;
             let kernel = if op.needs_kernel() {
                 let k = files.expected("kernel.npy")?;
-                Some(image(&k).map_err(|e| format!("fixture kernel.npy: {e}"))?.to_owned())
+                Some(
+                    image(&k)
+                        .map_err(|e| format!("fixture kernel.npy: {e}"))?
+                        .to_owned(),
+                )
             } else {
                 None
             };
@@ -512,7 +516,12 @@ mod tests {
     fn the_better_expectation_is_named() {
         let canonical = Measurement::new(1e-2, "c");
         let own = Measurement::new(1e-15, "o");
-        let m = better(canonical.clone(), own.clone(), false, "conv2 of your gray.npy");
+        let m = better(
+            canonical.clone(),
+            own.clone(),
+            false,
+            "conv2 of your gray.npy",
+        );
         assert_eq!(m.value, 1e-15);
         assert_eq!(m.summary, "Against conv2 of your gray.npy: o");
         let m = better(own, canonical, false, "x");

@@ -251,9 +251,8 @@ fn orientation(
     range: &str,
 ) -> Result<Measurement, String> {
     let (h, w, _) = e.dim();
-    let selected = |r: usize, c: usize| {
-        length(&e, r, c) > 0.0 && strong.is_none_or(|(g, t)| g[[r, c]] > t)
-    };
+    let selected =
+        |r: usize, c: usize| length(&e, r, c) > 0.0 && strong.is_none_or(|(g, t)| g[[r, c]] > t);
     let (mut total, mut swapped, mut defined) = (0.0, 0.0, 0usize);
     let mut worst: Option<(f64, usize, usize)> = None;
     for br in (0..h).step_by(BLOCK) {
@@ -271,7 +270,11 @@ fn orientation(
             total += sum;
             defined += n;
             // Blocks with few compared pixels say little about where the field goes wrong.
-            let enough = if strong.is_some() { 8 } else { BLOCK * BLOCK / 4 };
+            let enough = if strong.is_some() {
+                8
+            } else {
+                BLOCK * BLOCK / 4
+            };
             if n >= enough {
                 let mean = sum / n as f64;
                 if worst.is_none_or(|(m, ..)| mean < m) {
@@ -379,7 +382,11 @@ fn fdog_correlation(
             fmt_num(s[[row, col]])
         ));
     }
-    summary.push_str(if r < 0.0 { ". The sign is flipped." } else { "." });
+    summary.push_str(if r < 0.0 {
+        ". The sign is flipped."
+    } else {
+        "."
+    });
     Ok(Measurement::new(r, summary))
 }
 
@@ -420,11 +427,19 @@ mod tests {
         let angle = |r: usize, c: usize| 0.37 * (4 * r + c) as f64;
         let turning = Array3::from_shape_fn((4, 4, 2), |(r, c, k)| {
             let a = angle(r, c);
-            if k == 0 { a.cos() } else { a.sin() }
+            if k == 0 {
+                a.cos()
+            } else {
+                a.sin()
+            }
         });
         let rotated = Array3::from_shape_fn((4, 4, 2), |(r, c, k)| {
             let a = angle(r, c);
-            if k == 0 { -a.sin() } else { a.cos() }
+            if k == 0 {
+                -a.sin()
+            } else {
+                a.cos()
+            }
         });
         let m = orientation(rotated.view(), turning.view(), None, &rubric_range()).unwrap();
         assert!(m.value < 1e-12, "{}", m.summary);
@@ -432,7 +447,11 @@ mod tests {
         let transposed = Array3::from_shape_fn((4, 4, 2), |(r, c, k)| turning[[r, c, 1 - k]]);
         let m = orientation(transposed.view(), turning.view(), None, &rubric_range()).unwrap();
         assert!(m.value < 0.9, "{}", m.summary);
-        assert!(m.summary.contains("components are swapped"), "{}", m.summary);
+        assert!(
+            m.summary.contains("components are swapped"),
+            "{}",
+            m.summary
+        );
     }
 
     #[test]

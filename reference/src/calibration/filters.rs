@@ -13,10 +13,8 @@ use ndarray::{s, Array2, ArrayView2};
 
 use super::{Case, CaseInput, Kind};
 use crate::assignment::filters::{write_set, IMFILTER_VARIANTS};
-use crate::filters::{
-    conv2, imfilter, imgradient, GradientMethod, ImfilterOptions, Shape,
-};
-use crate::filters::{FilterMode, OutputSize};
+use crate::filters::{conv2, imfilter, imgradient, GradientMethod, ImfilterOptions, Shape};
+use crate::filters::{Boundary, FilterMode, OutputSize};
 use crate::formats::png::GRAY_WEIGHTS;
 use crate::formats::{npy, png, FileError};
 
@@ -86,6 +84,20 @@ pub fn cases() -> Vec<Case> {
             make: symmetric_as_reflect,
         },
         Case {
+            id: "full-with-zero-padding",
+            kind: Kind::Bug,
+            about: "imfilter(I, K, 'replicate', 'full') padded with zeros (conv2-style) instead of the boundary rule",
+            checks: &["imfilter_full"],
+            make: full_with_zero_padding,
+        },
+        Case {
+            id: "gradient-kernels-scaled",
+            kind: Kind::Bug,
+            about: "imgradient with the Sobel kernels divided by 8 (edge's scaling, not imgradient's)",
+            checks: &["gradient_mag"],
+            make: gradient_kernels_scaled,
+        },
+        Case {
             id: "direction-radians",
             kind: Kind::Bug,
             about: "gradient direction in radians",
@@ -134,7 +146,9 @@ fn write(input: &CaseInput<'_>, stem: &str, a: &Array2<f64>) -> Result<(), FileE
 fn all_float32(out: &Path) -> Result<(), FileError> {
     let entries = std::fs::read_dir(out).map_err(|e| FileError::new(out, e.to_string()))?;
     for entry in entries {
-        let path = entry.map_err(|e| FileError::new(out, e.to_string()))?.path();
+        let path = entry
+            .map_err(|e| FileError::new(out, e.to_string()))?
+            .path();
         let is_npy = path.extension().is_some_and(|x| x == "npy");
         if is_npy && path.file_name().is_some_and(|n| n != "kernel.npy") {
             let a = npy::read_f64_2d(&path)?;
@@ -163,7 +177,10 @@ fn float32_pipeline(input: &CaseInput<'_>) -> Result<(), FileError> {
 fn gray_unrounded(input: &CaseInput<'_>) -> Result<(), FileError> {
     let rgb = rgb8(input)?;
     let gray = Array2::from_shape_fn((rgb.dim().0, rgb.dim().1), |(r, c)| {
-        (0..3).map(|k| GRAY_WEIGHTS[k] * rgb[[r, c, k]]).sum::<f64>() / 255.0
+        (0..3)
+            .map(|k| GRAY_WEIGHTS[k] * rgb[[r, c, k]])
+            .sum::<f64>()
+            / 255.0
     });
     from_gray(input, &gray)
 }
@@ -295,4 +312,24 @@ fn log_not_zero_sum(input: &CaseInput<'_>) -> Result<(), FileError> {
         g[[r, c]] * (at(r).powi(2) + at(c).powi(2) - 2.0 * sigma * sigma) / sigma.powi(4)
     });
     write(input, "fspecial_log", &h)
+}
+
+fn full_with_zero_padding(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let opts = ImfilterOptions {
+        boundary: Boundary::Zero,
+        size: OutputSize::Full,
+        mode: FilterMode::Corr,
+    };
+    write(
+        input,
+        "imfilter_full",
+        &imfilter(gray.view(), kernel(input)?.view(), &opts),
+    )
+}
+
+fn gradient_kernels_scaled(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let (mag, _) = imgradient(gray.view(), GradientMethod::Sobel);
+    write(input, "gradient_mag", &mag.mapv(|m| m / 8.0))
 }

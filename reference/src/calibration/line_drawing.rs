@@ -283,13 +283,16 @@ fn etf_file_changed(
 fn gradient_not_rotated(input: &CaseInput<'_>) -> Result<(), FileError> {
     // The gradient direction: the tangent turned back by 90°, (t_y, −t_x).
     etf_file_changed(input, |t| {
-        Array3::from_shape_fn(t.dim(), |(r, c, k)| {
-            if k == 0 {
-                t[[r, c, 1]]
-            } else {
-                -t[[r, c, 0]]
-            }
-        })
+        Array3::from_shape_fn(
+            t.dim(),
+            |(r, c, k)| {
+                if k == 0 {
+                    t[[r, c, 1]]
+                } else {
+                    -t[[r, c, 0]]
+                }
+            },
+        )
     })
 }
 

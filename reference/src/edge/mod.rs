@@ -168,6 +168,16 @@ pub enum Threshold {
     Pair(f64, f64),
 }
 
+impl fmt::Display for Threshold {
+    /// As MATLAB writes it: `0.2`, or `[0.2 0.7]` for canny's pair.
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Threshold::Single(t) => write!(f, "{t}"),
+            Threshold::Pair(lo, hi) => write!(f, "[{lo} {hi}]"),
+        }
+    }
+}
+
 /// Options of [`edge`]; `Default` gives MATLAB's defaults.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct EdgeOptions {
@@ -212,7 +222,7 @@ pub enum EdgeError {
         value: f64,
     },
     /// The threshold is of the wrong kind or out of range for the method.
-    #[error("edge: threshold {threshold:?} is invalid for {method}: {problem}")]
+    #[error("edge: threshold {threshold} is invalid for {method}: {problem}")]
     InvalidThreshold {
         /// The method.
         method: EdgeMethod,
