@@ -14,6 +14,17 @@
 //! | `tour_permutation` | (missing + repeated + out-of-range indices) / N | lower |
 //! | `tour_length_ratio` | student's closed tour length / the reference tour's through the student's points | lower |
 
+//! | `longer_side` | fraction of the rebuilt tree's splits that cut across the shorter side (or whose two halves are not consecutive) | lower |
+//! | `halftone_tone` | Pearson r of the ink of 8×8 blocks of a style with the photo's density (neutral on a uniform photo) | higher |
+//! | `own_drawing` | Pearson r, after a blur of `sigma` px, of a line style with the grader's drawing of the student's own regions or tour | higher |
+//!
+//! Every file's size is checked against the photo's parameters before any work: at most
+//! [`COUNT_LIMIT`] × 2^depth regions, points or tour entries, so a check costs what the photo
+//! costs, never what the file costs.
+
+mod drawing;
+mod splits;
+
 use std::rc::Rc;
 
 use ndarray::{ArrayView2, ArrayViewD, Ix2};
@@ -24,6 +35,7 @@ use super::{describe_range, fmt_num, image, images, numeric, Files, Measurement}
 use crate::metrics;
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
+use drawing::Style;
 
 super::metric_family! {
     /// Structural checks of a halftone submission.
@@ -32,6 +44,8 @@ super::metric_family! {
         RegionTiling = "region_tiling", lower;
         /// There are 2^depth regions.
         RegionCount = "region_count", lower;
+        /// Every split is across the longer side.
+        LongerSide = "longer_side", lower;
         /// The regions hold equal ink.
         DensityCv = "density_cv", lower;
         /// `points.npy` holds the region centres.
@@ -42,15 +56,31 @@ super::metric_family! {
         TourPermutation = "tour_permutation", lower;
         /// The tour is short: its length against the canonical tour's.
         TourLengthRatio = "tour_length_ratio", lower;
+        /// A style's ink follows the photo's density.
+        Tone = "halftone_tone", higher;
+        /// A line style shows the student's own regions or tour.
+        OwnDrawing = "own_drawing", higher;
     }
 }
 
+/// At most this many times 2^depth regions, points or tour entries are read: a correct file
+/// has exactly 2^depth, and the grader's work is linear in the count (a solved tour
+/// through 4 × 4,096 points takes about a second).
+pub const COUNT_LIMIT: usize = 4;
 /// Overlaps are looked for in square buckets of this many px.
 const BUCKET: f64 = 16.0;
 /// Overlap tests beyond this many stop the search (an adversarial file of huge regions).
 const MAX_PAIR_TESTS: usize = 20_000_000;
+/// The tiling value of a file whose overlaps could not all be counted.
+const UNMEASURED: f64 = 1e6;
 /// Lengths below this are rounding noise.
 const EPS: f64 = 1e-9;
+/// Points closer than this to their region's pixel-rounded centre are pixel-rounded centres:
+/// half the diagonal of a pixel.
+const PIXEL_ROUNDING: f64 = std::f64::consts::FRAC_1_SQRT_2 + 1e-6;
+/// A photo whose 8×8 blocks' density varies by less than this standard deviation is uniform:
+/// the tone of a style cannot be measured on it.
+const UNIFORM_STD: f64 = 0.01;
 
 /// Measures one halftone check.
 pub fn measure(
@@ -64,13 +94,14 @@ pub fn measure(
     let (h, w) = gray.dim();
     match metric {
         Metric::RegionTiling => {
-            let regions = rows::<4>(&files.submitted("regions.npy")?, "regions.npy")?;
-            Ok(tiling(&regions, w, h, &range))
+            let depth = fixture_depth(files)?;
+            let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
+            Ok(tiling(&regions, w, h, depth, &range))
         }
         Metric::RegionCount => {
-            let regions = files.submitted("regions.npy")?;
-            let n = regions.shape()[0];
             let depth = fixture_depth(files)?;
+            let regions = sized(files, "regions.npy", depth)?;
+            let n = regions.shape()[0];
             let want = 2f64.powi(depth as i32);
             let value = (n as f64 - want).abs() / want;
             let mut summary =
@@ -84,70 +115,92 @@ pub fn measure(
             }
             Ok(Measurement::new(value, summary))
         }
+        Metric::LongerSide => {
+            let depth = fixture_depth(files)?;
+            let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
+            Ok(longer_side(&regions, &range))
+        }
         Metric::DensityCv => {
-            let regions = rows::<4>(&files.submitted("regions.npy")?, "regions.npy")?;
+            let depth = fixture_depth(files)?;
+            let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
             Ok(density_cv(&regions, gray, &range))
         }
         Metric::PointsAtCentres => {
-            let regions = rows::<4>(&files.submitted("regions.npy")?, "regions.npy")?;
-            let points = rows::<2>(&files.submitted("points.npy")?, "points.npy")?;
+            let depth = fixture_depth(files)?;
+            let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
+            let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
             points_at_centres(&points, &regions, &range)
         }
         Metric::DotsAtPoints => {
-            let points = rows::<2>(&files.submitted("points.npy")?, "points.npy")?;
+            let depth = fixture_depth(files)?;
+            let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
             let dots = files.submitted(&spec.file)?;
-            let dots = image(&dots)?;
-            if dots.dim() != (h, w) {
-                return Err(format!(
-                    "{} is {}×{}, the input is {w}×{h}",
-                    spec.file,
-                    dots.ncols(),
-                    dots.nrows()
-                ));
-            }
+            let dots = same_size(image(&dots)?, &spec.file, w, h)?;
             let radius = fixture_parameter(files, "dot_radius")?;
             let xy: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1])).collect();
             let drawn = render::render_dots(&xy, radius, w, h)?;
-            let blur = |a| metrics::gaussian_blur(a, spec.sigma).map_err(|e| e.to_string());
-            let (a, b) = (blur(dots)?, blur(drawn.view())?);
-            let map = metrics::ssim_map(a.view(), b.view(), 1.0).map_err(|e| e.to_string())?;
+            let r = drawing::correlation(dots, drawn.view(), spec.sigma)?;
             Ok(Measurement {
-                value: map.mean,
+                value: r,
                 summary: format!(
-                    "SSIM {:.4} (after a blur of σ = {} px) between {} and disks of radius {radius} px drawn by the grader at the {} points of points.npy ({range}); the expected image shows where your points say the dots are.",
-                    map.mean,
-                    spec.sigma,
+                    "the ink of {} correlates at r = {:.4} (both blurred by σ = {} px) with disks the grader draws at the {} points of points.npy ({range}); this measures where the dots are, not their size or shape (the expected image shows where your points say the dots are){}.",
                     spec.file,
-                    xy.len()
+                    r,
+                    spec.sigma,
+                    xy.len(),
+                    if r < spec.threshold.full_at {
+                        ": draw one dot at every (x, y) = (column, row) of points.npy"
+                    } else {
+                        ""
+                    }
                 ),
-                images: Some(images(drawn.view(), dots, map.map.view())),
+                images: Some(images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())),
             })
         }
         Metric::TourPermutation => {
-            let tour = files.submitted(&spec.file)?;
-            let n = files.submitted("points.npy")?.shape()[0];
-            let (value, problem) = permutation_error(&numeric(&tour)?, n);
+            let depth = fixture_depth(files)?;
+            let tour = sized(files, &spec.file, depth)?;
+            let n = sized(files, "points.npy", depth)?.shape()[0];
+            let tour = numeric(&tour)?;
+            let (value, problem) = permutation_error(&tour, n);
             let summary = match problem {
                 None => format!(
                     "{} is a permutation of the {n} point indices ({range}).",
                     spec.file
                 ),
-                Some(p) => format!(
-                    "{} is not a permutation of 0..{n}: {p} ({range}).",
-                    spec.file
-                ),
+                Some(p) => {
+                    let mut s = format!(
+                        "{} is not a permutation of 0..{}: {p} ({range})",
+                        spec.file,
+                        n.saturating_sub(1)
+                    );
+                    if one_based(&tour, n) {
+                        s.push_str(
+                            ". It is a permutation of 1..N: 1-based indices? Point i of points.npy is index i − 1... store 0-based indices (points.npy row 0 is index 0)",
+                        );
+                    }
+                    s.push('.');
+                    s
+                }
             };
             Ok(Measurement::new(value, summary))
         }
         Metric::TourLengthRatio => {
-            let points = rows::<2>(&files.submitted("points.npy")?, "points.npy")?;
-            let tour = files.submitted(&spec.file)?;
-            let tour = indices(&numeric(&tour)?, points.len()).map_err(|p| {
-                format!(
-                    "{}: {p}; the length of a tour that is not a permutation is not measured",
-                    spec.file
-                )
-            })?;
+            let depth = fixture_depth(files)?;
+            let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
+            let tour = sized(files, &spec.file, depth)?;
+            let tour = numeric(&tour)?;
+            let based = one_based(&tour, points.len());
+            let tour = if based {
+                tour.iter().map(|&v| v as usize - 1).collect()
+            } else {
+                indices(&tour, points.len()).map_err(|p| {
+                    format!(
+                        "{}: {p}; the length of a tour that is not a permutation is not measured",
+                        spec.file
+                    )
+                })?
+            };
             // The reference tour on the student's own points: the canonical tour when the
             // points are the canonical ones, else the reference solver's tour of them.
             let canonical_points = rows::<2>(&files.expected("points.npy")?, "points.npy")?;
@@ -167,13 +220,202 @@ pub fn measure(
                 fmt_num(value),
                 fmt_num(reference)
             );
+            if based {
+                summary.push_str(
+                    "; measured with your indices minus 1 (they are 1-based, see tour_permutation)",
+                );
+            }
             if value > spec.threshold.full_at {
                 summary.push_str(". Improve the tour with 2-opt and Or-opt moves");
             }
             summary.push('.');
             Ok(Measurement::new(value, summary))
         }
+        Metric::Tone => {
+            let style = files.submitted(&spec.file)?;
+            let style = same_size(image(&style)?, &spec.file, w, h)?;
+            tone(style, gray, &spec.file, &range)
+        }
+        Metric::OwnDrawing => own_drawing(spec, files, (w, h), &range),
     }
+}
+
+/// The submitted file `name` once its first dimension is at most [`COUNT_LIMIT`] × 2^depth.
+fn sized(files: &mut dyn Files, name: &str, depth: u32) -> Result<Rc<Loaded>, String> {
+    let loaded = files.submitted(name)?;
+    let limit = COUNT_LIMIT << depth.min(40);
+    let n = loaded.shape().first().copied().unwrap_or(0);
+    if n > limit {
+        return Err(format!(
+            "{name} has {n} rows, more than the limit of {limit} ({COUNT_LIMIT} × 2^{depth} for depth {depth}; a correct file has 2^{depth}): not read further"
+        ));
+    }
+    Ok(loaded)
+}
+
+/// The image when it is `w` × `h`.
+fn same_size<'a>(
+    img: ArrayView2<'a, f64>,
+    name: &str,
+    w: usize,
+    h: usize,
+) -> Result<ArrayView2<'a, f64>, String> {
+    if img.dim() != (h, w) {
+        return Err(format!(
+            "{name} is {}×{}, the input is {w}×{h}",
+            img.ncols(),
+            img.nrows()
+        ));
+    }
+    Ok(img)
+}
+
+/// Whether `tour` is a permutation of 1..=n (1-based indices).
+fn one_based(tour: &ArrayViewD<'_, f64>, n: usize) -> bool {
+    if tour.ndim() != 1 || tour.len() != n || n == 0 {
+        return false;
+    }
+    let mut seen = vec![false; n + 1];
+    tour.iter().all(|&v| {
+        let ok = v.fract() == 0.0 && v >= 1.0 && v <= n as f64 && !seen[v as usize];
+        if ok {
+            seen[v as usize] = true;
+        }
+        ok
+    })
+}
+
+/// Tone: the Pearson r of 8×8 block ink against the photo's density, neutral (value 1) on a
+/// photo of uniform density, where no drawing can follow the tone.
+fn tone(
+    style: ArrayView2<'_, f64>,
+    gray: ArrayView2<'_, f64>,
+    name: &str,
+    range: &str,
+) -> Result<Measurement, String> {
+    const BLOCK: usize = 8;
+    let (h, w) = gray.dim();
+    let (bh, bw) = ((h / BLOCK).max(1), (w / BLOCK).max(1));
+    let block = if h >= 2 * BLOCK || w >= 2 * BLOCK {
+        BLOCK
+    } else {
+        1
+    };
+    let means: Vec<f64> = (0..bh * bw)
+        .filter_map(|k| {
+            let (r, c) = (k / bw * block, k % bw * block);
+            let b = gray.slice(ndarray::s![r..(r + block).min(h), c..(c + block).min(w)]);
+            b.mean()
+        })
+        .collect();
+    let mean = means.iter().sum::<f64>() / means.len().max(1) as f64;
+    let std = (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / means.len().max(1) as f64)
+        .sqrt();
+    if std < UNIFORM_STD {
+        return Ok(Measurement::new(
+            1.0,
+            format!(
+                "Neutral on this photo (full marks): its {block}×{block} blocks all have the same density (standard deviation {} < {UNIFORM_STD}), so no drawing can follow its tone.",
+                fmt_num(std)
+            ),
+        ));
+    }
+    let r = match metrics::block_density_correlation(style, gray, block) {
+        Ok(r) => r,
+        Err(metrics::MetricError::Undefined { .. }) => {
+            return Ok(Measurement::new(
+                0.0,
+                format!(
+                    "{name} has the same ink in every {block}×{block} block (is it all one value?), so it does not follow the photo's tone: r = 0 ({range})."
+                ),
+            ))
+        }
+        Err(other) => return Err(other.to_string()),
+    };
+    let mut summary = format!(
+        "the ink of {block}×{block} px blocks of {name} correlates with the photo's density at r = {r:.4} ({range})"
+    );
+    if r < 0.0 {
+        summary.push_str(": more ink where the photo is light; the density is 1 − intensity");
+    }
+    summary.push('.');
+    Ok(Measurement::new(r, summary))
+}
+
+/// A line style against the grader's drawing of the student's own regions (or tour).
+fn own_drawing(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    (w, h): (usize, usize),
+    range: &str,
+) -> Result<Measurement, String> {
+    let style = Style::of_file(&spec.file).ok_or_else(|| {
+        format!(
+            "rubric problem, tell your instructor: own_drawing draws edges.png, tiles.png, loops.png or path.png, not {}",
+            spec.file
+        )
+    })?;
+    let depth = fixture_depth(files)?;
+    let inset = fixture_parameter(files, "inset")?;
+    let width = fixture_parameter(files, "line_width")?;
+    let (regions, path) = match style {
+        Style::Path => {
+            let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
+            let tour = sized(files, "tour.npy", depth)?;
+            let tour = numeric(&tour)?;
+            // The tour as the student gave it (1-based indices shifted, entries that are not
+            // indices skipped): a wrong tour.npy costs tour_permutation, not this check.
+            let shift = usize::from(one_based(&tour, points.len()));
+            let path: Vec<(f64, f64)> = tour
+                .iter()
+                .filter(|v| v.fract() == 0.0 && **v >= shift as f64)
+                .filter_map(|&v| points.get(v as usize - shift))
+                .map(|p| (p[0], p[1]))
+                .collect();
+            (Vec::new(), path)
+        }
+        _ => {
+            let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
+            let tree = splits::rebuild(&regions);
+            let cuts = splits::leaf_cuts(&regions, &tree);
+            (drawing::as_regions(&regions, &cuts), Vec::new())
+        }
+    };
+    let submitted = files.submitted(&spec.file)?;
+    let submitted = same_size(image(&submitted)?, &spec.file, w, h)?;
+    let mut best: Option<(f64, &str, ndarray::Array2<f64>)> = None;
+    for (what, lines) in drawing::expected_drawings(style, &regions, &path, inset) {
+        let drawn = render::render_lines(&lines, width, w, h)?;
+        let r = drawing::correlation(submitted, drawn.view(), spec.sigma)?;
+        if best.as_ref().is_none_or(|(b, _, _)| r > *b) {
+            best = Some((r, what, drawn));
+        }
+    }
+    let Some((r, what, drawn)) = best else {
+        return Err("nothing to draw".into());
+    };
+    let mut summary = format!(
+        "the ink of {} correlates at r = {r:.4} (both blurred by σ = {} px) with {what}, drawn by the grader ({range})",
+        spec.file, spec.sigma
+    );
+    if r < spec.threshold.full_at {
+        summary.push_str(match style {
+            Style::Path => ": draw the closed polyline through points.npy in the order of tour.npy",
+            Style::Loops => ": draw, for each pair of sibling regions, the loop around the cut that separated them (see the handout)",
+            Style::Tiles => ": draw each region's left and bottom edge, shortened by inset at both ends",
+            Style::Edges => ": draw the outline of every region of regions.npy",
+        });
+    }
+    summary.push('.');
+    Ok(Measurement {
+        value: r,
+        summary,
+        images: Some(images(
+            drawn.view(),
+            submitted,
+            (&submitted - &drawn).mapv(f64::abs).view(),
+        )),
+    })
 }
 
 /// The rows of an `(N, K)` array.
@@ -239,13 +481,17 @@ fn show(r: &[f64; 4]) -> String {
 }
 
 /// Exact tiling check: the area that overlaps, lies outside the image or is left uncovered.
-fn tiling(regions: &[[f64; 4]], w: usize, h: usize, range: &str) -> Measurement {
+fn tiling(regions: &[[f64; 4]], w: usize, h: usize, depth: u32, range: &str) -> Measurement {
     let (wf, hf) = (w as f64, h as f64);
     let total = wf * hf;
+    // The unit of the value: the mean area of a region at this depth.
+    let unit = total / 2f64.powi(depth as i32);
     let mut notes = Vec::new();
-    let inverted: Vec<usize> = (0..regions.len())
-        .filter(|&i| regions[i][2] < regions[i][0] || regions[i][3] < regions[i][1])
+    let is_inverted: Vec<bool> = regions
+        .iter()
+        .map(|r| !(r[2] >= r[0] && r[3] >= r[1]))
         .collect();
+    let inverted: Vec<usize> = (0..regions.len()).filter(|&i| is_inverted[i]).collect();
     if let Some(&i) = inverted.first() {
         notes.push(format!(
             "{} regions have x1 < x0 or y1 < y0 (first: region {i} {}; columns are [x0, y0, x1, y1])",
@@ -257,7 +503,7 @@ fn tiling(regions: &[[f64; 4]], w: usize, h: usize, range: &str) -> Measurement 
     let mut worst_outside: Option<(usize, f64)> = None;
     let mut clipped = Vec::with_capacity(regions.len());
     for (i, r) in regions.iter().enumerate() {
-        if inverted.contains(&i) {
+        if is_inverted[i] {
             clipped.push(None);
             continue;
         }
@@ -298,13 +544,36 @@ fn tiling(regions: &[[f64; 4]], w: usize, h: usize, range: &str) -> Measurement 
             fmt_num(gap)
         ));
     }
-    let inverted_area: f64 = inverted.iter().map(|&i| area(&regions[i]).abs()).sum();
+    let inverted_area: f64 = inverted
+        .iter()
+        .map(|&i| area(&regions[i]).abs())
+        .filter(|a| a.is_finite())
+        .sum();
     let wrong = outside + overlap + gap + inverted_area;
-    // Below 1e-9 of the image is the rounding of sub-pixel cuts.
-    let value = match (complete, wrong / total) {
-        (false, _) => 1.0,
-        (true, v) if v < 1e-9 => 0.0,
-        (true, v) => v.min(1.0),
+    // Where no region reaches the right or bottom edge, the root rectangle is short.
+    let reach = |j: usize| {
+        regions
+            .iter()
+            .map(|r| r[j])
+            .filter(|v| v.is_finite())
+            .fold(f64::NEG_INFINITY, f64::max)
+    };
+    let (right, bottom) = (reach(2), reach(3));
+    if gap > EPS * total && (right <= wf - 0.5 || bottom <= hf - 0.5) {
+        notes.push(format!(
+            "no region reaches the image's right edge x = {w} or bottom edge y = {h} (they end at x = {}, y = {}): the first region to divide is the whole image [0, 0, W, H] = [0, 0, {w}, {h}], not [0, 0, W − 1, H − 1]",
+            fmt_num(right),
+            fmt_num(bottom)
+        ));
+    }
+    // In mean region areas (W·H / 2^depth), so that one mistake costs the same on every
+    // photo size; below 1e-9 of the image is the rounding of sub-pixel cuts.
+    let value = if !complete || !wrong.is_finite() {
+        UNMEASURED
+    } else if wrong / total < 1e-9 {
+        0.0
+    } else {
+        (wrong / unit).min(UNMEASURED)
     };
     let summary = if notes.is_empty() {
         format!(
@@ -313,8 +582,10 @@ fn tiling(regions: &[[f64; 4]], w: usize, h: usize, range: &str) -> Measurement 
         )
     } else {
         format!(
-            "{} of the image area is wrongly covered ({range}): {}.",
+            "{} px² of the image, {} times the mean region area W·H / 2^{depth} = {} px², is wrongly covered ({range}): {}.",
+            fmt_num(wrong),
             fmt_num(value),
+            fmt_num(unit),
             notes.join("; ")
         )
     };
@@ -377,6 +648,56 @@ fn overlaps(
         }
     }
     (total, worst, true)
+}
+
+/// The fraction of the rebuilt tree's splits that cut across the shorter side or whose two
+/// halves are not consecutive (not depth first).
+fn longer_side(regions: &[[f64; 4]], range: &str) -> Measurement {
+    let tree = splits::rebuild(regions);
+    if tree.is_empty() {
+        return Measurement::new(
+            1.0,
+            format!(
+                "{} regions: no pair of halves to check ({range}).",
+                regions.len()
+            ),
+        );
+    }
+    let shorter: Vec<&splits::Split> = tree.iter().filter(|s| s.across_shorter_side()).collect();
+    let unpaired: Vec<&splits::Split> = tree.iter().filter(|s| s.cut.is_none()).collect();
+    let value = (shorter.len() + unpaired.len()) as f64 / tree.len() as f64;
+    let mut summary = format!(
+        "of the {} splits rebuilt from regions.npy (regions 2k and 2k + 1 are the halves of one parent, and so on up), {} cut across the shorter side and {} pair two rectangles that are not halves of one ({range})",
+        tree.len(),
+        shorter.len(),
+        unpaired.len()
+    );
+    if let Some(s) = shorter.first() {
+        let [x0, y0, x1, y1] = s.parent;
+        summary.push_str(&format!(
+            "; first: at level {} above the leaves, the parent {} is {} wide and {} tall but is cut by a {} line: cut across the longer side (a vertical line x = const when the region is wider than tall)",
+            s.level,
+            show(&s.parent),
+            fmt_num(x1 - x0),
+            fmt_num(y1 - y0),
+            if s.cut == Some(npar_ref::halftone::Cut::Vertical) {
+                "vertical"
+            } else {
+                "horizontal"
+            }
+        ));
+    }
+    if let Some(s) = unpaired.first() {
+        summary.push_str(&format!(
+            "; first pair that is not two halves: rectangles {} and {} at level {} (their bounding box {}): keep the regions depth first, the two halves of a region one after the other",
+            s.first,
+            s.first + 1,
+            s.level,
+            show(&s.parent)
+        ));
+    }
+    summary.push('.');
+    Measurement::new(value, summary)
 }
 
 /// Coefficient of variation of the regions' ink, with a diagnosis of the usual mistakes.
@@ -478,6 +799,11 @@ fn points_at_centres(
             summary.push_str(". Your points are (y, x): store (x, y), x = column");
         } else if farthest(&|r| [r[0], r[1]]).1 < 1e-6 {
             summary.push_str(". Your points are the regions' top-left corners, not their centres");
+        } else if value <= PIXEL_ROUNDING {
+            summary.push_str(&format!(
+                ". Within {} px (half a pixel's diagonal) of every centre: pixel-rounded centres (the paper marks one pixel per region) are accepted",
+                fmt_num(PIXEL_ROUNDING)
+            ));
         }
     }
     summary.push('.');
@@ -549,7 +875,7 @@ fn permutation_error(tour: &ArrayViewD<'_, f64>, n: usize) -> (f64, Option<Strin
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ndarray::array;
+    use ndarray::{array, Array2};
 
     #[test]
     fn a_guillotine_tiling_is_exact_and_overlaps_and_gaps_are_measured() {
@@ -559,12 +885,13 @@ mod tests {
             [1.5, 0.0, 4.0, 0.75],
             [1.5, 0.75, 4.0, 2.0],
         ];
-        assert_eq!(tiling(&good, 4, 2, "r").value, 0.0);
+        assert_eq!(tiling(&good, 4, 2, 3, "r").value, 0.0);
         // The first region widened to x = 2: it overlaps region 1 by 0.5 × 0.75 and region 2
-        // by 0.5 × 1.25 px², 1 px² of the 8 in all; nothing is left uncovered.
+        // by 0.5 × 1.25 px², 1 px² in all (one mean region area at depth 3); nothing is left
+        // uncovered.
         let overlap = [[0.0, 0.0, 2.0, 2.0], good[1], good[2]];
-        let m = tiling(&overlap, 4, 2, "r");
-        assert!((m.value - 1.0 / 8.0).abs() < 1e-12, "{}", m.summary);
+        let m = tiling(&overlap, 4, 2, 3, "r");
+        assert!((m.value - 1.0).abs() < 1e-12, "{}", m.summary);
         assert!(
             m.summary
                 .contains("regions 0 [0, 0, 2, 2] and 2 [1.5, 0.75, 4, 2] overlap by 0.625"),
@@ -572,12 +899,93 @@ mod tests {
             m.summary
         );
         // The last region dropped: 2.5 × 1.25 = 3.125 px² uncovered.
-        let m = tiling(&good[..2], 4, 2, "r");
-        assert!((m.value - 3.125 / 8.0).abs() < 1e-12, "{}", m.summary);
+        let m = tiling(&good[..2], 4, 2, 3, "r");
+        assert!((m.value - 3.125).abs() < 1e-12, "{}", m.summary);
         // A region poking out 1 px to the right: 1 × 2 = 2 px² outside.
         let outside = [good[0], good[1], [1.5, 0.75, 5.0, 2.0]];
-        let m = tiling(&outside, 4, 2, "r");
-        assert!((m.value - 1.25 / 8.0).abs() < 1e-12, "{}", m.summary);
+        let m = tiling(&outside, 4, 2, 3, "r");
+        assert!((m.value - 1.25).abs() < 1e-12, "{}", m.summary);
+    }
+
+    #[test]
+    fn tiling_is_measured_in_region_areas_and_a_short_root_is_named() {
+        // A 4×2 image at depth 3: the mean region area is 1 px². The root [0, 0, 3, 1]
+        // leaves the last column and row uncovered: 2 + 3 = 5 px², 5 region areas.
+        let short = [[0.0, 0.0, 1.5, 1.0], [1.5, 0.0, 3.0, 1.0]];
+        let m = tiling(&short, 4, 2, 3, "r");
+        assert!((m.value - 5.0).abs() < 1e-12, "{}", m.summary);
+        assert!(m.summary.contains("not [0, 0, W − 1, H − 1]"), "{}", m.summary);
+        // At depth 1 the same 5 px² are 5 / 4 region areas.
+        assert!((tiling(&short, 4, 2, 1, "r").value - 1.25).abs() < 1e-12);
+    }
+
+    #[test]
+    fn many_inverted_regions_are_counted_in_linear_time() {
+        // 16,384 regions with x1 < x0 (the file limit at depth 12): each is looked up once.
+        let inverted = vec![[2.0, 0.0, 1.0, 1.0]; 16_384];
+        let m = tiling(&inverted, 256, 256, 12, "r");
+        assert!(m.summary.contains("16384 regions have x1 < x0"), "{}", m.summary);
+        assert!(m.value >= 1.0, "{}", m.summary);
+    }
+
+    #[test]
+    fn splits_across_the_shorter_side_are_counted_and_named() {
+        // [0, 4] × [0, 2]: the root cut vertically at x = 2 (longer side), then each 2×2
+        // square either way; the right one cut twice more across its shorter side would be
+        // wrong, here the left half [0, 2] × [0, 2] is cut vertically and the right half
+        // [2, 4] × [0, 2] horizontally: both squares, both fine.
+        let good = [
+            [0.0, 0.0, 1.0, 2.0],
+            [1.0, 0.0, 2.0, 2.0],
+            [2.0, 0.0, 4.0, 1.0],
+            [2.0, 1.0, 4.0, 2.0],
+        ];
+        assert_eq!(longer_side(&good, "r").value, 0.0);
+        // The root cut horizontally at y = 1 (across the shorter side): 1 of 3 splits.
+        let bad = [
+            [0.0, 0.0, 2.0, 1.0],
+            [2.0, 0.0, 4.0, 1.0],
+            [0.0, 1.0, 2.0, 2.0],
+            [2.0, 1.0, 4.0, 2.0],
+        ];
+        let m = longer_side(&bad, "r");
+        assert!((m.value - 1.0 / 3.0).abs() < 1e-12, "{}", m.summary);
+        assert!(
+            m.summary.contains("the parent [0, 0, 4, 2] is 4 wide and 2 tall but is cut by a horizontal line"),
+            "{}",
+            m.summary
+        );
+        // Leaves out of depth-first order: the pairs are not halves of one rectangle.
+        let shuffled = [good[0], good[2], good[1], good[3]];
+        let m = longer_side(&shuffled, "r");
+        assert_eq!(m.value, 1.0, "{}", m.summary);
+        assert!(m.summary.contains("keep the regions depth first"), "{}", m.summary);
+    }
+
+    #[test]
+    fn one_based_tours_are_recognised() {
+        let t = array![3.0, 1.0, 2.0].into_dyn();
+        assert!(one_based(&t.view(), 3));
+        let zero = array![2.0, 0.0, 1.0].into_dyn();
+        assert!(!one_based(&zero.view(), 3));
+        let repeated = array![1.0, 1.0, 3.0].into_dyn();
+        assert!(!one_based(&repeated.view(), 3));
+    }
+
+    #[test]
+    fn tone_is_neutral_on_a_uniform_photo_and_zero_for_a_blank_drawing() {
+        let uniform = Array2::from_elem((32, 32), 0.4);
+        let drawing = Array2::from_shape_fn((32, 32), |(r, c)| ((r + c) % 2) as f64);
+        let m = tone(drawing.view(), uniform.view(), "dots.png", "r").unwrap();
+        assert_eq!(m.value, 1.0);
+        assert!(m.summary.starts_with("Neutral on this photo"), "{}", m.summary);
+        let ramp = Array2::from_shape_fn((32, 32), |(_, c)| c as f64 / 31.0);
+        let blank = Array2::from_elem((32, 32), 1.0);
+        assert_eq!(tone(blank.view(), ramp.view(), "dots.png", "r").unwrap().value, 0.0);
+        // Ink where the photo is dark (left): r = 1 over 8×8 blocks.
+        let ink = ramp.clone();
+        let m = tone(ink.view(), ramp.view(), "dots.png", "r").unwrap();
+        assert!((m.value - 1.0).abs() < 1e-12, "{}", m.summary);
     }
 
     #[test]
@@ -615,6 +1023,10 @@ mod tests {
         let m = points_at_centres(&swapped, &regions, "r").unwrap();
         assert!((m.value - 2f64.sqrt()).abs() < 1e-12);
         assert!(m.summary.contains("(y, x)"), "{}", m.summary);
+        let rounded = [[1.5, 2.5], [3.5, 1.5]];
+        let m = points_at_centres(&rounded, &regions, "r").unwrap();
+        assert!((m.value - 2f64.sqrt() / 2.0).abs() < 1e-12);
+        assert!(m.summary.contains("pixel-rounded centres"), "{}", m.summary);
         let corners = [[0.0, 0.0], [2.0, 0.0]];
         let m = points_at_centres(&corners, &regions, "r").unwrap();
         assert!(m.summary.contains("top-left corners"), "{}", m.summary);
