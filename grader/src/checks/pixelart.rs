@@ -1,12 +1,18 @@
-//! Structural checks of Assignment 8 (pixel art, Gerstner et al. 2012): the output's size,
-//! its number of colours and their membership of the submitted palette, the palette against
-//! the canonical one by optimal matching in CIELAB, the output against the input downsampled
-//! and against the canonical output (mean ΔE*ab), the superpixel labels (connected, compact)
-//! and the ×8 preview.
+//! Structural checks of Assignment 8 (pixel art, Gerstner et al. 2012), each recomputed from
+//! the student's own files: the output's size, its number of colours (K from the fixture's
+//! `params.json`) and their membership of the submitted palette, the palette's quantisation
+//! distortion of the photo (mean ΔE*ab from each pixel to its nearest palette colour) and, as
+//! a diagnostic, its distance to the canonical palette by optimal matching in CIELAB, the
+//! output against the photo area-averaged and against the student's own superpixel means
+//! quantised to the student's own palette, the superpixel labels (connected, compact, moved
+//! off the starting grid) and the ×8 preview.
 //!
 //! A check on `pixelart<suffix>.png` finds the student's palette in `palette<suffix>.npy` and
-//! a check on `pixelart<suffix>_x8.png` its source in `pixelart<suffix>.png`, so one rubric
-//! grades several output settings.
+//! superpixels in `superpixels<suffix>.npy`, and a check on `pixelart<suffix>_x8.png` its
+//! source in `pixelart<suffix>.png`, so one rubric grades several output settings; the
+//! setting (size, K, β) of a suffix comes from the fixture's `params.json`. A palette of more
+//! than K + [`PALETTE_MARGIN`] rows is refused before any work, so the cost of every check is
+//! bounded by the photo and K.
 //!
 //! References: T. Gerstner et al., "Pixelated Image Abstraction", NPAR 2012; CIE 15:2004
 //! §8.2.1.3 (ΔE*ab); H. W. Kuhn, "The Hungarian Method for the Assignment Problem", Naval
@@ -16,32 +22,43 @@
 
 use std::collections::BTreeMap;
 
-use ndarray::{Array2, ArrayView3, ArrayViewD};
-use npar_ref::pixelart::{box_downsample, delta_e, image_to_lab, srgb_to_lab, Color};
+use ndarray::{Array2, Array3, ArrayView3, ArrayViewD};
+use npar_ref::pixelart::{
+    box_downsample, cell_of, delta_e, image_to_lab, srgb_to_lab, Color, PixelartParams, Setting,
+};
 
 use super::{describe_range, fmt_num, numeric, rgb, Files, Measurement};
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
+/// Rows a palette may have beyond K before the grader refuses it (a palette padded or with a
+/// few unused colours is read; a palette of every RGB colour is not).
+pub const PALETTE_MARGIN: usize = 8;
+
 super::metric_family! {
     /// Metrics of Assignment 8.
     pub enum Metric {
-        /// 1 when the image has the canonical output's width and height, else 0.
+        /// 1 when the image has the setting's width and height, else 0.
         Size = "pixelart_size", higher;
-        /// Distinct colours of the image beyond K (the rows of the canonical palette).
+        /// Distinct colours of the image beyond K (the setting's number of colours).
         ExtraColors = "pixelart_extra_colors", lower;
         /// Fraction of pixels whose colour is a row of the student's palette (±1 of 255).
         InPalette = "pixelart_in_palette", higher;
+        /// Mean ΔE*ab from each photo pixel to its nearest colour of the student's palette.
+        PaletteDistortion = "palette_distortion", lower;
         /// Mean ΔE*ab between canonical and submitted palette colours, optimally matched.
         PaletteDeltaE = "palette_delta_e", lower;
         /// Mean ΔE*ab between the image and the input photo area-averaged to its size in Lab.
         DownsampleDeltaE = "downsample_delta_e", lower;
-        /// Mean ΔE*ab between the image and the canonical image, pixel by pixel.
-        OutputDeltaE = "output_delta_e", lower;
+        /// Mean excess ΔE*ab of each output pixel's colour over the palette colour nearest its
+        /// superpixel's mean (the student's superpixels, palette and the photo).
+        OutputExcess = "output_excess_delta_e", lower;
         /// Fraction of input pixels in the largest 4-connected piece of their superpixel.
         Connected = "superpixels_connected", higher;
         /// Compactness of the superpixels (Schick et al. 2012): Σ |S|/N · 4π|S| / perimeter².
         Compact = "superpixels_compact", higher;
+        /// Fraction of input pixels whose superpixel is not that of their starting grid cell.
+        Moved = "superpixels_moved", higher;
         /// Fraction of preview pixels equal (±1 of 255) to their pixel art pixel, 8× enlarged.
         Preview = "preview_matches", higher;
     }
@@ -54,15 +71,14 @@ pub fn measure(
     files: &mut dyn Files,
 ) -> Result<Measurement, String> {
     let range = describe_range(spec);
+    let (setting, saturation) = setting_of(files, &spec.file)?;
+    let k = setting.colors;
     let submitted = files.submitted(&spec.file)?;
-    let expected_name = spec.fixture_or(&spec.file);
     match metric {
         Metric::Size => {
             let s = rgb(&submitted)?;
-            let e = files.expected(expected_name)?;
-            let e = rgb(&e)?;
             let (sh, sw, _) = s.dim();
-            let (eh, ew, _) = e.dim();
+            let (eh, ew) = (setting.height, setting.width);
             let ok = (sh, sw) == (eh, ew);
             let mut summary = format!(
                 "{} is {sw}×{sh} (width × height), expected {ew}×{eh}",
@@ -75,9 +91,7 @@ pub fn measure(
             Ok(Measurement::new(if ok { 1.0 } else { 0.0 }, summary))
         }
         Metric::ExtraColors => {
-            let s = rgb(&submitted)?;
-            let e = files.expected(expected_name)?;
-            let k = numeric(&e)?.shape().first().copied().unwrap_or(0);
+            let s = pixel_art(&submitted, &spec.file, &setting)?;
             let distinct = distinct_colors(s);
             let extra = distinct.len().saturating_sub(k);
             let mut summary = format!(
@@ -86,18 +100,15 @@ pub fn measure(
                 distinct.len()
             );
             if extra > 0 {
-                summary.push_str(
-                    ": every output pixel must take a palette colour, not the superpixel's mean",
-                );
+                summary.push_str(": every output pixel takes one of the K palette colours");
             }
             summary.push('.');
             Ok(Measurement::new(extra as f64, summary))
         }
         Metric::InPalette => {
-            let s = rgb(&submitted)?;
+            let s = pixel_art(&submitted, &spec.file, &setting)?;
             let palette_name = sibling(&spec.file, "pixelart", "palette", ".png", ".npy")?;
-            let palette = files.submitted(&palette_name)?;
-            let palette = palette_rows(&numeric(&palette)?, &palette_name)?;
+            let palette = palette_of(files, &palette_name, k)?;
             let (h, w, _) = s.dim();
             let mut outside: BTreeMap<[u8; 3], usize> = BTreeMap::new();
             for y in 0..h {
@@ -127,25 +138,49 @@ pub fn measure(
             summary.push('.');
             Ok(Measurement::new(value, summary))
         }
+        Metric::PaletteDistortion => {
+            let palette = palette_of(files, &spec.file, k)?;
+            let lab: Vec<Color> = palette.iter().map(|&c| lab8(c)).collect();
+            let photo = photo_lab(files)?;
+            let (h, w, _) = photo.dim();
+            let mut sum = 0.0;
+            let mut used = vec![0usize; lab.len()];
+            for y in 0..h {
+                for x in 0..w {
+                    let c = [photo[[y, x, 0]], photo[[y, x, 1]], photo[[y, x, 2]]];
+                    let (j, d) = nearest(&lab, c);
+                    sum += d;
+                    used[j] += 1;
+                }
+            }
+            let mean = sum / (h * w).max(1) as f64;
+            let unused = used.iter().filter(|&&n| n == 0).count();
+            let mut summary = format!(
+                "mean ΔE*ab {} from each pixel of the photo to its nearest colour of {} ({} colours; {range})",
+                fmt_num(mean),
+                spec.file,
+                palette.len()
+            );
+            if unused > 0 {
+                summary.push_str(&format!(
+                    "; {unused} of its colours are nearest to no pixel"
+                ));
+            }
+            summary.push_str(": each palette colour should be the mean of the superpixel colours it stands for (§4.3), so that the palette quantises the photo about as well as the reference's.");
+            Ok(Measurement::new(mean, summary))
+        }
         Metric::PaletteDeltaE => {
-            let s = palette_rows(&numeric(&submitted)?, &spec.file)?;
+            let s = palette_of(files, &spec.file, k)?;
+            let expected_name = spec.fixture_or(&spec.file);
             let e = files.expected(expected_name)?;
             let e = palette_rows(&numeric(&e)?, expected_name)?;
             palette_delta_e(&s, &e, &range)
         }
         Metric::DownsampleDeltaE => {
-            let s = rgb(&submitted)?;
-            let input = files.input_rgb()?;
-            let input = rgb(&input)?;
+            let s = pixel_art(&submitted, &spec.file, &setting)?;
             let (h, w, _) = s.dim();
-            let (ih, iw, _) = input.dim();
-            if h > ih || w > iw {
-                return Err(format!(
-                    "{} is {w}×{h}, larger than the {iw}×{ih} photo",
-                    spec.file
-                ));
-            }
-            let target = box_downsample(image_to_lab(input).view(), w, h);
+            let photo = photo_lab(files)?;
+            let target = box_downsample(photo.view(), w, h);
             let (mean, worst) = mean_delta_e(image_to_lab(s).view(), target.view());
             Ok(Measurement::new(
                 mean,
@@ -159,32 +194,29 @@ pub fn measure(
                 ),
             ))
         }
-        Metric::OutputDeltaE => {
-            let s = rgb(&submitted)?;
-            let e = files.expected(expected_name)?;
-            let e = rgb(&e)?;
-            if s.dim() != e.dim() {
-                let ((sh, sw, _), (eh, ew, _)) = (s.dim(), e.dim());
-                return Err(format!(
-                    "{} is {sw}×{sh}, the canonical output is {ew}×{eh}",
-                    spec.file
-                ));
-            }
-            let (mean, worst) = mean_delta_e(image_to_lab(s).view(), image_to_lab(e).view());
-            Ok(Measurement::new(
-                mean,
-                format!(
-                    "mean ΔE*ab {} between {} and the canonical output ({range}); worst at row {}, column {} (ΔE {}).",
-                    fmt_num(mean),
-                    spec.file,
-                    worst.0,
-                    worst.1,
-                    fmt_num(worst.2)
-                ),
-            ))
+        Metric::OutputExcess => {
+            let s = pixel_art(&submitted, &spec.file, &setting)?;
+            let palette_name = sibling(&spec.file, "pixelart", "palette", ".png", ".npy")?;
+            let palette = palette_of(files, &palette_name, k)?;
+            let labels_name = sibling(&spec.file, "pixelart", "superpixels", ".png", ".npy")?;
+            let labels = label_image(&*files.submitted(&labels_name)?, &labels_name)?;
+            let photo = photo_lab(files)?;
+            output_excess(
+                s,
+                &palette,
+                &labels,
+                &photo,
+                saturation,
+                &spec.file,
+                &labels_name,
+                &range,
+            )
         }
-        Metric::Connected | Metric::Compact => {
+        Metric::Connected | Metric::Compact | Metric::Moved => {
             let labels = label_image(&submitted, &spec.file)?;
+            if metric == Metric::Moved {
+                return Ok(moved(&labels, &setting, spec, &range));
+            }
             let stats = region_stats(&labels);
             if metric == Metric::Connected {
                 let total: usize = stats.values().map(|r| r.area).sum();
@@ -198,10 +230,10 @@ pub fn measure(
                     kept, total
                 );
                 if let Some((l, r)) = worst.filter(|(_, r)| r.pieces > 1) {
-                    summary.push_str(&format!(
-                        "; superpixel {l} is in {} pieces: is the spatial term m·√(N/M)·d_p of Eq. 1 there?",
-                        r.pieces
-                    ));
+                    summary.push_str(&format!("; superpixel {l} is in {} pieces", r.pieces));
+                    if short_of(spec, value) {
+                        summary.push_str(": pieces appear where the colour term of Eq. 1 outweighs the spatial term m·√(N/M)·d_p (m = 45), or where pixels are taken outside the ±S window");
+                    }
                 }
                 summary.push('.');
                 Ok(Measurement::new(value, summary))
@@ -215,14 +247,16 @@ pub fn measure(
                         r.area as f64 / total.max(1) as f64 * q.min(1.0)
                     })
                     .sum();
-                Ok(Measurement::new(
-                    value,
-                    format!(
-                        "compactness {} of {} superpixels (area-weighted isoperimetric quotient 4πA/P², 1 for a disc, 0.785 for a square; {range}): low values mean ragged or scattered superpixels, a missing or weak spatial term.",
-                        fmt_num(value),
-                        stats.len()
-                    ),
-                ))
+                let mut summary = format!(
+                    "compactness {} of {} superpixels (area-weighted isoperimetric quotient 4πA/P², 1 for a disc, 0.785 for a square; {range})",
+                    fmt_num(value),
+                    stats.len()
+                );
+                if short_of(spec, value) {
+                    summary.push_str(": ragged or scattered superpixels come from a missing or weak spatial term or an unbounded search window");
+                }
+                summary.push('.');
+                Ok(Measurement::new(value, summary))
             }
         }
         Metric::Preview => {
@@ -260,6 +294,186 @@ pub fn measure(
             ))
         }
     }
+}
+
+/// Whether `value` is short of the check's full marks (for messages that name a cause only
+/// when there is something to explain).
+fn short_of(spec: &CheckSpec, value: f64) -> bool {
+    crate::rubric::credit(value, &spec.threshold) < 1.0
+}
+
+/// The setting (size and K) of `file` and the saturation β, from the fixture's `params.json`:
+/// the `also` setting whose `_<w>x<h>` the name carries, else the primary one.
+fn setting_of(files: &mut dyn Files, file: &str) -> Result<(Setting, f64), String> {
+    let fixture = |e: String| format!("fixture problem, tell your instructor: params.json: {e}");
+    let loaded = files.expected("params.json").map_err(fixture)?;
+    let Loaded::Json(json) = &*loaded else {
+        return Err(fixture("not a JSON document".into()));
+    };
+    let params: PixelartParams =
+        serde_json::from_value(json["parameters"].clone()).map_err(|e| fixture(e.to_string()))?;
+    let stem = file.rsplit_once('.').map_or(file, |(s, _)| s);
+    let stem = stem.strip_suffix("_x8").unwrap_or(stem);
+    let settings = params.settings();
+    let setting = settings[1..]
+        .iter()
+        .find(|s| stem.ends_with(&s.suffix()))
+        .unwrap_or(&settings[0]);
+    Ok((*setting, params.saturation))
+}
+
+/// The pixel art as an RGB image of the setting's size: read transposed back when its width
+/// and height are swapped (the size check takes that mistake's points), refused (before any
+/// work) when it has another size.
+fn pixel_art<'a>(
+    l: &'a Loaded,
+    name: &str,
+    setting: &Setting,
+) -> Result<ArrayView3<'a, f64>, String> {
+    let s = rgb(l)?;
+    let (h, w, _) = s.dim();
+    if (h, w) == (setting.height, setting.width) {
+        Ok(s)
+    } else if (w, h) == (setting.height, setting.width) {
+        Ok(s.permuted_axes([1, 0, 2]))
+    } else {
+        Err(format!(
+            "{name} is {w}×{h}, expected {}×{} (the size check says more)",
+            setting.width, setting.height
+        ))
+    }
+}
+
+/// The student's palette `name` for K colours: at most K + [`PALETTE_MARGIN`] rows, checked
+/// before anything else is done with it.
+fn palette_of(files: &mut dyn Files, name: &str, k: usize) -> Result<Vec<[u8; 3]>, String> {
+    let loaded = files.submitted(name)?;
+    let a = numeric(&loaded)?;
+    let limit = k + PALETTE_MARGIN;
+    let rows = a.shape().first().copied().unwrap_or(0);
+    if rows > limit {
+        return Err(format!(
+            "{name} has {rows} rows, above the grader's limit of {limit} (K = {k} plus {PALETTE_MARGIN}): save the K colours you drew with, not every candidate colour"
+        ));
+    }
+    palette_rows(&a, name)
+}
+
+/// The input photo in CIELAB.
+fn photo_lab(files: &mut dyn Files) -> Result<Array3<f64>, String> {
+    let input = files.input_rgb()?;
+    Ok(image_to_lab(rgb(&input)?))
+}
+
+/// The index of the colour of `palette` nearest to `c` and its ΔE (first of equals).
+fn nearest(palette: &[Color], c: Color) -> (usize, f64) {
+    palette
+        .iter()
+        .enumerate()
+        .map(|(j, &p)| (j, delta_e(p, c)))
+        .fold(
+            (0, f64::INFINITY),
+            |best, x| if x.1 < best.1 { x } else { best },
+        )
+}
+
+/// The output check: for every output pixel s whose superpixel (label s = row · w + col of
+/// `labels`) holds pixels, its mean colour m_s in Lab with a*, b* × `saturation` (the
+/// palette's post-process); the excess ΔE(m_s, drawn_s) − min_k ΔE(m_s, c_k) of the colour
+/// drawn over the palette colour nearest m_s; the mean over those output pixels.
+#[allow(clippy::too_many_arguments)]
+fn output_excess(
+    art: ArrayView3<'_, f64>,
+    palette: &[[u8; 3]],
+    labels: &Array2<u32>,
+    photo: &Array3<f64>,
+    saturation: f64,
+    name: &str,
+    labels_name: &str,
+    range: &str,
+) -> Result<Measurement, String> {
+    let (oh, ow, _) = art.dim();
+    let n = oh * ow;
+    let mut sums = vec![[0.0f64; 4]; n];
+    for ((y, x), &l) in labels.indexed_iter() {
+        if let Some(acc) = sums.get_mut(l as usize) {
+            for k in 0..3 {
+                acc[k] += photo[[y, x, k]];
+            }
+            acc[3] += 1.0;
+        }
+    }
+    let lab: Vec<Color> = palette.iter().map(|&c| lab8(c)).collect();
+    let (mut total, mut count) = (0.0, 0usize);
+    let mut worst = (0, 0, -1.0, 0.0);
+    for (s, acc) in sums.iter().enumerate() {
+        if acc[3] == 0.0 {
+            continue;
+        }
+        let m = [
+            acc[0] / acc[3],
+            saturation * acc[1] / acc[3],
+            saturation * acc[2] / acc[3],
+        ];
+        let (gy, gx) = (s / ow, s % ow);
+        let drawn = delta_e(m, lab8(pixel8(art, gy, gx)));
+        let best = nearest(&lab, m).1;
+        let excess = (drawn - best).max(0.0);
+        total += excess;
+        count += 1;
+        if excess > worst.2 {
+            worst = (gy, gx, excess, drawn);
+        }
+    }
+    if count == 0 {
+        return Err(format!(
+            "{labels_name} assigns no pixel to any of the {n} superpixels 0..{} of {name}",
+            n - 1
+        ));
+    }
+    let mean = total / count as f64;
+    let mut summary = format!(
+        "mean ΔE*ab {} by which the colours of {name} are farther from their superpixel's mean colour (from {labels_name} and the photo, a*, b* × {}) than the nearest colour of your palette ({count} superpixels; {range})",
+        fmt_num(mean),
+        fmt_num(saturation)
+    );
+    if worst.2 > 0.0 {
+        summary.push_str(&format!(
+            "; worst at row {}, column {}: ΔE {} where a palette colour is {} closer",
+            worst.0,
+            worst.1,
+            fmt_num(worst.3),
+            fmt_num(worst.2)
+        ));
+    }
+    summary.push_str(": draw each output pixel with the palette colour its superpixel is associated with most (§4.3), the superpixel holding the input pixels labelled with its index.");
+    Ok(Measurement::new(mean, summary))
+}
+
+/// The moved check: the fraction of input pixels whose label is not the superpixel of their
+/// starting cell (pixel column c in cell column ⌊c·w/W⌋, rows alike).
+fn moved(labels: &Array2<u32>, setting: &Setting, spec: &CheckSpec, range: &str) -> Measurement {
+    let (h, w) = labels.dim();
+    let columns: Vec<usize> = (0..w).map(|x| cell_of(x, w, setting.width)).collect();
+    let mut moved = 0usize;
+    for ((y, x), &l) in labels.indexed_iter() {
+        let home = cell_of(y, h, setting.height) * setting.width + columns[x];
+        if l as usize != home {
+            moved += 1;
+        }
+    }
+    let value = moved as f64 / (h * w).max(1) as f64;
+    let mut summary = format!(
+        "{moved} of {} pixels of {} ({} %) are not in the superpixel of their starting grid cell ({range})",
+        h * w,
+        spec.file,
+        fmt_num(100.0 * value)
+    );
+    if short_of(spec, value) {
+        summary.push_str(": refined superpixels follow the photo's edges; superpixels that stay on the grid were not reassigned by Eq. 1 at every iteration (§4.2)");
+    }
+    summary.push('.');
+    Measurement::new(value, summary)
 }
 
 /// `name` with `from_prefix`…`from_suffix` replaced by `to_prefix`…`to_suffix`
@@ -366,7 +580,7 @@ fn palette_delta_e(s: &[[u8; 3]], e: &[[u8; 3]], range: &str) -> Result<Measurem
     );
     if let Some(&(i, j, d)) = matched.iter().max_by(|a, b| a.2.total_cmp(&b.2)) {
         summary.push_str(&format!(
-            "; worst: canonical RGB {:?} against your RGB {:?} (ΔE {}). Look at the colour space (Lab, D65) and the annealing schedule",
+            "; worst: canonical RGB {:?} against your RGB {:?} (ΔE {}). A diagnostic: another correct palette may differ from the canonical one; the distortion check judges what the palette does",
             e[i],
             s[j],
             fmt_num(d)

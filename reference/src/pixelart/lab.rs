@@ -64,8 +64,9 @@ pub fn cell_of(i: usize, n_in: usize, n_out: usize) -> usize {
 
 /// Area-average downsampling of an `(H, W, C)` image to `(out_h, out_w, C)`: every output
 /// pixel is the mean of the input pixels whose cell ([`cell_of`]) it is. Done in Lab, this is
-/// the "input downsampled" that pixel art is compared with. `out_w ≤ W` and `out_h ≤ H` so
-/// that no cell is empty; otherwise empty cells are 0.
+/// the "input downsampled" that pixel art is compared with. When the output is larger than
+/// the image (`out_w > W` or `out_h > H`), a cell that holds no pixel takes the pixel at its
+/// corner `(⌊gy·H/out_h⌋, ⌊gx·W/out_w⌋)`, as an empty superpixel does.
 pub fn box_downsample(img: ArrayView3<'_, f64>, out_w: usize, out_h: usize) -> Array3<f64> {
     let (h, w, c) = img.dim();
     let mut sums = Array3::<f64>::zeros((out_h, out_w, c));
@@ -80,10 +81,12 @@ pub fn box_downsample(img: ArrayView3<'_, f64>, out_w: usize, out_h: usize) -> A
             }
         }
     }
-    for ((gy, gx, _), v) in sums.indexed_iter_mut() {
+    for ((gy, gx, k), v) in sums.indexed_iter_mut() {
         let n = counts[[gy, gx]];
         if n > 0.0 {
             *v /= n;
+        } else {
+            *v = img[[gy * h / out_h, gx * w / out_w, k]];
         }
     }
     sums
@@ -134,5 +137,14 @@ mod tests {
         assert_eq!(cell_of(255, 256, 22), 21);
         assert_eq!(cell_of(11, 256, 22), 0);
         assert_eq!(cell_of(12, 256, 22), 1);
+    }
+
+    #[test]
+    fn box_downsample_of_an_enlargement_repeats_pixels() {
+        // 2×1 into 4×1: cells 0 and 2 hold pixels 0 and 1 (⌊c·4/2⌋), cells 1 and 3 are empty
+        // and take the pixel at their corner, ⌊1·2/4⌋ = 0 and ⌊3·2/4⌋ = 1.
+        let img = array![[1.0, 7.0]].into_shape_with_order((1, 2, 1)).unwrap();
+        let d = box_downsample(img.view(), 4, 1);
+        assert_eq!(d.into_raw_vec_and_offset().0, vec![1.0, 1.0, 7.0, 7.0]);
     }
 }

@@ -297,7 +297,10 @@ pub struct Pixelated {
 /// Pixel art of `image` `(H, W, 3)`, given in CIELAB (or any 3-channel space whose Euclidean
 /// distance stands for colour difference), at `setting`'s size with at most `setting.colors`
 /// colours: Algorithm 1 of Gerstner et al. 2012 (see the module docs) with `params`' constants
-/// (its own size fields are ignored). Refuses an output larger than the image.
+/// (its own size fields are ignored). An output larger than the image (in width or height)
+/// has superpixels whose starting cell holds no pixel: they keep the colour of the pixel at
+/// their cell's corner, weigh nothing in the palette and are drawn with its colour nearest
+/// that (the pixel art is then an enlargement).
 ///
 /// References: Gerstner et al., NPAR 2012, §4 (Algorithm 1).
 pub fn pixelate(
@@ -309,9 +312,9 @@ pub fn pixelate(
     if c != 3 {
         return Err(format!("expected an (H, W, 3) image, found {c} channels"));
     }
-    if setting.width > w || setting.height > h || setting.width == 0 || setting.height == 0 {
+    if setting.width == 0 || setting.height == 0 || w == 0 || h == 0 {
         return Err(format!(
-            "output {}×{} must be at least 1×1 and at most the photo's {w}×{h}",
+            "output {}×{} and the photo's {w}×{h} must be at least 1×1",
             setting.width, setting.height
         ));
     }
