@@ -3,7 +3,7 @@
 //! each student's score per assignment and in total.
 //!
 //! A roster is a folder with one subfolder per student, each laid out like a student repository
-//! (`a1/` .. `a8/` or the assignment names at its root, see SPEC.md). Students are taken in
+//! (`a1/` .. `a8/` or the assignment names at its root, see the README's "A whole class"). Students are taken in
 //! byte order of their folder names and every number is formatted the same way each time, so
 //! re-running a batch on the same roster writes the same bytes, whatever `--jobs` is.
 
@@ -181,7 +181,10 @@ pub fn write_batch(grades: &[StudentGrade], format: Format, out: &Path) -> Resul
         write_report(
             report,
             format,
-            &WriteOptions::default(),
+            &WriteOptions {
+                color: false,
+                show_hidden: true,
+            },
             &dir.join(format.default_file_name()),
         )
         .map_err(|e| GradeError(e.to_string()))?;

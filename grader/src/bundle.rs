@@ -5,11 +5,18 @@
 //! (`project/assignments/<folder>/assignment.toml`, `project/fixtures/<folder>/`, the
 //! fixture photos in `project/fixtures/inputs/`).
 //!
-//! `run_autograder` grades `/autograder/submission` (or its `a1/`, `filters/` or
-//! `a1-filters/` subfolder when there is one) and writes
-//! `/autograder/results/results.json`; `$AUTOGRADER_ROOT` replaces `/autograder` (for tests).
-//! The binary is the one that makes the bundle: build it on Linux x86-64 with a C library no
-//! newer than the Gradescope image's (Ubuntu 22.04: glibc 2.35), e.g. in that image.
+//! Two modes ([`BundleMode`]):
+//! - **files**: `run_autograder` grades the uploaded files in `/autograder/submission`, the
+//!   folder holding the photo folders found even a few levels down ([`crate::locate`]);
+//! - **program** (`--run CMD`): `run_autograder` runs the uploaded program once per bundled
+//!   photo under the limits (`npar-grade A --run CMD`, with `{submission}` = the upload) and
+//!   grades what it wrote. With private fixtures the photos are named "hidden photo 1, 2, ..."
+//!   in every message (`--hide-inputs`) and their checks get the chosen visibility.
+//!
+//! Either way it writes `/autograder/results/results.json`, scores scaled to the rubric's
+//! points; `$AUTOGRADER_ROOT` replaces `/autograder` (for tests). The binary is the one that
+//! makes the bundle: build it on Linux x86-64 with a C library no newer than the Gradescope
+//! image's (Ubuntu 22.04: glibc 2.35), e.g. in that image.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -18,6 +25,24 @@ use npar_ref::assignment::Assignment;
 use zip::write::SimpleFileOptions;
 
 use crate::grade::{fixture_inputs, GradeContext, GradeError};
+use crate::report::Visibility;
+
+/// What the bundle's `run_autograder` grades.
+#[derive(Debug, Clone, PartialEq)]
+pub enum BundleMode {
+    /// The files the student uploaded (outputs for the bundled, public photos).
+    Files,
+    /// The program the student uploaded, run on the bundled photos.
+    Program {
+        /// The command line, with `{input}`, `{outdir}` and `{submission}` placeholders.
+        command: String,
+        /// Wall-clock seconds per photo.
+        time_limit: f64,
+        /// `Some` when the photos are private: they are named "hidden photo N", and their
+        /// checks get this visibility (`None`: the rubric's).
+        hidden: Option<Option<Visibility>>,
+    },
+}
 
 /// `setup.sh`: Gradescope runs it once when it builds the autograder image.
 fn setup_sh() -> String {
@@ -30,32 +55,62 @@ fn setup_sh() -> String {
         .to_string()
 }
 
-/// `run_autograder` for one assignment.
-fn run_autograder(assignment: Assignment) -> String {
+/// `run_autograder` for one assignment in one mode.
+fn run_autograder(assignment: Assignment, mode: &BundleMode) -> String {
+    let grade = match mode {
+        BundleMode::Files => {
+            r#"NPAR_HOME="$source/project" "$source/bin/npar-grade" {id} "$submission" \
+  --fixtures "$source/project/fixtures" --format gradescope --out "$results""#
+                .to_string()
+        }
+        BundleMode::Program {
+            time_limit, hidden, ..
+        } => {
+            let mut extra = String::new();
+            if let Some(visibility) = hidden {
+                extra.push_str(" --hide-inputs");
+                if let Some(v) = visibility {
+                    let name = serde_json::to_value(v)
+                        .ok()
+                        .and_then(|v| v.as_str().map(str::to_owned))
+                        .unwrap_or_default();
+                    extra.push_str(&format!(" --hidden-visibility {name}"));
+                }
+            }
+            format!(
+                r#"# The program is run from the uploaded folder (a single top folder of a zip is entered).
+dir="$submission"
+for _ in 1 2 3; do
+  entries=("$dir"/*)
+  if [ "${{#entries[@]}}" -eq 1 ] && [ -d "${{entries[0]}}" ]; then dir="${{entries[0]}}"; else break; fi
+done
+cd "$dir"
+NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} --run "$(cat "$source/run_command")" \
+  --time-limit {time_limit} --fixtures "$source/project/fixtures" --format gradescope --out "$results"{extra}"#
+            )
+        }
+    };
+    let grade = grade.replace("{id}", assignment.id());
     format!(
         r#"#!/usr/bin/env bash
 # Gradescope autograder for npar-grade {id} ({name}): grades the submission against the bundled
 # fixtures and writes results/results.json. AUTOGRADER_ROOT replaces /autograder (for tests).
 set -uo pipefail
+shopt -s nullglob dotglob
 root="${{AUTOGRADER_ROOT:-/autograder}}"
 source="$root/source"
 submission="$root/submission"
+results="$root/results/results.json"
 mkdir -p "$root/results"
-dir="$submission"
-for name in {id} {name} {folder}; do
-  if [ -d "$submission/$name" ]; then dir="$submission/$name"; break; fi
-done
-NPAR_HOME="$source/project" "$source/bin/npar-grade" {id} "$dir" \
-  --fixtures "$source/project/fixtures" --format gradescope --out "$root/results/results.json"
+{grade}
 status=$?
-if [ ! -s "$root/results/results.json" ]; then
+if [ ! -s "$results" ]; then
   printf '{{"score": 0, "output": "The autograder could not run (exit status %s); tell your instructor."}}\n' \
-    "$status" > "$root/results/results.json"
+    "$status" > "$results"
 fi
 "#,
         id = assignment.id(),
         name = assignment.name(),
-        folder = assignment.folder(),
     )
 }
 
@@ -93,15 +148,17 @@ fn project_files(
     Ok(files)
 }
 
-/// Writes the Gradescope bundle for `assignment` to `out`: `setup.sh`, `run_autograder`,
-/// `bin/npar-grade` (a copy of `grader_exe`) and the rubric and fixtures of `ctx` (the
-/// public fixtures or an instructor's private ones). Entries carry a fixed date (1980-01-01)
+/// Writes the Gradescope bundle for `assignment` to `out`: `setup.sh`, `run_autograder` for
+/// `mode`, `bin/npar-grade` (a copy of `grader_exe`), the rubric and fixtures of `ctx` (the
+/// public fixtures or an instructor's private ones) and, for a program, `run_command` (the
+/// command line, read by `run_autograder`, so no shell ever parses it). Entries carry a fixed date (1980-01-01)
 /// and Unix modes (0755 for the scripts and the binary), so the same inputs give the same zip.
 ///
 /// Errors: a file cannot be read or the zip cannot be written, naming the file.
 pub fn write_gradescope_bundle(
     ctx: &GradeContext,
     assignment: Assignment,
+    mode: &BundleMode,
     grader_exe: &Path,
     out: &Path,
 ) -> Result<(), GradeError> {
@@ -112,11 +169,14 @@ pub fn write_gradescope_bundle(
         ("setup.sh".into(), setup_sh().into_bytes(), 0o755),
         (
             "run_autograder".into(),
-            run_autograder(assignment).into_bytes(),
+            run_autograder(assignment, mode).into_bytes(),
             0o755,
         ),
         ("bin/npar-grade".into(), read(grader_exe)?, 0o755),
     ];
+    if let BundleMode::Program { command, .. } = mode {
+        entries.push(("run_command".into(), command.clone().into_bytes(), 0o644));
+    }
     for (name, path) in project_files(ctx, assignment)? {
         entries.push((name, read(&path)?, 0o644));
     }

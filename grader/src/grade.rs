@@ -81,7 +81,9 @@ pub fn grade(
         })
         .collect::<Result<_, GradeError>>()?;
     let checks = per_input.into_iter().flatten().collect();
-    Ok(Report::new(assignment.id(), checks))
+    let mut report = Report::new(assignment.id(), checks);
+    report.group_errors();
+    Ok(report)
 }
 
 /// The input stems the fixtures hold for one assignment: its subfolders, sorted.

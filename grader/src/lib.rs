@@ -5,13 +5,15 @@
 //! with the [`metrics`]; [`grade`] scores the measurements into one [`report::Report`], which
 //! every output format writes. [`run`] runs a student's program on the fixture inputs under
 //! limits before grading; [`batch`] grades a whole class into one gradebook;
-//! [`bundle`] packs a Gradescope autograder.
+//! [`bundle`] packs a Gradescope autograder; [`locate`] finds the submission folder in what
+//! a student gave.
 
 pub mod batch;
 pub mod bundle;
 pub mod checks;
 pub mod compare;
 pub mod grade;
+pub mod locate;
 pub mod metrics;
 pub mod report;
 pub mod rubric;

@@ -1,6 +1,7 @@
 //! `npar-grade`: grades a submission folder against an assignment's fixtures. Parses
-//! arguments, calls the `npar_grade` library, prints. See SPEC.md for the command lines and
-//! exit statuses (0 graded, 1 below `--fail-under`, 2 the grader could not run).
+//! arguments, calls the `npar_grade` library, prints. See the README's "Command lines" for
+//! the command lines and exit statuses (0 graded, 1 below `--fail-under`, 2 the grader could
+//! not run or found no submission to grade).
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -10,34 +11,61 @@ use std::time::Duration;
 use clap::{ArgMatches, Args, Command, FromArgMatches, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use npar_grade::batch;
-use npar_grade::bundle::write_gradescope_bundle;
-use npar_grade::compare::{compare, CompareMetric};
-use npar_grade::grade::{grade, grade_all, GradeContext};
+use npar_grade::bundle::{write_gradescope_bundle, BundleMode};
+use npar_grade::compare::{compare, CompareMetric, Ink};
+use npar_grade::grade::{fixture_inputs, grade, grade_all, GradeContext};
+use npar_grade::locate::locate;
 use npar_grade::report::{
-    color_from_env, render, render_html, write_report, Format, InputPhoto, Report, WriteOptions,
+    color_from_env, render, render_failure, render_html, write_report, Format, InputPhoto, Report,
+    Visibility, WriteOptions,
 };
 use npar_grade::run::{grade_program, CommandTemplate, Limits};
 use npar_ref::assignment::{Assignment, ProjectRoot};
 
-/// Options shared by every grading command.
+/// What to grade and how to report it (the options of `npar-grade <assignment>` and `all`).
 #[derive(Args, Debug)]
 struct GradeArgs {
-    /// The submission folder (one subfolder per fixture input), or for `all` the repository
+    /// The submission folder: one subfolder per fixture photo (camera/, coffee/, ...), or a
+    /// folder holding it a few levels down (hw1/a1/camera/...). For `all`, the repository
     /// holding a1/ .. a8/ (or the assignment folder names).
     dir: Option<PathBuf>,
-    /// Fixtures folder (default: the project's fixtures/).
+    /// Fixtures folder to grade against (default: the project's fixtures/; an instructor's
+    /// private ones made by `npar-ref fixtures --inputs PHOTOS --out DIR`).
     #[arg(long)]
     fixtures: Option<PathBuf>,
-    /// Report format: text, json, gradescope, junit, markdown, classroom (GitHub Classroom's
-    /// base64 result), prairielearn (results.json), html (one self-contained page).
+    /// Report format: text, json, gradescope (results.json), junit, markdown, classroom
+    /// (GitHub Classroom's base64 result), prairielearn (results.json), html (one
+    /// self-contained page).
     #[arg(long, default_value = "text")]
     format: Format,
-    /// Write the report here (and, for markdown, its images beside it) instead of stdout.
+    /// Write the report to this file instead of stdout. json, junit and markdown also write
+    /// the expected / submitted / difference PNGs of each check that lost points beside it;
+    /// html and prairielearn embed them; text, gradescope and classroom have no images.
     #[arg(long)]
     out: Option<PathBuf>,
     /// Exit with status 1 when the score is below this percentage.
-    #[arg(long)]
+    #[arg(long, value_name = "PERCENT")]
     fail_under: Option<f64>,
+    /// Show the message, value and images of checks the rubric hides from students
+    /// (visibility other than "visible"); without it every format but gradescope withholds
+    /// them and counts only their points.
+    #[arg(long)]
+    show_hidden: bool,
+    /// Name the fixture photos "hidden photo 1", "hidden photo 2", ... in the report (for
+    /// grading on private photos whose names students must not learn).
+    #[arg(long)]
+    hide_inputs: bool,
+    /// With --hide-inputs: the visibility of the hidden photos' checks (visible,
+    /// after_due_date, after_published, hidden); default: the rubric's.
+    #[arg(long, value_name = "VISIBILITY", requires = "hide_inputs", value_parser = parse_visibility)]
+    hidden_visibility: Option<Visibility>,
+}
+
+/// A visibility as the rubric and Gradescope spell it.
+fn parse_visibility(text: &str) -> Result<Visibility, String> {
+    serde_json::from_value(serde_json::Value::String(text.to_string())).map_err(|_| {
+        format!("{text:?}: expected visible, after_due_date, after_published or hidden")
+    })
 }
 
 /// Options of an assignment's command for running the student's program first.
@@ -86,18 +114,38 @@ struct BundleArgs {
     /// The zip to write.
     #[arg(short, long, default_value = "autograder.zip")]
     out: PathBuf,
-    /// Fixtures to bundle (default: the project's fixtures/; give private ones here).
+    /// Fixtures to bundle (default: the project's fixtures/). Private fixtures need --run:
+    /// students cannot upload outputs for photos they never saw.
     #[arg(long)]
     fixtures: Option<PathBuf>,
+    /// Grade the uploaded program instead of uploaded files: run this command once per
+    /// bundled photo, with {input} (the photo), {outdir} (an empty folder for its files) and
+    /// {submission} (the uploaded folder, e.g. `python3 {submission}/main.py {input} {outdir}`).
+    #[arg(long, value_name = "CMD")]
+    run: Option<String>,
+    /// With --run: wall-clock seconds each run may take.
+    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, requires = "run")]
+    time_limit: f64,
+    /// With --fixtures: the visibility of the private photos' checks on Gradescope (visible,
+    /// after_due_date, after_published, hidden, or rubric to keep the rubric's).
+    #[arg(
+        long,
+        value_name = "VISIBILITY",
+        default_value = "after_published",
+        requires = "fixtures"
+    )]
+    private_visibility: String,
 }
 
 /// `npar-grade compare`.
 #[derive(Args, Debug)]
 struct CompareArgs {
-    /// First image (PNG).
+    /// First image (PNG): yours.
     a: PathBuf,
-    /// Second image (PNG); the reference for fmeasure's recall.
+    /// Second image (PNG): the expected one, the reference for fmeasure's recall.
     b: PathBuf,
+    /// ssim (structure, on gray), lowpass-ssim (tone, after a Gaussian blur of --sigma),
+    /// fmeasure (line drawings: the lines of A against those of B within --tolerance px).
     #[arg(long, value_enum, default_value_t = MetricArg::Ssim)]
     metric: MetricArg,
     /// Blur σ in px for lowpass-ssim.
@@ -106,6 +154,10 @@ struct CompareArgs {
     /// Distance tolerance in px for fmeasure.
     #[arg(long, default_value_t = 1.0)]
     tolerance: f64,
+    /// For fmeasure: the colour of the lines, black (on white paper) or white (on black);
+    /// default: the minority colour of B, the expected image.
+    #[arg(long, value_enum)]
+    ink: Option<InkArg>,
 }
 
 #[derive(Clone, Copy, Debug, ValueEnum)]
@@ -115,33 +167,84 @@ enum MetricArg {
     Fmeasure,
 }
 
+#[derive(Clone, Copy, Debug, ValueEnum)]
+enum InkArg {
+    Black,
+    White,
+}
+
 fn cli() -> Command {
     let mut cmd = Command::new("npar-grade")
         .version(env!("CARGO_PKG_VERSION"))
         .about("Grades NPAR course submissions against the assignments' fixtures")
+        .long_about(
+            "Grades NPAR course submissions against the assignments' fixtures.\n\n\
+             npar-grade a1 a1/ grades the folder a1/ (one subfolder per fixture photo) and prints \
+             every check with its points; --format picks the report. Exit status: 0 graded \
+             (whatever the score), 1 below --fail-under, 2 the grader could not run or found no \
+             submission to grade.",
+        )
         .subcommand_required(true)
         .arg_required_else_help(true)
         .subcommand(CompareArgs::augment_args(
-            Command::new("compare").about("Print one metric for two images"),
+            Command::new("compare")
+                .about("Print one metric (SSIM, low-pass SSIM, F-measure) for two PNG images")
+                .long_about(
+                    "Print one metric for two PNG images of the same size, to check a single \
+                     output (npar-grade compare mine.png expected.png --metric ssim) or to tune \
+                     a threshold. Prints the value with 6 decimals.",
+                ),
         ))
         .subcommand(BundleArgs::augment_args(
-            Command::new("gradescope-bundle").about(
-                "Write a Gradescope autograder zip (setup.sh, run_autograder, grader, fixtures)",
-            ),
+            Command::new("gradescope-bundle")
+                .about("Write a Gradescope autograder zip (setup.sh, run_autograder, grader, fixtures)")
+                .long_about(
+                    "Write the zip to upload as a Gradescope assignment's autograder: setup.sh, \
+                     run_autograder, this npar-grade binary and the rubric and fixtures it needs. \
+                     Without --run it grades the uploaded files (found even a few folders down); \
+                     with --run it runs the uploaded program on the bundled photos under the \
+                     limits and grades what it wrote, and with private --fixtures those photos are \
+                     named \"hidden photo 1, 2, ...\" in every message. Scores are scaled to the \
+                     rubric's points (100): set the Gradescope assignment's points to 100.",
+                ),
         ))
-        .subcommand(BatchArgs::augment_args(Command::new("batch").about(
-            "Grade every student folder of a roster: one report each and gradebook.csv",
-        )))
+        .subcommand(BatchArgs::augment_args(
+            Command::new("batch")
+                .about("Grade every student folder of a roster: one report each and gradebook.csv")
+                .long_about(
+                    "Grade every student folder of a roster (one folder per student, each \
+                     holding a1/ .. a8/ or the names) in parallel: OUT/<student>/report.json \
+                     (or --format's file, hidden checks shown: it is for instructors) and \
+                     OUT/gradebook.csv with points per assignment (0 for a missing folder, named \
+                     in the note column), total, max_total and percent.",
+                ),
+        ))
         .subcommand(
             GradeArgs::augment_args(
-                Command::new("all").about("Grade every assignment folder present in a repository"),
+                Command::new("all")
+                    .about("Grade every assignment folder present in a repository")
+                    .long_about(
+                        "Grade every assignment folder a student repository holds (a1/ .. a8/, \
+                         the names such as filters/, or the folder names such as a1-filters/) \
+                         into one report whose check ids start with the assignment.",
+                    ),
             )
             .mut_arg("dir", |a| a.required(true)),
         );
     for a in Assignment::ALL {
         let about = format!("Grade assignment {} ({})", a.id(), a.name());
+        let long = format!(
+            "Grade assignment {id} ({name}): npar-grade {id} DIR grades the folder DIR \
+             (one subfolder per fixture photo); npar-grade {id} --run 'CMD {{input}} {{outdir}}' \
+             runs your program on every fixture photo first, under the limits, and grades what it \
+             wrote. Also reachable as `{name}` and `{folder}`.",
+            id = a.id(),
+            name = a.name(),
+            folder = a.folder()
+        );
         let sub = Command::new(a.id())
             .about(about)
+            .long_about(long)
             .visible_alias(a.name())
             .alias(a.folder());
         let sub = RunArgs::augment_args(GradeArgs::augment_args(sub))
@@ -173,6 +276,10 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
             MetricArg::LowpassSsim => CompareMetric::LowpassSsim { sigma: args.sigma },
             MetricArg::Fmeasure => CompareMetric::Fmeasure {
                 tolerance: args.tolerance,
+                ink: args.ink.map(|ink| match ink {
+                    InkArg::Black => Ink::Black,
+                    InkArg::White => Ink::White,
+                }),
             },
         };
         let value = compare(&args.a, &args.b, metric).map_err(|e| e.to_string())?;
@@ -183,41 +290,115 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
         return batch(sub);
     }
     if name == "gradescope-bundle" {
-        let args = BundleArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
-        let assignment: Assignment = args.assignment.parse()?;
-        let root = ProjectRoot::discover()?;
-        let fixtures = args.fixtures.unwrap_or_else(|| root.fixtures_dir());
-        let ctx = GradeContext { root, fixtures };
-        let exe = std::env::current_exe()
-            .map_err(|e| format!("cannot find the npar-grade binary to bundle: {e}"))?;
-        write_gradescope_bundle(&ctx, assignment, &exe, &args.out).map_err(|e| e.to_string())?;
-        return Ok(ExitCode::SUCCESS);
+        return bundle(sub);
     }
     let args = GradeArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
     let root = ProjectRoot::discover()?;
     let fixtures = args.fixtures.clone().unwrap_or_else(|| root.fixtures_dir());
     let ctx = GradeContext { root, fixtures };
     refuse_output_inside(&args)?;
-    let report = match (name, &args.dir) {
+    let mut report = match (name, &args.dir) {
+        ("all", _) if args.hide_inputs => {
+            return Err("--hide-inputs grades one assignment at a time, not `all`".into())
+        }
         ("all", Some(dir)) => grade_all(&ctx, dir).map_err(|e| e.to_string())?,
         (_, Some(dir)) => {
             let assignment: Assignment = name.parse()?;
-            grade(&ctx, assignment, dir, "").map_err(|e| e.to_string())?
+            let stems = fixture_inputs(&ctx.fixtures.join(assignment.folder()))
+                .map_err(|e| e.to_string())?;
+            let found = match locate(&ctx.root, assignment, &stems, dir) {
+                Ok(found) => found,
+                Err(message) => {
+                    let message = if args.hide_inputs {
+                        format!("{}: no submission to grade", dir.display())
+                    } else {
+                        message
+                    };
+                    emit_failure(&args, &message)?;
+                    return Err(message);
+                }
+            };
+            if let Some(note) = &found.note {
+                eprintln!("npar-grade: {note}");
+            }
+            grade(&ctx, assignment, &found.dir, "").map_err(|e| e.to_string())?
         }
         (_, None) => {
             let assignment: Assignment = name.parse()?;
             run_and_grade(&ctx, assignment, sub)?
         }
     };
+    if args.hide_inputs {
+        let assignment: Assignment = name.parse()?;
+        let stems =
+            fixture_inputs(&ctx.fixtures.join(assignment.folder())).map_err(|e| e.to_string())?;
+        report.hide_inputs(&stems, args.hidden_visibility);
+    }
     emit(&report, &args, &ctx)?;
-    let percent = if report.max_score > 0.0 {
-        100.0 * report.score / report.max_score
-    } else {
-        0.0
-    };
+    let percent = report.percentage().unwrap_or(0.0);
     match args.fail_under {
         Some(limit) if percent < limit => Ok(ExitCode::from(1)),
         _ => Ok(ExitCode::SUCCESS),
+    }
+}
+
+/// `npar-grade gradescope-bundle`: checks the options, then writes the zip.
+fn bundle(sub: &ArgMatches) -> Result<ExitCode, String> {
+    let args = BundleArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
+    let assignment: Assignment = args.assignment.parse()?;
+    let root = ProjectRoot::discover()?;
+    let private = args.fixtures.is_some();
+    let fixtures = args.fixtures.unwrap_or_else(|| root.fixtures_dir());
+    let ctx = GradeContext { root, fixtures };
+    let mode = match &args.run {
+        None if private => {
+            return Err(format!(
+                "--fixtures {}: students cannot upload outputs for photos they never saw; add --run 'CMD {{input}} {{outdir}}' so the bundle runs their program on these photos",
+                ctx.fixtures.display()
+            ))
+        }
+        None => BundleMode::Files,
+        Some(command) => {
+            CommandTemplate::parse(command)?;
+            if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
+                return Err(format!(
+                    "--time-limit {}: expected a positive number of seconds",
+                    args.time_limit
+                ));
+            }
+            let hidden = if private {
+                Some(match args.private_visibility.as_str() {
+                    "rubric" => None,
+                    other => Some(parse_visibility(other)?),
+                })
+            } else {
+                None
+            };
+            BundleMode::Program {
+                command: command.clone(),
+                time_limit: args.time_limit,
+                hidden,
+            }
+        }
+    };
+    let exe = std::env::current_exe()
+        .map_err(|e| format!("cannot find the npar-grade binary to bundle: {e}"))?;
+    write_gradescope_bundle(&ctx, assignment, &mode, &exe, &args.out).map_err(|e| e.to_string())?;
+    Ok(ExitCode::SUCCESS)
+}
+
+/// For the formats a platform reads from a file (gradescope, prairielearn): writes the
+/// report of a submission that could not be graded, so the platform shows `message` (score
+/// 0; PrairieLearn: not gradable) instead of a missing file.
+fn emit_failure(args: &GradeArgs, message: &str) -> Result<(), String> {
+    let Some(bytes) = render_failure(args.format, message) else {
+        return Ok(());
+    };
+    match &args.out {
+        Some(out) => npar_ref::formats::write_atomic(out, &bytes).map_err(|e| e.to_string()),
+        None => std::io::stdout()
+            .write_all(&bytes)
+            .map_err(|e| e.to_string()),
     }
 }
 
@@ -330,7 +511,12 @@ fn refuse_output_inside(args: &GradeArgs) -> Result<(), String> {
 
 fn emit(report: &Report, args: &GradeArgs, ctx: &GradeContext) -> Result<(), String> {
     if args.format == Format::Html {
-        let html = render_html(report, &input_photos(report, ctx)).map_err(|e| e.to_string())?;
+        let opts = WriteOptions {
+            color: false,
+            show_hidden: args.show_hidden,
+        };
+        let html =
+            render_html(report, &input_photos(report, ctx), &opts).map_err(|e| e.to_string())?;
         return match &args.out {
             Some(out) => npar_ref::formats::write_atomic(out, &html).map_err(|e| e.to_string()),
             None => std::io::stdout()
@@ -340,12 +526,16 @@ fn emit(report: &Report, args: &GradeArgs, ctx: &GradeContext) -> Result<(), Str
     }
     match &args.out {
         Some(out) => {
-            let opts = WriteOptions { color: false };
+            let opts = WriteOptions {
+                color: false,
+                show_hidden: args.show_hidden,
+            };
             write_report(report, args.format, &opts, out).map_err(|e| e.to_string())
         }
         None => {
             let opts = WriteOptions {
                 color: color_from_env(std::io::stdout().is_terminal()),
+                show_hidden: args.show_hidden,
             };
             let rendered = render(report, args.format, &opts).map_err(|e| e.to_string())?;
             std::io::stdout()

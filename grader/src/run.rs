@@ -1,5 +1,6 @@
 //! Running a student's program on the fixture inputs before grading (`npar-grade A --run
-//! 'CMD {input} {outdir}'`, SPEC.md): the way CI grades on photos students never saw.
+//! 'CMD {input} {outdir}'`, the README's "Grading students' programs on photos they never
+//! saw"): the way CI grades on photos students never saw.
 //!
 //! For each fixture input the program gets a fresh scratch folder holding the photo and the
 //! intermediates the manifest hands out (`[fixtures] handout`), and an empty output folder.
@@ -41,11 +42,16 @@ use crate::report::{Report, Status};
 pub const INPUT: &str = "{input}";
 /// The placeholder replaced by the path of the (empty) output folder.
 pub const OUTDIR: &str = "{outdir}";
+/// The placeholder replaced by the grader's working folder when the command was parsed (made
+/// absolute): where the student's program lives (`python3 {submission}/main.py ...`), since
+/// the program itself runs in a scratch folder.
+pub const SUBMISSION: &str = "{submission}";
 
-/// A command line with `{input}` and `{outdir}` placeholders, split into words.
+/// A command line with `{input}`, `{outdir}` and `{submission}` placeholders, split into words.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CommandTemplate {
     words: Vec<String>,
+    submission: PathBuf,
 }
 
 impl CommandTemplate {
@@ -65,7 +71,8 @@ impl CommandTemplate {
                 "--run {template:?}: the command must contain {OUTDIR} (where the program writes its files)"
             ));
         }
-        Ok(Self { words })
+        let submission = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
+        Ok(Self { words, submission })
     }
 
     /// The program and its arguments for one input: every `{input}` and `{outdir}` inside each
@@ -73,18 +80,18 @@ impl CommandTemplate {
     pub fn instantiate(&self, input: &Path, outdir: &Path) -> Vec<OsString> {
         self.words
             .iter()
-            .map(|word| substitute(word, input, outdir))
+            .map(|word| substitute(word, input, outdir, &self.submission))
             .collect()
     }
 }
 
 /// `word` with each placeholder replaced, left to right, built as an `OsString` so that
 /// paths that are not UTF-8 survive.
-fn substitute(word: &str, input: &Path, outdir: &Path) -> OsString {
+fn substitute(word: &str, input: &Path, outdir: &Path, submission: &Path) -> OsString {
     let mut out = OsString::new();
     let mut rest = word;
     loop {
-        let next = [(INPUT, input), (OUTDIR, outdir)]
+        let next = [(INPUT, input), (OUTDIR, outdir), (SUBMISSION, submission)]
             .into_iter()
             .filter_map(|(p, path)| rest.find(p).map(|at| (at, p, path)))
             .min_by_key(|&(at, _, _)| at);
@@ -476,8 +483,9 @@ pub struct ProgramGrade {
 /// `[fixtures] handout` list copied from the fixture folder, and an empty `{outdir}` =
 /// `submission/<stem>/`. The `submission/` folder is then graded with [`grade`]. A run that
 /// did not succeed ([`RunOutcome::succeeded`]) makes every check of that input an `error`
-/// scoring 0 whose message is [`RunOutcome::describe`]; after a successful run, checks whose
-/// files could not be read also carry that description (its stderr may say why).
+/// scoring 0, the first with [`RunOutcome::describe`] and the others marked as blocked by it
+/// ([`Report::group_errors`]); after a successful run, the first check of an input whose file
+/// could not be read also carries that description (its stderr may say why).
 ///
 /// Errors: the grader's own problems (manifest, fixtures, temporary folder) as [`GradeError`].
 pub fn grade_program(
@@ -523,23 +531,27 @@ pub fn grade_program(
         runs.push((stem.clone(), outcome));
     }
     let mut report = grade(ctx, assignment, &submission, "")?;
+    // The run is described once per photo: on its first check when the run failed (every
+    // check of the photo is then blocked by it), on its first error otherwise.
+    let mut described: Vec<&str> = Vec::new();
     for check in &mut report.checks {
         let stem = check.id.split('/').next().unwrap_or_default();
-        let Some((_, outcome)) = runs.iter().find(|(s, _)| s == stem) else {
+        let Some((stem, outcome)) = runs.iter().find(|(s, _)| s == stem) else {
             continue;
         };
-        let description = outcome.describe(limits);
         if !outcome.succeeded() {
             check.status = Status::Error;
             check.score = 0.0;
             check.value = None;
             check.images = None;
-            check.message = format!("Not graded: {description}");
-        } else if check.status == Status::Error {
-            check.message = format!("{} {description}", check.message);
+            check.message = format!("Not graded: {}", outcome.describe(limits));
+        } else if check.status == Status::Error && !described.contains(&stem.as_str()) {
+            described.push(stem);
+            check.message = format!("{} {}", check.message, outcome.describe(limits));
         }
     }
-    let report = Report::new(report.assignment, report.checks);
+    let mut report = Report::new(report.assignment, report.checks);
+    report.group_errors();
     Ok(ProgramGrade { report, runs })
 }
 
@@ -612,8 +624,13 @@ mod tests {
 
     #[test]
     fn substitution_of_repeated_and_adjacent_placeholders() {
-        let s = substitute("{outdir}/{input}{outdir}", Path::new("I"), Path::new("O"));
-        assert_eq!(s, OsString::from("O/IO"));
+        let s = substitute(
+            "{outdir}/{input}{outdir}{submission}",
+            Path::new("I"),
+            Path::new("O"),
+            Path::new("S"),
+        );
+        assert_eq!(s, OsString::from("O/IOS"));
     }
 
     #[test]

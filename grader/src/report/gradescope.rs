@@ -6,7 +6,14 @@
 //! so `partial` and `error` are sent as `failed`, with the real status in the test's output.
 //! Outputs are Markdown (`output_format: "md"`); names are plain text. Besides the documented
 //! fields, the top level carries `max_score` (the sum of the tests' maximums) for people
-//! reading the file; Gradescope takes the total from the tests.
+//! reading the file.
+//!
+//! Points are scaled to the rubric's: a rubric's points are per photo, so a report on `n`
+//! photos has `n` times the rubric's total; each test's score and maximum are divided by `n`
+//! (the number of distinct inputs among the check ids), so the autograder's total is the
+//! rubric's total (100 for every assignment) whatever the number of photos, and the
+//! Gradescope assignment's points can be set to it. Scores are rounded to 4 decimals (no
+//! `1e-7` in the file) and the top-level score is the sum of the rounded test scores.
 
 use serde::Serialize;
 
@@ -40,11 +47,30 @@ struct Test {
     tags: Vec<&'static str>,
 }
 
+/// How many photos the report's checks are on: distinct check-id prefixes before the last
+/// `/` (`camera` for `camera/gray`); 1 for a report on several assignments (`all`), whose
+/// rubrics differ.
+fn input_count(report: &Report) -> usize {
+    if report.assignment == "all" {
+        return 1;
+    }
+    let mut keys: Vec<&str> = report
+        .checks
+        .iter()
+        .map(|c| c.id.rsplit_once('/').map_or("", |(k, _)| k))
+        .collect();
+    keys.sort_unstable();
+    keys.dedup();
+    keys.len()
+}
+
 /// Renders `report` as Gradescope `results.json`, pretty, ending in a newline. The whole
 /// result is visible at once (per-test visibility comes from the rubric); the grader's stdout
 /// is for instructors only.
 pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
-    let tests = report
+    let scale = 1.0 / input_count(report).max(1) as f64;
+    let points = |p: f64| ((p * scale * 1e4).round() / 1e4) + 0.0;
+    let tests: Vec<Test> = report
         .checks
         .iter()
         .map(|check| {
@@ -70,8 +96,8 @@ pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
             Test {
                 name,
                 name_format: "text",
-                score: check.score,
-                max_score: check.max_score,
+                score: points(check.score),
+                max_score: points(check.max_score),
                 status: match check.status {
                     Status::Passed => "passed",
                     Status::Partial | Status::Failed | Status::Error => "failed",
@@ -83,9 +109,10 @@ pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
             }
         })
         .collect();
+    let total = |f: fn(&Test) -> f64| (tests.iter().map(f).sum::<f64>() * 1e4).round() / 1e4 + 0.0;
     let results = Results {
-        score: report.score,
-        max_score: report.max_score,
+        score: total(|t| t.score),
+        max_score: total(|t| t.max_score),
         output: format!("{}.", report.summary()),
         output_format: "md",
         test_output_format: "md",

@@ -7,7 +7,9 @@ use std::fmt::Write as _;
 
 use super::images::render_artifacts;
 use super::prairielearn::data_url;
-use super::{format_score, validate, ArtifactKind, Format, Report, ReportError, Status};
+use super::{
+    format_score, validate, ArtifactKind, Format, Report, ReportError, Status, WriteOptions,
+};
 
 /// An input photo to show beside the images of its checks.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -20,12 +22,19 @@ pub struct InputPhoto {
 }
 
 /// `report` as one HTML page, showing each photo of `inputs` beside the images of the checks
-/// on it ([`InputPhoto::key`]). Validated like [`super::render`] (finite scores, −0 as 0);
-/// byte-identical for equal input.
-pub fn render_html(report: &Report, inputs: &[InputPhoto]) -> Result<Vec<u8>, ReportError> {
+/// on it ([`InputPhoto::key`]). Validated like [`super::render`] (finite scores, −0 as 0,
+/// hidden checks' details withheld unless `opts.show_hidden`); byte-identical for equal input.
+pub fn render_html(
+    report: &Report,
+    inputs: &[InputPhoto],
+    opts: &WriteOptions,
+) -> Result<Vec<u8>, ReportError> {
     validate(report, Format::Html)?;
     let mut model = report.clone();
     model.clear_negative_zeros();
+    if !opts.show_hidden {
+        model.withhold_hidden();
+    }
     render(&model, inputs)
 }
 
@@ -179,7 +188,9 @@ mod tests {
                 png
             },
         };
-        let page = String::from_utf8(render_html(&sample(), &[input]).unwrap()).unwrap();
+        let page =
+            String::from_utf8(render_html(&sample(), &[input], &WriteOptions::default()).unwrap())
+                .unwrap();
         assert!(page.starts_with("<!DOCTYPE html>"));
         assert!(page.ends_with("</html>\n"));
         assert!(!page.contains("<script"));

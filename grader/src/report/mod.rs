@@ -1,7 +1,14 @@
 //! The report model: one data structure that every output format (`text`, `json`,
-//! `gradescope`, `junit`, `markdown`, `classroom`, `prairielearn`, `html`) writes (SPEC.md, "Report model"), and the two entry
-//! points that turn it into files: [`render`] (pure, bytes in memory) and [`write_report`]
-//! (atomic files on disk).
+//! `gradescope`, `junit`, `markdown`, `classroom`, `prairielearn`, `html`) writes (the README's
+//! "Report model"), and the two entry points that turn it into files: [`render`] (pure, bytes
+//! in memory) and [`write_report`] (atomic files on disk).
+//!
+//! Visibility: Gradescope applies a check's [`Visibility`] itself, so its `results.json`
+//! carries every detail with the visibility beside it. Every other format is read by the
+//! student at once, so a check that is not [`Visibility::Visible`] keeps its id, status and
+//! points (they count in the total) while its message, measured value, thresholds and images
+//! are withheld ([`Report::withhold_hidden`]), unless [`WriteOptions::show_hidden`] is set
+//! (for instructors: `npar-grade --show-hidden`, `npar-grade batch`).
 //!
 //! Each format is one small writer module over this one model, never a code path through the
 //! checks: `text.rs`, `json.rs`, `gradescope.rs`, `junit.rs`, `markdown.rs`, `classroom.rs`,
@@ -33,6 +40,14 @@ pub use text::{color_from_env, color_from_vars};
 
 /// The value of the report's `format` field.
 pub const REPORT_FORMAT: &str = "npar-report";
+
+/// The message of a check whose details are withheld ([`Report::withhold_hidden`]).
+pub const WITHHELD: &str =
+    "Details withheld: the rubric hides this check from students (its points count in the total).";
+
+/// How the message of a check blocked by another check's error starts
+/// ([`Report::group_errors`]).
+pub const BLOCKED: &str = "Not graded: blocked by the same problem as";
 
 /// The value of the report's `version` field.
 pub const REPORT_VERSION: u32 = 1;
@@ -233,6 +248,95 @@ impl Report {
         }
     }
 
+    /// Withholds the details of every check whose visibility is not [`Visibility::Visible`]:
+    /// its id, name, file, status and points stay (they count in the total), its message
+    /// becomes [`WITHHELD`], and its value, thresholds, images and artifacts are dropped.
+    pub fn withhold_hidden(&mut self) {
+        for check in &mut self.checks {
+            if check.visibility == Visibility::Visible {
+                continue;
+            }
+            check.message = WITHHELD.to_owned();
+            check.value = None;
+            check.threshold = None;
+            check.images = None;
+            check.artifacts.clear();
+        }
+    }
+
+    /// One cause, one error row: among the `error` checks of one input (the id up to its last
+    /// `/`) with the same message (one missing folder, one malformed file, one crashed run),
+    /// the first keeps the message and names the checks it blocks; the others say they are
+    /// blocked by it. Scores are untouched. Applying it twice changes nothing more.
+    pub fn group_errors(&mut self) {
+        let key = |c: &CheckResult| -> Option<(String, String)> {
+            let input = c.id.rsplit_once('/').map_or("", |(k, _)| k).to_owned();
+            (c.status == Status::Error && !c.message.starts_with(BLOCKED))
+                .then(|| (input, c.message.clone()))
+        };
+        let mut groups: Vec<((String, String), Vec<usize>)> = Vec::new();
+        for (i, check) in self.checks.iter().enumerate() {
+            let Some(k) = key(check) else { continue };
+            match groups.iter_mut().find(|(g, _)| *g == k) {
+                Some((_, members)) => members.push(i),
+                None => groups.push((k, vec![i])),
+            }
+        }
+        for ((input, _), members) in groups {
+            let [first, rest @ ..] = members.as_slice() else {
+                continue;
+            };
+            if rest.is_empty() {
+                continue;
+            }
+            let first_id = self.checks[*first].id.clone();
+            let short = |id: &str| {
+                id.strip_prefix(&input)
+                    .and_then(|s| s.strip_prefix('/'))
+                    .unwrap_or(id)
+                    .to_owned()
+            };
+            let blocked: Vec<String> = rest.iter().map(|&i| short(&self.checks[i].id)).collect();
+            let check = &mut self.checks[*first];
+            check.message = format!(
+                "{} (This also blocks {} more check{} of this photo: {}.)",
+                check.message.trim_end(),
+                blocked.len(),
+                if blocked.len() == 1 { "" } else { "s" },
+                blocked.join(", ")
+            );
+            for &i in rest {
+                self.checks[i].message = format!("{BLOCKED} {first_id} (see its message).");
+            }
+        }
+    }
+
+    /// Names the inputs `stems` (in that order) `hidden photo 1`, `hidden photo 2`, ... in
+    /// every check's id, name, file and message (whole words only, so `cameras` stays), and
+    /// gives their checks `visibility` when it is `Some`: how a bundle grading on private
+    /// photos keeps their names from students.
+    pub fn hide_inputs(&mut self, stems: &[String], visibility: Option<Visibility>) {
+        for check in &mut self.checks {
+            let mut touched = false;
+            for (n, stem) in stems.iter().enumerate() {
+                let label = format!("hidden photo {}", n + 1);
+                for text in [&mut check.id, &mut check.name, &mut check.message]
+                    .into_iter()
+                    .chain(check.file.as_mut())
+                {
+                    let replaced = replace_word(text, stem, &label);
+                    touched |= replaced != *text;
+                    *text = replaced;
+                }
+            }
+            if touched {
+                if let Some(v) = visibility {
+                    check.visibility = v;
+                }
+            }
+        }
+    }
+
     /// Adds to every check that carries [`CheckImages`] the names of the artifact files the
     /// writers draw from them ([`artifact_names`]), keeping any names already listed, so the
     /// JSON model lists exactly the files written beside it.
@@ -276,6 +380,35 @@ pub struct StatusCounts {
     pub failed: usize,
     /// Checks whose file could not be graded.
     pub error: usize,
+}
+
+/// `text` with every occurrence of `word` that is not part of a longer word (no ASCII letter,
+/// digit or `_` right before or after it) replaced by `by`.
+fn replace_word(text: &str, word: &str, by: &str) -> String {
+    if word.is_empty() {
+        return text.to_owned();
+    }
+    let is_word = |c: Option<char>| c.is_some_and(|c| c.is_ascii_alphanumeric() || c == '_');
+    let mut out = String::with_capacity(text.len());
+    let mut rest = text;
+    while let Some(at) = rest.find(word) {
+        let before = out.chars().last().or_else(|| rest[..at].chars().last());
+        let before = if at > 0 {
+            rest[..at].chars().last()
+        } else {
+            before
+        };
+        let after = rest[at + word.len()..].chars().next();
+        out.push_str(&rest[..at]);
+        if is_word(before) || is_word(after) {
+            out.push_str(word);
+        } else {
+            out.push_str(by);
+        }
+        rest = &rest[at + word.len()..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Formats a score for people: rounded to at most 2 decimals, trailing zeros dropped, never
@@ -333,7 +466,7 @@ pub enum Format {
     /// Plain text for a terminal, colour optional (the default).
     #[default]
     Text,
-    /// The report model of SPEC.md as pretty JSON.
+    /// The report model (the README's "Report model") as pretty JSON.
     Json,
     /// Gradescope's `results.json`.
     Gradescope,
@@ -430,6 +563,9 @@ pub struct UnknownFormat(pub String);
 pub struct WriteOptions {
     /// ANSI colour in the `text` format (see [`color_from_env`]); ignored by other formats.
     pub color: bool,
+    /// Show the details of checks that are not [`Visibility::Visible`] (for instructors);
+    /// by default every format but `gradescope` withholds them ([`Report::withhold_hidden`]).
+    pub show_hidden: bool,
 }
 
 /// A rendered report: the main file's bytes and the files to place beside it.
@@ -484,6 +620,9 @@ pub fn render(
     validate(report, format)?;
     let mut model = report.clone();
     model.clear_negative_zeros();
+    if format != Format::Gradescope && !opts.show_hidden {
+        model.withhold_hidden();
+    }
     let artifacts = if format.writes_artifacts() {
         model.fill_artifacts();
         images::render_artifacts(&model)?
@@ -501,6 +640,34 @@ pub fn render(
         Format::Html => html::render(&model, &[])?,
     };
     Ok(Rendered { main, artifacts })
+}
+
+/// The file a platform reads when no submission could be graded (`message` says why), for
+/// the formats a platform reads from a file: Gradescope (`score` 0 with `message` as the
+/// output) and PrairieLearn (`gradable: false`, which costs the student no attempt). `None`
+/// for the other formats, whose readers see the grader's error on stderr.
+pub fn render_failure(format: Format, message: &str) -> Option<Vec<u8>> {
+    let value = match format {
+        Format::Gradescope => serde_json::json!({
+            "score": 0.0,
+            "output": format!("Not graded: {message}"),
+            "output_format": "text",
+            "visibility": "visible",
+            "stdout_visibility": "hidden",
+            "tests": [],
+        }),
+        Format::Prairielearn => serde_json::json!({
+            "gradable": false,
+            "score": 0.0,
+            "message": format!("Not graded: {message}"),
+            "output": "",
+            "tests": [],
+        }),
+        _ => return None,
+    };
+    let mut bytes = serde_json::to_vec_pretty(&value).ok()?;
+    bytes.push(b'\n');
+    Some(bytes)
 }
 
 /// Renders `report` ([`render`]) and writes it to `out`, with its artifacts beside it in
