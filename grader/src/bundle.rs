@@ -84,7 +84,10 @@ for _ in 1 2 3; do
   entries=("$dir"/*)
   if [ "${{#entries[@]}}" -eq 1 ] && [ -d "${{entries[0]}}" ]; then dir="${{entries[0]}}"; else break; fi
 done
-cd "$dir"
+if ! cd "$dir"; then
+  printf '{{"score": 0, "output": "Not graded: nothing was uploaded."}}\n' > "$results"
+  exit 0
+fi
 NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} --run "$(cat "$source/run_command")" \
   --time-limit {time_limit} --fixtures "$source/project/fixtures" --format gradescope --out "$results"{extra}"#
             )

@@ -11,8 +11,18 @@ use npar_grade::report::{
     Visibility, WriteOptions,
 };
 
-const PLAIN: WriteOptions = WriteOptions { color: false };
-const COLOR: WriteOptions = WriteOptions { color: true };
+const PLAIN: WriteOptions = WriteOptions {
+    color: false,
+    show_hidden: false,
+};
+const COLOR: WriteOptions = WriteOptions {
+    color: true,
+    show_hidden: false,
+};
+const INSTRUCTOR: WriteOptions = WriteOptions {
+    color: false,
+    show_hidden: true,
+};
 
 fn check(id: &str, status: Status, score: f64, max_score: f64, message: &str) -> CheckResult {
     CheckResult {
@@ -236,7 +246,7 @@ fn colour_follows_no_color_and_clicolor_force() {
 #[test]
 fn json_is_the_spec_model_and_parses_back() {
     let report = sample();
-    let rendered = render(&report, Format::Json, &PLAIN).unwrap();
+    let rendered = render(&report, Format::Json, &INSTRUCTOR).unwrap();
     let out = text(&rendered.main);
     assert!(out.ends_with("}\n"));
     assert!(out.contains("\"format\": \"npar-report\""));
@@ -269,7 +279,7 @@ fn json_is_the_spec_model_and_parses_back() {
         .collect();
     let written: Vec<&str> = rendered.artifacts.iter().map(|(n, _)| n.as_str()).collect();
     assert_eq!(listed, written);
-    // Field names and value spellings of SPEC.md.
+    // Field names and value spellings of the README's report model.
     let value: serde_json::Value = serde_json::from_slice(&rendered.main).unwrap();
     assert_eq!(value["checks"][3]["status"], "partial");
     assert_eq!(value["checks"][4]["visibility"], "hidden");
@@ -309,8 +319,9 @@ fn gradescope_results_match_the_documented_schema() {
         .collect();
     assert!(errors.is_empty(), "{errors:#?}");
 
-    assert_eq!(results["score"], 87.5);
-    assert_eq!(results["max_score"], 100.0);
+    // Two photos (astronaut, coffee): points are scaled to one photo's, the rubric's.
+    assert_eq!(results["score"], 43.75);
+    assert_eq!(results["max_score"], 50.0);
     assert_eq!(results["output_format"], "md");
     assert_eq!(results["stdout_visibility"], "hidden");
     let tests = results["tests"].as_array().unwrap();
@@ -323,8 +334,8 @@ fn gradescope_results_match_the_documented_schema() {
         statuses,
         ["passed", "passed", "passed", "failed", "failed", "failed"]
     );
-    assert_eq!(tests[3]["score"], 12.5);
-    assert_eq!(tests[3]["max_score"], 15.0);
+    assert_eq!(tests[3]["score"], 6.25);
+    assert_eq!(tests[3]["max_score"], 7.5);
     assert_eq!(tests[4]["score"], 0.0);
     assert_eq!(tests[4]["visibility"], "hidden");
     assert_eq!(
@@ -333,7 +344,7 @@ fn gradescope_results_match_the_documented_schema() {
     );
     let partial = tests[3]["output"].as_str().unwrap();
     assert!(
-        partial.starts_with("**partial**: 12.5 / 15 points."),
+        partial.starts_with("**partial**: 6.25 / 7.5 points."),
         "{partial}"
     );
     assert!(partial.contains("Measured 0.85; full marks at 0.92, none at 0.5."));
@@ -398,7 +409,7 @@ fn junit_round_trips_with_counts_and_attachments() {
 
 #[test]
 fn markdown_embeds_three_pngs_per_image_check() {
-    let rendered = render(&sample(), Format::Markdown, &PLAIN).unwrap();
+    let rendered = render(&sample(), Format::Markdown, &INSTRUCTOR).unwrap();
     let md = text(&rendered.main);
     assert!(md.contains("a3: 87.5 / 100 (87.5%), 3 of 6 checks passed"));
     assert!(md.contains(
@@ -600,4 +611,174 @@ fn writing_where_no_file_can_go_is_an_error() {
         }
         std::fs::set_permissions(&read_only, std::fs::Permissions::from_mode(0o755)).unwrap();
     }
+}
+
+/// A report whose hidden check carries a distinctive message, value and images.
+fn with_hidden_images() -> Report {
+    let mut report = sample();
+    let hidden = &mut report.checks[4];
+    hidden.message = "SECRET-DETAIL mean tone".into();
+    hidden.value = Some(0.123456);
+    hidden.threshold = Some(Threshold {
+        zero_at: 0.777,
+        full_at: 0.888,
+    });
+    hidden.images = Some(images());
+    report
+}
+
+#[test]
+fn hidden_checks_count_but_show_no_details_in_every_format_but_gradescope() {
+    let report = with_hidden_images();
+    for format in Format::ALL {
+        let rendered = render(&report, format, &PLAIN).unwrap();
+        let main = if format == Format::Classroom {
+            use base64::Engine;
+            base64::engine::general_purpose::STANDARD
+                .decode(rendered.main.trim_ascii())
+                .unwrap()
+        } else {
+            rendered.main.clone()
+        };
+        let main = String::from_utf8(main).unwrap();
+        let secret = ["SECRET-DETAIL", "0.1235", "0.777", "0.888"];
+        if format == Format::Gradescope {
+            // Gradescope applies the visibility itself: details kept, visibility beside them.
+            assert!(main.contains("SECRET-DETAIL"), "{format}");
+            assert!(main.contains("\"visibility\": \"hidden\""), "{format}");
+            continue;
+        }
+        for s in secret {
+            assert!(
+                !main.contains(s),
+                "{format} shows {s} of a hidden check:\n{main}"
+            );
+        }
+        assert!(
+            main.contains("Details withheld"),
+            "{format} says why nothing is shown"
+        );
+        assert!(
+            main.contains("coffee/tone.mean"),
+            "{format} keeps the check"
+        );
+        assert!(
+            rendered
+                .artifacts
+                .iter()
+                .all(|(name, _)| !name.starts_with("coffee_tone")),
+            "{format} draws no image of a hidden check"
+        );
+        // Its points still count: the same total as with details shown.
+        let shown = render(&report, format, &INSTRUCTOR).unwrap();
+        if matches!(format, Format::Json) {
+            let a = parse_json(&rendered.main).unwrap();
+            let b = parse_json(&shown.main).unwrap();
+            assert_eq!((a.score, a.max_score), (b.score, b.max_score));
+            assert_eq!(b.checks[4].message, "SECRET-DETAIL mean tone");
+        }
+    }
+    let html = npar_grade::report::render_html(&report, &[], &PLAIN).unwrap();
+    let html = String::from_utf8(html).unwrap();
+    assert!(!html.contains("SECRET-DETAIL") && html.contains("Details withheld"));
+    assert!(
+        html.contains("87.5 / 100"),
+        "the total counts the hidden check"
+    );
+}
+
+#[test]
+fn hidden_photos_are_renamed_in_ids_names_files_and_messages() {
+    let mut report = sample();
+    report.checks[5].message = "coffee/edges.png: missing; coffees and camera_coffee stay".into();
+    report.hide_inputs(
+        &["astronaut".to_string(), "coffee".to_string()],
+        Some(Visibility::AfterPublished),
+    );
+    let ids: Vec<&str> = report.checks.iter().map(|c| c.id.as_str()).collect();
+    assert_eq!(
+        ids,
+        [
+            "hidden photo 1/lines.ssim",
+            "hidden photo 1/params",
+            "hidden photo 2/lines.ssim",
+            "hidden photo 1/edges.fmeasure",
+            "hidden photo 2/tone.mean",
+            "hidden photo 2/edges.fmeasure"
+        ]
+    );
+    assert_eq!(
+        report.checks[5].message,
+        "hidden photo 2/edges.png: missing; coffees and camera_coffee stay"
+    );
+    assert_eq!(report.checks[0].name, "hidden photo 1/lines.ssim check");
+    assert!(report
+        .checks
+        .iter()
+        .all(|c| c.visibility == Visibility::AfterPublished));
+}
+
+#[test]
+fn one_cause_gives_one_error_row_naming_the_checks_it_blocks() {
+    let error = |id: &str, message: &str| check(id, Status::Error, 0.0, 5.0, message);
+    let mut report = Report::new(
+        "a6",
+        vec![
+            error(
+                "camera/schema",
+                "camera/strokes.json: unknown field `color`",
+            ),
+            error(
+                "camera/direction",
+                "camera/strokes.json: unknown field `color`",
+            ),
+            error(
+                "camera/clipping",
+                "camera/strokes.json: unknown field `color`",
+            ),
+            error(
+                "coffee/schema",
+                "coffee/strokes.json: unknown field `color`",
+            ),
+            error("camera/painting", "camera/painting.png: missing"),
+        ],
+    );
+    report.group_errors();
+    let again = report.clone();
+    report.group_errors();
+    assert_eq!(report, again, "grouping twice changes nothing more");
+    let messages: Vec<&str> = report.checks.iter().map(|c| c.message.as_str()).collect();
+    assert_eq!(
+        messages,
+        [
+            "camera/strokes.json: unknown field `color` (This also blocks 2 more checks of this photo: direction, clipping.)",
+            "Not graded: blocked by the same problem as camera/schema (see its message).",
+            "Not graded: blocked by the same problem as camera/schema (see its message).",
+            "coffee/strokes.json: unknown field `color`",
+            "camera/painting.png: missing",
+        ]
+    );
+    assert_eq!(report.max_score, 25.0);
+}
+
+#[test]
+fn failure_files_for_the_platforms_say_why_nothing_was_graded() {
+    use npar_grade::report::render_failure;
+    let gs: serde_json::Value =
+        serde_json::from_slice(&render_failure(Format::Gradescope, "DIR: no such folder").unwrap())
+            .unwrap();
+    assert_eq!(gs["score"], 0.0);
+    assert_eq!(gs["output"], "Not graded: DIR: no such folder");
+    let errors: Vec<String> = gradescope_validator()
+        .iter_errors(&gs)
+        .map(|e| e.to_string())
+        .collect();
+    assert!(errors.is_empty(), "{errors:?}");
+    let pl: serde_json::Value = serde_json::from_slice(
+        &render_failure(Format::Prairielearn, "DIR: no such folder").unwrap(),
+    )
+    .unwrap();
+    assert_eq!(pl["gradable"], false);
+    assert_eq!(pl["message"], "Not graded: DIR: no such folder");
+    assert!(render_failure(Format::Text, "x").is_none());
 }

@@ -70,6 +70,12 @@ fn input_count(report: &Report) -> usize {
 pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
     let scale = 1.0 / input_count(report).max(1) as f64;
     let points = |p: f64| ((p * scale * 1e4).round() / 1e4) + 0.0;
+    let mut scaled = report.clone();
+    for check in &mut scaled.checks {
+        check.score = points(check.score);
+        check.max_score = points(check.max_score);
+    }
+    let report = &Report::new(scaled.assignment, scaled.checks);
     let tests: Vec<Test> = report
         .checks
         .iter()
@@ -96,8 +102,8 @@ pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
             Test {
                 name,
                 name_format: "text",
-                score: points(check.score),
-                max_score: points(check.max_score),
+                score: check.score,
+                max_score: check.max_score,
                 status: match check.status {
                     Status::Passed => "passed",
                     Status::Partial | Status::Failed | Status::Error => "failed",

@@ -298,9 +298,10 @@ impl Report {
             };
             let blocked: Vec<String> = rest.iter().map(|&i| short(&self.checks[i].id)).collect();
             let check = &mut self.checks[*first];
+            let message = check.message.trim_end();
+            let separator = if message.contains('\n') { "\n" } else { " " };
             check.message = format!(
-                "{} (This also blocks {} more check{} of this photo: {}.)",
-                check.message.trim_end(),
+                "{message}{separator}(This also blocks {} more check{} of this photo: {}.)",
                 blocked.len(),
                 if blocked.len() == 1 { "" } else { "s" },
                 blocked.join(", ")
