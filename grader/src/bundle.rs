@@ -2,8 +2,9 @@
 //! zip with `setup.sh` and `run_autograder` at its root, as Gradescope's "Autograder
 //! Specifications" ask (<https://gradescope-autograders.readthedocs.io/en/latest/specs/>), plus
 //! the grader binary (`bin/npar-grade`) and the part of the project it reads
-//! (`project/assignments/<folder>/assignment.toml`, `project/fixtures/<folder>/`, the
-//! fixture photos in `project/fixtures/inputs/`).
+//! (`project/assignments/<folder>/assignment.toml` of every assignment, to name another
+//! assignment's files, `project/fixtures/<folder>/`, the fixture photos in
+//! `project/fixtures/inputs/`).
 //!
 //! Two modes ([`BundleMode`]):
 //! - **files**: `run_autograder` grades the uploaded files in `/autograder/submission`, the
@@ -117,16 +118,29 @@ fi
     )
 }
 
+/// Whether the rubric at `path` goes in the bundle: the graded assignment's always (reading
+/// it fails loudly if it is missing), the others' when they exist.
+fn a_or_present(path: &Path, assignment: Assignment, ctx: &GradeContext) -> bool {
+    path == ctx.root.manifest_path(assignment) || path.is_file()
+}
+
 /// Every file of the bundle as (name in the zip, source path), in a fixed order.
 fn project_files(
     ctx: &GradeContext,
     assignment: Assignment,
 ) -> Result<Vec<(String, PathBuf)>, GradeError> {
     let folder = assignment.folder();
-    let mut files = vec![(
-        format!("project/assignments/{folder}/assignment.toml"),
-        ctx.root.manifest_path(assignment),
-    )];
+    // Every rubric, so that a submission of another assignment's files is named as such.
+    let mut files: Vec<(String, PathBuf)> = Assignment::ALL
+        .into_iter()
+        .map(|a| {
+            (
+                format!("project/assignments/{}/assignment.toml", a.folder()),
+                ctx.root.manifest_path(a),
+            )
+        })
+        .filter(|(_, path)| a_or_present(path, assignment, ctx))
+        .collect();
     let fixture_dir = ctx.fixtures.join(&folder);
     for stem in fixture_inputs(&fixture_dir)? {
         files.push((

@@ -349,15 +349,18 @@ fn bad_files_are_errors_and_every_other_check_runs() {
 }
 
 #[test]
-fn a_missing_submission_folder_is_graded_not_a_crash() {
+fn a_missing_submission_folder_is_exit_2_naming_it() {
     let out = run(
         "npar-grade",
         &["a1", "/nonexistent/submission", "--format", "json"],
     );
-    assert_eq!(out.status.code(), Some(0));
-    let report: Value = serde_json::from_slice(&out.stdout).unwrap();
-    assert_eq!(report["score"].as_f64(), Some(0.0));
-    assert!(checks(&report).iter().all(|c| c["status"] == "error"));
+    assert_eq!(out.status.code(), Some(2));
+    assert!(out.stdout.is_empty());
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(
+        stderr.trim_end(),
+        "npar-grade: error: /nonexistent/submission: no such folder (the a1 submission is a folder with one subfolder per fixture photo: camera/, coffee/)"
+    );
 }
 
 #[test]
@@ -438,7 +441,14 @@ fn reports_in_every_format() {
         .map(|e| e.to_string())
         .collect();
     assert!(errors.is_empty(), "{errors:?}");
-    assert_eq!(results["score"], json["score"]);
+    // Two photos: Gradescope's points are scaled to the rubric's (100), rounded to 4 decimals.
+    let halved = json["score"].as_f64().unwrap() / 2.0;
+    assert!(
+        (results["score"].as_f64().unwrap() - halved).abs() < 1e-3,
+        "{} vs {halved}",
+        results["score"]
+    );
+    assert_eq!(results["max_score"], 100.0);
     assert_eq!(results["tests"].as_array().unwrap().len(), 56);
 
     let junit = out.path().join("junit.xml");

@@ -130,6 +130,37 @@ pub struct GrayImage {
     pub pixels: Vec<f64>,
 }
 
+impl GrayImage {
+    /// The image shrunk by `factor` in each direction (at least 1 × 1), each pixel the mean of
+    /// the block it covers.
+    pub fn downscaled(&self, factor: usize) -> GrayImage {
+        let factor = factor.max(1);
+        if self.width == 0 || self.height == 0 {
+            return self.clone();
+        }
+        let (width, height) = (self.width.div_ceil(factor), self.height.div_ceil(factor));
+        let mut sums = vec![0.0; width * height];
+        let mut counts = vec![0u32; width * height];
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let at = (y / factor) * width + x / factor;
+                sums[at] += self.pixels.get(y * self.width + x).copied().unwrap_or(0.0);
+                counts[at] += 1;
+            }
+        }
+        let pixels = sums
+            .iter()
+            .zip(&counts)
+            .map(|(s, &n)| if n > 0 { s / f64::from(n) } else { 0.0 })
+            .collect();
+        GrayImage {
+            width,
+            height,
+            pixels,
+        }
+    }
+}
+
 /// One check on one fixture input.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
 pub struct CheckResult {

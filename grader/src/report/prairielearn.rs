@@ -5,7 +5,10 @@
 //! URLs), which `<pl-external-grader-results>` shows.
 //!
 //! One test per check; a check that did not pass shows its expected / submitted / difference
-//! images inline.
+//! images inline. PrairieLearn refuses results over 1 MB, so the file is kept under
+//! [`SIZE_BUDGET`]: when the images make it larger they are shown at 1/2, 1/4, then 1/8 of
+//! their size, and if that is still too much they are left out; the top-level `message` says
+//! which. (Only checks that lost points carry images.)
 
 use base64::Engine;
 use serde::Serialize;
@@ -47,9 +50,59 @@ pub(super) fn data_url(png: &[u8]) -> String {
     )
 }
 
+/// The most bytes a `results.json` of this writer holds: PrairieLearn's limit is 1 MB; the
+/// rest is margin.
+pub const SIZE_BUDGET: usize = 900 * 1024;
+
 /// Renders `report` as PrairieLearn `results.json`, pretty, ending in a newline. `score` is
-/// `score / max_score` (0 when nothing is available).
+/// `score / max_score` (0 when nothing is available). At most [`SIZE_BUDGET`] bytes unless
+/// the text alone is larger.
 pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
+    for factor in [1, 2, 4, 8] {
+        let note = (factor > 1).then(|| {
+            format!(
+                " Images are shown at 1/{factor} of their size to keep this result under PrairieLearn's 1 MB limit; `npar-grade --format html` shows them in full."
+            )
+        });
+        let bytes = if factor == 1 {
+            render_with(report, note)?
+        } else {
+            let mut model = report.clone();
+            for check in &mut model.checks {
+                if let Some(images) = &mut check.images {
+                    for image in [
+                        &mut images.expected,
+                        &mut images.submitted,
+                        &mut images.difference,
+                    ]
+                    .into_iter()
+                    .flatten()
+                    {
+                        *image = image.downscaled(factor);
+                    }
+                }
+            }
+            render_with(&model, note)?
+        };
+        if bytes.len() <= SIZE_BUDGET {
+            return Ok(bytes);
+        }
+    }
+    let mut model = report.clone();
+    for check in &mut model.checks {
+        check.images = None;
+    }
+    render_with(
+        &model,
+        Some(
+            " Images are left out to keep this result under PrairieLearn's 1 MB limit; `npar-grade --format html` shows them."
+                .to_string(),
+        ),
+    )
+}
+
+/// The file for `report` as it is, with `note` after the summary.
+fn render_with(report: &Report, note: Option<String>) -> Result<Vec<u8>, ReportError> {
     let mut pngs = render_artifacts(report)?;
     let tests = report
         .checks
@@ -92,7 +145,7 @@ pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
             m if m > 0.0 => (report.score / m).clamp(0.0, 1.0),
             _ => 0.0,
         },
-        message: format!("{}.", report.summary()),
+        message: format!("{}.{}", report.summary(), note.unwrap_or_default()),
         output: String::new(),
         tests,
     };
@@ -186,5 +239,65 @@ mod tests {
             assert_eq!((decoded.width(), decoded.height()), (2, 2));
         }
         assert!(tests[0]["images"].as_array().unwrap().is_empty());
+    }
+}
+
+#[cfg(test)]
+mod size_tests {
+    use super::*;
+    use crate::report::{CheckImages, GrayImage};
+
+    /// A report of `checks` partial checks, each with three `side` × `side` noise images
+    /// (noise does not compress, like a real difference map).
+    fn noisy(checks: usize, side: usize) -> Report {
+        let mut report = sample();
+        let template = report.checks[1].clone();
+        let mut state = 12345u64;
+        let mut noise = || {
+            let pixels = (0..side * side)
+                .map(|_| {
+                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    (state >> 40) as f64 / (1u64 << 24) as f64
+                })
+                .collect();
+            GrayImage {
+                width: side,
+                height: side,
+                pixels,
+            }
+        };
+        report.checks = (0..checks)
+            .map(|i| {
+                let mut c = template.clone();
+                c.id = format!("photo/check{i}");
+                c.images = Some(Box::new(CheckImages {
+                    expected: Some(noise()),
+                    submitted: Some(noise()),
+                    difference: Some(noise()),
+                }));
+                c
+            })
+            .collect();
+        report
+    }
+
+    #[test]
+    fn large_images_are_downscaled_then_dropped_under_the_budget() {
+        // Small: images kept at full size, no note.
+        let small: serde_json::Value = serde_json::from_slice(&render(&noisy(1, 64)).unwrap()).unwrap();
+        assert!(!small["message"].as_str().unwrap().contains("1 MB"));
+        // 6 checks × 3 images of 256² noise ≈ 1.5 MB of PNG: downscaled, and said so.
+        let bytes = render(&noisy(6, 256)).unwrap();
+        assert!(bytes.len() <= SIZE_BUDGET, "{}", bytes.len());
+        let value: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        let message = value["message"].as_str().unwrap();
+        assert!(message.contains("Images are shown at 1/2"), "{message}");
+        assert_eq!(value["tests"][0]["images"].as_array().unwrap().len(), 3);
+        // Far too many: left out, and said so.
+        let bytes = render(&noisy(400, 256)).unwrap();
+        assert!(bytes.len() <= SIZE_BUDGET, "{}", bytes.len());
+        let value: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        assert!(value["message"].as_str().unwrap().contains("left out"));
+        assert!(value["tests"][0]["images"].as_array().unwrap().is_empty());
     }
 }
