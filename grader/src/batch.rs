@@ -109,10 +109,11 @@ pub fn grade_roster(
 
 /// The gradebook as CSV: a header `student,<a1>,...,total,max_total,percent,note` with one
 /// column per assignment that any student has a folder for (course order), then one row per
-/// student: points per assignment (empty when the student has no folder for it, counting 0),
-/// the total, the course maximum (the sum of those assignments' maximum scores), the total in
-/// percent of it, and a note (`no assignment folders` or empty). Numbers as
-/// [`format_score`] writes them.
+/// student: points per assignment, the total, the course maximum (the sum of those
+/// assignments' maximum scores, the same for every student), the total in percent of it,
+/// and a note. Missing work is 0 points, written `0` like any score, so every row adds up:
+/// total = the sum of its columns; the note names it (`no folder for a2, a3`, or `no
+/// assignment folders`). Numbers as [`format_score`] writes them.
 pub fn gradebook_csv(grades: &[StudentGrade]) -> Result<Vec<u8>, GradeError> {
     let columns: Vec<(Assignment, f64)> = Assignment::ALL
         .into_iter()
@@ -135,13 +136,17 @@ pub fn gradebook_csv(grades: &[StudentGrade]) -> Result<Vec<u8>, GradeError> {
     for grade in grades {
         let mut row = vec![grade.student.clone()];
         let mut total = 0.0;
+        let mut missing = Vec::new();
         for (a, _) in &columns {
             match grade.assignment_score(*a) {
                 Some((score, _)) => {
                     total += score;
                     row.push(format_score(score));
                 }
-                None => row.push(String::new()),
+                None => {
+                    missing.push(a.id());
+                    row.push(format_score(0.0));
+                }
             }
         }
         let percent = if max_total > 0.0 {
@@ -153,8 +158,9 @@ pub fn gradebook_csv(grades: &[StudentGrade]) -> Result<Vec<u8>, GradeError> {
         row.push(format_score(max_total));
         row.push(format_score(percent));
         row.push(match grade.report {
-            Some(_) => String::new(),
             None => "no assignment folders".to_string(),
+            Some(_) if !missing.is_empty() => format!("no folder for {}", missing.join(", ")),
+            Some(_) => String::new(),
         });
         writer.write_record(&row).map_err(csv_error)?;
     }

@@ -1,4 +1,4 @@
-//! The command lines of SPEC.md and the foundation issue: exact forms, exit statuses, and
+//! The command lines of the README ("Command lines"): exact forms, exit statuses, and
 //! one-line messages for bad arguments and files.
 
 use ndarray::array;

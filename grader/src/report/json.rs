@@ -1,4 +1,4 @@
-//! The `json` format: the report model of SPEC.md ("Report model") serialised with serde,
+//! The `json` format: the report model (the README's "Report model") serialised with serde,
 //! pretty-printed, ending in a newline; and the reader that parses it back.
 
 use super::{Format, Report, ReportError, REPORT_FORMAT, REPORT_VERSION};
