@@ -5,8 +5,9 @@
 //! with the [`metrics`]; [`grade`] scores the measurements into one [`report::Report`], which
 //! every output format writes. [`run`] runs a student's program on the fixture inputs under
 //! limits before grading; [`batch`] grades a whole class into one gradebook;
-//! [`bundle`] packs a Gradescope autograder; [`calibrate`] proves every check against the
-//! legitimate variants and typical bugs of `npar_ref::calibration`.
+//! [`bundle`] packs a Gradescope autograder; [`locate`] finds the submission folder in what
+//! a student gave; [`calibrate`] proves every check against the legitimate variants and
+//! typical bugs of `npar_ref::calibration`.
 
 pub mod batch;
 pub mod bundle;
@@ -14,6 +15,7 @@ pub mod calibrate;
 pub mod checks;
 pub mod compare;
 pub mod grade;
+pub mod locate;
 pub mod metrics;
 pub mod report;
 pub mod rubric;
