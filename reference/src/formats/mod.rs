@@ -75,14 +75,39 @@ pub fn write_atomic(path: &Path, bytes: &[u8]) -> Result<(), FileError> {
     Ok(())
 }
 
-/// Reads the whole file at `path`, refusing before reading anything a missing path, a
-/// directory, or a file larger than `max_bytes` (checked from the file's metadata, and again
-/// while reading in case the file grows).
-pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, FileError> {
-    let meta = fs::metadata(path).map_err(|e| open_error(path, &e))?;
+/// Opens `path` for reading once it is known to be a regular file: opened without blocking
+/// (a FIFO or a device never stalls or floods the reader) and refused by what `fstat` says of
+/// the open file, so a folder, a FIFO, a socket or a device node is never read.
+pub fn open_regular(path: &Path) -> Result<(fs::File, fs::Metadata), FileError> {
+    let mut options = fs::OpenOptions::new();
+    options.read(true);
+    #[cfg(unix)]
+    {
+        use std::os::unix::fs::OpenOptionsExt;
+        options.custom_flags(libc::O_NONBLOCK);
+    }
+    let file = options.open(path).map_err(|e| open_error(path, &e))?;
+    let meta = file
+        .metadata()
+        .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
     if meta.is_dir() {
         return Err(FileError::new(path, "is a directory, not a file"));
     }
+    if !meta.is_file() {
+        return Err(FileError::new(
+            path,
+            "is not a regular file (a FIFO, socket or device node)",
+        ));
+    }
+    Ok((file, meta))
+}
+
+/// Reads the whole file at `path`, refusing before reading anything a missing path, a
+/// directory or any other non-regular file ([`open_regular`]), or a file larger than
+/// `max_bytes` (checked from the open file's metadata, and again while reading in case the
+/// file grows).
+pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, FileError> {
+    let (file, meta) = open_regular(path)?;
     if meta.len() > max_bytes {
         return Err(FileError::new(
             path,
@@ -92,7 +117,6 @@ pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, FileError> {
             ),
         ));
     }
-    let file = fs::File::open(path).map_err(|e| open_error(path, &e))?;
     let mut bytes = Vec::with_capacity(usize::try_from(meta.len()).unwrap_or(0));
     file.take(max_bytes.saturating_add(1))
         .read_to_end(&mut bytes)
@@ -103,6 +127,16 @@ pub fn read_bytes(path: &Path, max_bytes: u64) -> Result<Vec<u8>, FileError> {
             format!("file grew above the limit of {max_bytes} bytes while being read"),
         ));
     }
+    Ok(bytes)
+}
+
+/// The first `n` bytes of the regular file at `path` (fewer if the file is shorter).
+pub fn read_prefix(path: &Path, n: u64) -> Result<Vec<u8>, FileError> {
+    let (file, _) = open_regular(path)?;
+    let mut bytes = Vec::new();
+    file.take(n)
+        .read_to_end(&mut bytes)
+        .map_err(|e| FileError::new(path, format!("cannot read: {e}")))?;
     Ok(bytes)
 }
 
@@ -156,5 +190,25 @@ mod tests {
 
         let err = read_bytes(dir.path(), 10).unwrap_err();
         assert_eq!(err.problem, "is a directory, not a file");
+    }
+
+    #[test]
+    fn read_bytes_refuses_a_fifo_and_a_device_without_blocking() {
+        let dir = tempfile::tempdir().unwrap();
+        let fifo = dir.path().join("out.npy");
+        let c = std::ffi::CString::new(fifo.as_os_str().as_encoded_bytes()).unwrap();
+        // SAFETY: mkfifo(3) on a valid NUL-terminated path.
+        assert_eq!(unsafe { libc::mkfifo(c.as_ptr(), 0o600) }, 0);
+        // No writer ever opens it: a blocking open would hang here forever.
+        let err = read_bytes(&fifo, 10).unwrap_err();
+        assert_eq!(
+            err.problem,
+            "is not a regular file (a FIFO, socket or device node)"
+        );
+        let err = read_prefix(Path::new("/dev/zero"), 10).unwrap_err();
+        assert_eq!(
+            err.problem,
+            "is not a regular file (a FIFO, socket or device node)"
+        );
     }
 }

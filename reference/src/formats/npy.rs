@@ -126,6 +126,64 @@ pub fn read_with_limit(path: &Path, max_bytes: u64) -> Result<NpyArray, FileErro
     parse(&bytes).map_err(|problem| FileError::new(path, problem))
 }
 
+/// Longest `.npy` header [`read_header`] reads: 64 KiB (NumPy itself refuses headers above
+/// 10 000 bytes unless told otherwise).
+pub const MAX_HEADER_BYTES: u64 = 64 << 10;
+
+/// What a `.npy` header declares, read without touching the data.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct NpyHeader {
+    /// The element type.
+    pub dtype: DType,
+    /// The shape.
+    pub shape: Vec<usize>,
+    /// `shape.iter().product()`, checked for overflow.
+    pub elements: usize,
+    /// The size of a well-formed file with this header: header plus `elements` values.
+    pub file_bytes: u64,
+}
+
+/// Reads only the header of a `.npy` file (its first bytes, at most [`MAX_HEADER_BYTES`] of
+/// header text): its dtype, shape and element count, so that a caller can refuse a file that
+/// declares too many elements before any of its data is read or allocated.
+///
+/// Errors: what [`read`] says of a bad header, and a header above [`MAX_HEADER_BYTES`].
+pub fn read_header(path: &Path) -> Result<NpyHeader, FileError> {
+    let prefix = super::read_prefix(path, 12 + MAX_HEADER_BYTES)?;
+    let fail = |problem: String| FileError::new(path, problem);
+    let h = parse_header(&prefix).map_err(|problem| {
+        if prefix.len() as u64 == 12 + MAX_HEADER_BYTES && problem.starts_with("truncated") {
+            fail(format!(
+                "the .npy header is longer than {MAX_HEADER_BYTES} bytes: the file is corrupt"
+            ))
+        } else {
+            fail(problem)
+        }
+    })?;
+    let elements = element_count(&h).map_err(fail)?;
+    let file_bytes = (h.data_start as u64)
+        .saturating_add((elements as u64).saturating_mul(h.dtype.size() as u64));
+    Ok(NpyHeader {
+        dtype: h.dtype,
+        shape: h.shape,
+        elements,
+        file_bytes,
+    })
+}
+
+/// The number of elements of `h`'s shape and the bytes they need, refusing an overflow.
+fn element_count(h: &Header) -> Result<usize, String> {
+    let count = h
+        .shape
+        .iter()
+        .try_fold(1usize, |acc, &n| acc.checked_mul(n))
+        .ok_or_else(|| format!("shape {} is too large", shape_string(&h.shape)))?;
+    count
+        .checked_mul(h.dtype.size())
+        .ok_or_else(|| format!("shape {} is too large", shape_string(&h.shape)))?;
+    Ok(count)
+}
+
 /// Reads a 1-D array `(N,)`; any other rank is refused naming the shape found.
 pub fn read_f64_1d(path: &Path) -> Result<Array1<f64>, FileError> {
     let a = read_rank(path, 1, "a 1-D array (N,)")?;
@@ -278,14 +336,8 @@ struct Header {
 /// Parses and checks a whole `.npy` file in memory; the error is the problem, in words.
 fn parse(bytes: &[u8]) -> Result<NpyArray, String> {
     let h = parse_header(bytes)?;
-    let count = h
-        .shape
-        .iter()
-        .try_fold(1usize, |acc, &n| acc.checked_mul(n))
-        .ok_or_else(|| format!("shape {} is too large", shape_string(&h.shape)))?;
-    let needed = count
-        .checked_mul(h.dtype.size())
-        .ok_or_else(|| format!("shape {} is too large", shape_string(&h.shape)))?;
+    let count = element_count(&h)?;
+    let needed = count * h.dtype.size();
     let available = bytes.len() - h.data_start;
     if available < needed {
         return Err(format!(
@@ -592,6 +644,33 @@ mod tests {
         assert!(
             err.starts_with("truncated .npy file: the header claims 65535 bytes"),
             "{err}"
+        );
+    }
+
+    #[test]
+    fn reads_a_header_without_its_data() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("a.npy");
+        // Declares 10^5 × 10^5 float64 (80 GB) but holds no data: the header alone is read.
+        let bytes = npy_bytes(
+            "{'descr': '<f8', 'fortran_order': False, 'shape': (100000, 100000), }",
+            &[],
+        );
+        std::fs::write(&path, &bytes).unwrap();
+        let h = read_header(&path).unwrap();
+        assert_eq!(h.shape, vec![100000, 100000]);
+        assert_eq!(h.elements, 10_000_000_000);
+        assert_eq!(h.file_bytes, bytes.len() as u64 + 80_000_000_000);
+        let mut long = bytes.clone();
+        long.truncate(8);
+        long.extend([0xff, 0xff, 0xff, 0x00]);
+        long[6] = 2;
+        long.resize(12 + MAX_HEADER_BYTES as usize + 100, b' ');
+        std::fs::write(&path, &long).unwrap();
+        let err = read_header(&path).unwrap_err().problem;
+        assert_eq!(
+            err,
+            "the .npy header is longer than 65536 bytes: the file is corrupt"
         );
     }
 

@@ -292,10 +292,33 @@ fn decode(path: &Path, limits: &PngLimits) -> Result<Decoded, FileError> {
     })
 }
 
+/// The `(width, height)` a PNG's header declares, read from its first 24 bytes only (PNG spec
+/// §5.2, §11.2.2): what a caller compares with the size it expects before anything is decoded.
+///
+/// Errors: a non-regular file, a file that is not a PNG, a header cut off.
+pub fn read_dimensions(path: &Path) -> Result<(u32, u32), FileError> {
+    header_dimensions(path, &super::read_prefix(path, 24)?)
+}
+
 /// Checks the signature and the IHDR dimensions by hand (PNG spec §5.2, §11.2.2), so that the
 /// two most common problems, a file that is not a PNG and a header claiming an image above the
 /// limits, get a message naming what was found.
 fn check_header(path: &Path, bytes: &[u8], limits: &PngLimits) -> Result<(), FileError> {
+    let (width, height) = header_dimensions(path, bytes)?;
+    if width > limits.max_width || height > limits.max_height {
+        return Err(FileError::new(
+            path,
+            format!(
+                "PNG claims {width}×{height} pixels, above the limit of {}×{}",
+                limits.max_width, limits.max_height
+            ),
+        ));
+    }
+    Ok(())
+}
+
+/// `(width, height)` from the IHDR chunk at the start of `bytes`.
+fn header_dimensions(path: &Path, bytes: &[u8]) -> Result<(u32, u32), FileError> {
     if bytes.len() < SIGNATURE.len() || bytes[..8] != SIGNATURE {
         if SIGNATURE.starts_with(bytes) {
             return Err(FileError::new(
@@ -326,16 +349,7 @@ fn check_header(path: &Path, bytes: &[u8], limits: &PngLimits) -> Result<(), Fil
     }
     let width = u32::from_be_bytes([ihdr[8], ihdr[9], ihdr[10], ihdr[11]]);
     let height = u32::from_be_bytes([ihdr[12], ihdr[13], ihdr[14], ihdr[15]]);
-    if width > limits.max_width || height > limits.max_height {
-        return Err(FileError::new(
-            path,
-            format!(
-                "PNG claims {width}×{height} pixels, above the limit of {}×{}",
-                limits.max_width, limits.max_height
-            ),
-        ));
-    }
-    Ok(())
+    Ok((width, height))
 }
 
 /// Names the kind of a non-PNG file from its first bytes, for the error message.
@@ -434,6 +448,24 @@ mod tests {
         assert_eq!(sniff(b"\xff\xd8\xff\xe0rest"), "it looks like a JPEG");
         assert_eq!(sniff(b""), "the file is empty");
         assert_eq!(sniff(b"hello"), "the first bytes are not the PNG signature");
+    }
+
+    #[test]
+    fn dimensions_come_from_the_header_alone() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join("g.png");
+        write_gray(&path, &Array2::zeros((3, 5))).unwrap();
+        assert_eq!(read_dimensions(&path).unwrap(), (5, 3));
+        // A header claiming 16384 × 16384 with no pixel data after it: read, never decoded.
+        let mut bytes = std::fs::read(&path).unwrap()[..24].to_vec();
+        bytes[16..24].copy_from_slice(&[0, 0, 0x40, 0, 0, 0, 0x40, 0]);
+        std::fs::write(&path, &bytes).unwrap();
+        assert_eq!(read_dimensions(&path).unwrap(), (16384, 16384));
+        std::fs::write(&path, b"\x93NUMPY").unwrap();
+        assert!(read_dimensions(&path)
+            .unwrap_err()
+            .problem
+            .contains("NumPy .npy array"));
     }
 
     #[test]
