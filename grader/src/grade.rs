@@ -51,7 +51,7 @@ pub fn grade(
     let rubric = Rubric::load(&ctx.root.manifest_path(assignment))?;
     let fixture_dir = ctx.fixtures.join(assignment.folder());
     let inputs = fixture_inputs(&fixture_dir)?;
-    let folder = Folder::new(submission);
+    let folder = Folder::submission(submission);
     // Inputs are independent: graded in parallel, collected in input order.
     let per_input: Vec<Vec<CheckResult>> = inputs
         .par_iter()
@@ -291,7 +291,7 @@ impl Files for InputGrader<'_> {
             .file(name)
             .cloned()
             .unwrap_or_else(|| spec_for(name));
-        let dir = &self.expected_dir;
+        let (dir, height, width) = (&self.expected_dir, self.height, self.width);
         let shown = dir.path().join(name);
         self.expected
             .entry(name.to_string())
@@ -305,8 +305,8 @@ impl Files for InputGrader<'_> {
                         dtypes: Vec::new(),
                         ..spec
                     },
-                    0,
-                    0,
+                    height,
+                    width,
                 )
                 .map(Rc::new)
             })

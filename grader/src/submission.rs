@@ -1,17 +1,49 @@
 //! Reading a student's files safely: a missing, empty, oversized, truncated, NaN-filled,
-//! wrong-shape or wrong-dtype file, a directory where a file should be, or a symbolic link that
-//! leads outside the submission folder is refused with a message naming the file and the
-//! problem. Nothing here writes anything.
+//! wrong-shape or wrong-dtype file, a directory, FIFO or device where a file should be, or a
+//! path with any component that is a symbolic link leading outside the submission folder is
+//! refused with a message naming the file and the problem. Nothing here writes anything.
+//!
+//! Every file's size is checked against the photo before it is decoded, so that the memory a
+//! file costs is bounded by the photo, never by the file: a PNG's header dimensions must be
+//! the declared shape (or within [`MAX_PIXELS_PER_PHOTO_PIXEL`] times the photo's pixels), a
+//! `.npy` header must declare the declared shape and at most [`MAX_ELEMENTS_PER_PHOTO_PIXEL`]
+//! elements per photo pixel, and a JSON file at most [`MAX_JSON_BYTES_PER_PHOTO_PIXEL`] bytes
+//! per photo pixel; each refused from the header alone, before its data is read.
 
 use std::path::{Path, PathBuf};
 
 use ndarray::{Array2, Array3, ArrayD, IxDyn};
-use npar_ref::formats::{npy, png, FileError};
+use npar_ref::formats::{npy, png, read_bytes, FileError};
 
 use crate::rubric::{Dim, FileKind, FileSpec};
 
 /// Largest submitted file the grader reads.
 pub const MAX_FILE_BYTES: u64 = 256 * 1024 * 1024;
+
+/// Most pixels a submitted PNG without a declared size may have, per pixel of the photo: the
+/// largest legitimate one (A8's pixel art ×8) is far below the photo's size.
+pub const MAX_PIXELS_PER_PHOTO_PIXEL: u64 = 4;
+/// Most pixels a submitted PNG may have on any photo, however small (2048 × 2048).
+pub const MIN_PIXEL_BUDGET: u64 = 4 << 20;
+/// Most elements a submitted `.npy` may declare, per pixel of the photo: the largest
+/// legitimate arrays are (H, W, 3) normals and (N, 4) regions with N below the pixel count.
+pub const MAX_ELEMENTS_PER_PHOTO_PIXEL: u64 = 4;
+/// Most elements a `.npy` may declare on any photo, however small.
+pub const MIN_ELEMENT_BUDGET: u64 = 1 << 20;
+/// Most bytes of a submitted JSON file, per pixel of the photo: A6's canonical strokes take
+/// 13 bytes per pixel.
+pub const MAX_JSON_BYTES_PER_PHOTO_PIXEL: u64 = 64;
+/// Most bytes of a JSON file on any photo, however small.
+pub const MIN_JSON_BUDGET: u64 = 16 << 20;
+
+/// What a file may cost on a photo of `height × width`: `per_pixel` per photo pixel, at least
+/// `floor`.
+fn budget(height: usize, width: usize, per_pixel: u64, floor: u64) -> u64 {
+    (height as u64)
+        .saturating_mul(width as u64)
+        .saturating_mul(per_pixel)
+        .max(floor)
+}
 
 /// A file's contents, as its kind reads.
 #[derive(Debug, Clone, PartialEq)]
@@ -67,31 +99,66 @@ impl Folder {
         &self.root
     }
 
+    /// Opens a submission folder named on the command line: like [`Folder::new`], but if
+    /// `dir` itself is a symbolic link it must lead into the folder that holds it (a committed
+    /// `a1 -> ../../course/fixtures/a1-filters` is refused: it would grade the canonical
+    /// answers).
+    pub fn submission(dir: &Path) -> Result<Self, FileError> {
+        let is_link = std::fs::symlink_metadata(dir)
+            .map(|m| m.file_type().is_symlink())
+            .unwrap_or(false);
+        let folder = Self::new(dir)?;
+        if is_link {
+            let parent = match dir.parent() {
+                Some(p) if !p.as_os_str().is_empty() => p,
+                _ => Path::new("."),
+            };
+            let parent = parent
+                .canonicalize()
+                .map_err(|e| FileError::new(dir, format!("cannot open folder: {e}")))?;
+            if !folder.root.starts_with(&parent) {
+                return Err(FileError::new(
+                    dir,
+                    format!(
+                        "is a symbolic link to {}, outside the folder that holds it; submit the files themselves",
+                        folder.root.display()
+                    ),
+                ));
+            }
+        }
+        Ok(folder)
+    }
+
     /// The path of `rel` inside the folder, once it is known to be a regular file inside it
-    /// (following symbolic links only when they stay inside), non-empty and not oversized.
+    /// (every component of `rel` may be a symbolic link only if where it leads stays inside),
+    /// non-empty and not oversized.
     pub fn open_file(&self, rel: &Path, shown: &Path) -> Result<PathBuf, FileError> {
         let path = self.root.join(rel);
-        let meta = std::fs::symlink_metadata(&path).map_err(|e| match e.kind() {
+        std::fs::symlink_metadata(&path).map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => {
                 FileError::new(shown, "missing: the handout asks for this file")
             }
             _ => FileError::new(shown, format!("cannot read: {e}")),
         })?;
-        if meta.file_type().is_symlink() {
-            let target = path
-                .canonicalize()
-                .map_err(|_| FileError::new(shown, "is a symbolic link to nothing"))?;
-            if !target.starts_with(&self.root) {
-                return Err(FileError::new(shown, "is a symbolic link pointing outside the submission folder; submit the file itself"));
-            }
+        let target = path
+            .canonicalize()
+            .map_err(|_| FileError::new(shown, "is a symbolic link to nothing"))?;
+        if !target.starts_with(&self.root) {
+            return Err(FileError::new(
+                shown,
+                "is reached through a symbolic link pointing outside the submission folder; submit the file itself",
+            ));
         }
-        let meta = std::fs::metadata(&path)
+        let meta = std::fs::metadata(&target)
             .map_err(|e| FileError::new(shown, format!("cannot read: {e}")))?;
         if meta.is_dir() {
             return Err(FileError::new(shown, "is a folder, not a file"));
         }
         if !meta.is_file() {
-            return Err(FileError::new(shown, "is not a regular file"));
+            return Err(FileError::new(
+                shown,
+                "is not a regular file (a FIFO, socket or device node)",
+            ));
         }
         if meta.len() == 0 {
             return Err(FileError::new(shown, "is empty (0 bytes)"));
@@ -105,13 +172,15 @@ impl Folder {
                 ),
             ));
         }
-        Ok(path)
+        Ok(target)
     }
 }
 
 /// Reads `path` as `spec` declares, for an input photo of `height × width`, and checks its
-/// dtype, shape, header and that every number is finite. Errors are shown with the name
-/// `shown` (the path relative to the submission).
+/// dtype, shape, header and that every number is finite. Before any data is read, the size the
+/// file's header declares is checked against the declared shape and the photo's budgets (see
+/// the module doc). Errors are shown with the name `shown` (the path relative to the
+/// submission).
 pub fn load(
     path: &Path,
     shown: &Path,
@@ -120,53 +189,137 @@ pub fn load(
     width: usize,
 ) -> Result<Loaded, FileError> {
     let rename = |e: FileError| FileError::new(shown, e.problem);
+    let fail = |p: String| FileError::new(shown, p);
+    let photo = format!("the photo's {width}×{height} pixels");
     let loaded = match spec.kind {
-        FileKind::Png => Loaded::Image(png::read_gray(path).map_err(rename)?),
-        FileKind::Rgb => Loaded::Rgb(png::read_rgb(path).map_err(rename)?),
-        FileKind::Npy => {
-            let a = npy::read(path).map_err(rename)?;
-            let dtype = a.dtype.to_string();
-            if !spec.dtypes.is_empty() && !spec.dtypes.contains(&dtype) {
-                return Err(FileError::new(
-                    shown,
-                    format!("dtype is {dtype}, expected {}", spec.dtypes.join(" or ")),
-                ));
+        FileKind::Png | FileKind::Rgb => {
+            let (w, h) = png::read_dimensions(path).map_err(rename)?;
+            let (w, h) = (w as usize, h as usize);
+            let mut found = vec![h, w];
+            if spec.kind == FileKind::Rgb {
+                found.push(3);
             }
+            if let Some(dims) = &spec.shape {
+                check_shape(&found, dims, height, width).map_err(fail)?;
+            }
+            let pixels = (w as u64) * (h as u64);
+            let most = budget(height, width, MAX_PIXELS_PER_PHOTO_PIXEL, MIN_PIXEL_BUDGET);
+            if pixels > most {
+                return Err(fail(format!(
+                    "its header declares {w}×{h} pixels, above the grader's limit of {most} ({MAX_PIXELS_PER_PHOTO_PIXEL} × {photo}, at least {MIN_PIXEL_BUDGET}); write the image at the size the handout asks for"
+                )));
+            }
+            // 8 bytes a pixel (16-bit RGBA, the largest sample layout a PNG decodes to) and
+            // 16 MiB for ancillary chunks: the file and the decoder's buffer stay below it.
+            let limits = png::PngLimits {
+                max_width: w.max(1) as u32,
+                max_height: h.max(1) as u32,
+                max_alloc: pixels
+                    .saturating_mul(8)
+                    .saturating_add(16 << 20)
+                    .min(MAX_FILE_BYTES),
+            };
+            if spec.kind == FileKind::Png {
+                Loaded::Image(png::read_gray_with_limits(path, &limits).map_err(rename)?)
+            } else {
+                Loaded::Rgb(png::read_rgb_with_limits(path, &limits).map_err(rename)?)
+            }
+        }
+        FileKind::Npy => {
+            let header = npy::read_header(path).map_err(rename)?;
+            let dtype = header.dtype.to_string();
+            if !spec.dtypes.is_empty() && !spec.dtypes.contains(&dtype) {
+                return Err(fail(format!(
+                    "dtype is {dtype}, expected {}",
+                    spec.dtypes.join(" or ")
+                )));
+            }
+            if let Some(dims) = &spec.shape {
+                check_shape(&header.shape, dims, height, width).map_err(fail)?;
+            }
+            let most = budget(
+                height,
+                width,
+                MAX_ELEMENTS_PER_PHOTO_PIXEL,
+                MIN_ELEMENT_BUDGET,
+            );
+            if header.elements as u64 > most {
+                return Err(fail(format!(
+                    "its header declares shape {} ({} values), above the grader's limit of {most} values ({MAX_ELEMENTS_PER_PHOTO_PIXEL} × {photo}, at least {MIN_ELEMENT_BUDGET})",
+                    shape_text(&header.shape),
+                    header.elements
+                )));
+            }
+            let a = npy::read_with_limit(path, header.file_bytes).map_err(|e| {
+                if e.problem.starts_with("file is") {
+                    fail(format!(
+                        "has data after its array: its header declares shape {} of {dtype} ({} bytes in all), the file has more",
+                        shape_text(&header.shape),
+                        header.file_bytes
+                    ))
+                } else {
+                    rename(e)
+                }
+            })?;
             let non_finite = a.count_non_finite();
             if non_finite > 0 {
-                return Err(FileError::new(
-                    shown,
-                    format!(
-                        "{non_finite} of {} values are NaN or infinite",
-                        a.data.len()
-                    ),
-                ));
+                return Err(fail(format!(
+                    "{non_finite} of {} values are NaN or infinite",
+                    a.data.len()
+                )));
             }
             let data = ArrayD::from_shape_vec(IxDyn(&a.shape), a.data)
-                .map_err(|e| FileError::new(shown, format!("inconsistent array: {e}")))?;
+                .map_err(|e| fail(format!("inconsistent array: {e}")))?;
             Loaded::Array { data, dtype }
         }
         FileKind::Json => {
-            let bytes = std::fs::read(path)
-                .map_err(|e| FileError::new(shown, format!("cannot read: {e}")))?;
-            let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
-                FileError::new(
-                    shown,
-                    format!(
-                        "invalid JSON at line {}, column {}: {e}",
-                        e.line(),
-                        e.column()
-                    ),
-                )
+            let most = budget(
+                height,
+                width,
+                MAX_JSON_BYTES_PER_PHOTO_PIXEL,
+                MIN_JSON_BUDGET,
+            )
+            .min(MAX_FILE_BYTES);
+            let bytes = read_bytes(path, most).map_err(|e| {
+                if e.problem.starts_with("file is") {
+                    fail(format!(
+                        "{}; the grader reads at most {MAX_JSON_BYTES_PER_PHOTO_PIXEL} bytes of JSON per pixel of the photo (at least {MIN_JSON_BUDGET})",
+                        e.problem
+                    ))
+                } else {
+                    rename(e)
+                }
             })?;
-            check_json_header(&value, spec).map_err(|p| FileError::new(shown, p))?;
+            let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
+                fail(format!(
+                    "invalid JSON at line {}, column {}: {e}",
+                    e.line(),
+                    e.column()
+                ))
+            })?;
+            check_json_header(&value, spec).map_err(fail)?;
             Loaded::Json(value)
         }
     };
     if let Some(dims) = &spec.shape {
-        check_shape(&loaded.shape(), dims, height, width).map_err(|p| FileError::new(shown, p))?;
+        check_shape(&loaded.shape(), dims, height, width).map_err(fail)?;
     }
     Ok(loaded)
+}
+
+/// A shape as NumPy prints it: `(3,)`, `(256, 256)`.
+fn shape_text(shape: &[usize]) -> String {
+    match shape {
+        [one] => format!("({one},)"),
+        _ => format!(
+            "({})",
+            shape
+                .iter()
+                .map(usize::to_string)
+                .collect::<Vec<_>>()
+                .join(", ")
+        ),
+    }
 }
 
 fn check_json_header(value: &serde_json::Value, spec: &FileSpec) -> Result<(), String> {
@@ -225,6 +378,126 @@ pub fn check_shape(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn spec(name: &str, kind: FileKind, shape: Option<Vec<Dim>>) -> FileSpec {
+        FileSpec {
+            name: name.into(),
+            kind,
+            dtypes: Vec::new(),
+            shape,
+            json_format: None,
+            json_required: Vec::new(),
+        }
+    }
+
+    #[test]
+    fn a_symlinked_stem_folder_or_submission_leading_outside_is_refused() {
+        let dir = tempfile::tempdir().unwrap();
+        let answers = dir.path().join("answers/camera");
+        std::fs::create_dir_all(&answers).unwrap();
+        std::fs::write(answers.join("gray.npy"), b"x").unwrap();
+        let sub = dir.path().join("repo/a1");
+        std::fs::create_dir_all(&sub).unwrap();
+        std::os::unix::fs::symlink("../../answers/camera", sub.join("camera")).unwrap();
+        let folder = Folder::submission(&sub).unwrap();
+        let err = folder
+            .open_file(Path::new("camera/gray.npy"), Path::new("camera/gray.npy"))
+            .unwrap_err();
+        assert!(err.problem.contains("pointing outside"), "{err}");
+        // A link inside the submission is followed.
+        std::fs::create_dir_all(sub.join("real")).unwrap();
+        std::fs::write(sub.join("real/gray.npy"), b"x").unwrap();
+        std::os::unix::fs::symlink("real", sub.join("coffee")).unwrap();
+        assert!(folder
+            .open_file(Path::new("coffee/gray.npy"), Path::new("coffee/gray.npy"))
+            .is_ok());
+        // The submission folder itself a committed link out of the repository.
+        let linked = dir.path().join("repo/a2");
+        std::os::unix::fs::symlink("../answers", &linked).unwrap();
+        let err = Folder::submission(&linked).unwrap_err();
+        assert!(
+            err.problem.contains("outside the folder that holds it"),
+            "{err}"
+        );
+        std::os::unix::fs::symlink("a1", dir.path().join("repo/a3")).unwrap();
+        assert!(Folder::submission(&dir.path().join("repo/a3")).is_ok());
+    }
+
+    #[test]
+    fn sizes_are_refused_from_the_header_before_decoding() {
+        let dir = tempfile::tempdir().unwrap();
+        // A PNG header claiming 16384 × 16384 with no pixel data: refused by its header.
+        let png_path = dir.path().join("big.png");
+        let mut bytes = b"\x89PNG\r\n\x1a\n\0\0\0\x0dIHDR".to_vec();
+        bytes.extend([0, 0, 0x40, 0, 0, 0, 0x40, 0, 1, 0, 0, 0, 0]);
+        std::fs::write(&png_path, &bytes).unwrap();
+        let shown = Path::new("big.png");
+        let rgb = spec("big.png", FileKind::Rgb, None);
+        let err = load(&png_path, shown, &rgb, 256, 256).unwrap_err();
+        assert!(
+            err.problem
+                .contains("declares 16384×16384 pixels, above the grader's limit of 4194304"),
+            "{err}"
+        );
+        let gray = spec(
+            "big.png",
+            FileKind::Png,
+            Some(vec![Dim::Height(0), Dim::Width(0)]),
+        );
+        let err = load(&png_path, shown, &gray, 256, 256).unwrap_err();
+        assert_eq!(
+            err.problem,
+            "expected shape (256, 256), found (16384, 16384)"
+        );
+
+        // A .npy declaring 10^5 × 10^5 values in a 128-byte file.
+        let npy_path = dir.path().join("big.npy");
+        let mut text =
+            b"{'descr': '<f8', 'fortran_order': False, 'shape': (100000, 100000), }".to_vec();
+        text.resize(117, b' ');
+        text.push(b'\n');
+        let mut bytes = b"\x93NUMPY\x01\x00".to_vec();
+        bytes.extend((text.len() as u16).to_le_bytes());
+        bytes.extend(&text);
+        std::fs::write(&npy_path, &bytes).unwrap();
+        let any = spec("big.npy", FileKind::Npy, Some(vec![Dim::Any, Dim::Any]));
+        let err = load(&npy_path, Path::new("big.npy"), &any, 256, 256).unwrap_err();
+        assert!(
+            err.problem
+                .contains("(10000000000 values), above the grader's limit of 1048576 values"),
+            "{err}"
+        );
+        let hw = spec(
+            "big.npy",
+            FileKind::Npy,
+            Some(vec![Dim::Height(0), Dim::Width(0)]),
+        );
+        let err = load(&npy_path, Path::new("big.npy"), &hw, 256, 256).unwrap_err();
+        assert_eq!(
+            err.problem,
+            "expected shape (256, 256), found (100000, 100000)"
+        );
+
+        // A right header followed by more data than it declares.
+        let ok_path = dir.path().join("ok.npy");
+        npy::write_f64(&ok_path, &ndarray::Array2::<f64>::zeros((2, 2))).unwrap();
+        assert!(load(&ok_path, Path::new("ok.npy"), &any, 4, 4).is_ok());
+        let mut long = std::fs::read(&ok_path).unwrap();
+        long.extend([0u8; 4096]);
+        std::fs::write(&ok_path, &long).unwrap();
+        let err = load(&ok_path, Path::new("ok.npy"), &any, 4, 4).unwrap_err();
+        assert!(err.problem.starts_with("has data after its array"), "{err}");
+
+        // JSON above 64 bytes a photo pixel (and the 16 MiB floor).
+        let json_path = dir.path().join("s.json");
+        std::fs::write(&json_path, vec![b' '; (16 << 20) + 1]).unwrap();
+        let json = spec("s.json", FileKind::Json, None);
+        let err = load(&json_path, Path::new("s.json"), &json, 256, 256).unwrap_err();
+        assert!(
+            err.problem.contains("above the limit of 16777216 bytes"),
+            "{err}"
+        );
+    }
 
     #[test]
     fn shape_messages_give_expected_and_found() {
