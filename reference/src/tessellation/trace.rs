@@ -66,18 +66,21 @@ fn pixel(p: [f64; 2], h: usize, w: usize) -> Option<(usize, usize)> {
     inside.then(|| (p[1] as usize, p[0] as usize))
 }
 
-/// Grows one half-curve from `start` (already marked) in direction `dir`, marking `curves`;
-/// `charge_sign` is ±1 for the Lorentz field.
-fn grow(
-    curves: &mut Array2<bool>,
+/// Walks one half-curve from `start` in direction `dir` by the stepping rules above,
+/// calling `enter(pixel)` for every new pixel the particle enters (in order); the walk stops
+/// when `enter` returns false, at the image border of the `h × w` field, or after
+/// `max_steps` steps. `charge_sign` is ±1 for the Lorentz field.
+#[allow(clippy::too_many_arguments)]
+fn walk(
     etf: &ArrayView3<'_, f64>,
     start: [f64; 2],
     mut dir: [f64; 2],
     field: Field,
     charge_sign: f64,
     params: &TraceParams,
+    mut enter: impl FnMut((usize, usize)) -> bool,
 ) {
-    let (h, w) = curves.dim();
+    let (h, w, _) = etf.dim();
     let mut p = start;
     let Some(mut current) = pixel(p, h, w) else {
         return;
@@ -106,13 +109,76 @@ fn grow(
             return;
         };
         if next != current {
-            if curves[next] {
+            if !enter(next) {
                 return;
             }
-            curves[next] = true;
             current = next;
         }
     }
+}
+
+/// Grows one half-curve from `start` (already marked) in direction `dir`, marking `curves`:
+/// [`walk`] stopping on entering a curve pixel.
+fn grow(
+    curves: &mut Array2<bool>,
+    etf: &ArrayView3<'_, f64>,
+    start: [f64; 2],
+    dir: [f64; 2],
+    field: Field,
+    charge_sign: f64,
+    params: &TraceParams,
+) {
+    walk(etf, start, dir, field, charge_sign, params, |next| {
+        if curves[next] {
+            return false;
+        }
+        curves[next] = true;
+        true
+    });
+}
+
+/// The start direction at the seed's pixel `(r, c)` and the charge sign of seed `index`.
+fn start(etf: &ArrayView3<'_, f64>, at: (usize, usize), index: usize) -> ([f64; 2], f64) {
+    let dir = tangent(etf, at.0, at.1).unwrap_or([1.0, 0.0]);
+    (dir, if index % 2 == 0 { 1.0 } else { -1.0 })
+}
+
+/// The pixels `(row, col)` a particle from `seed` (seed number `index`) enters in order,
+/// forward (`backward` false) or backward, on an image without other curves: the half-curve
+/// [`trace_seed`] grows when nothing stops it but the border, its own curve (the seed's pixel
+/// or a pixel it entered before) and `params.max_steps`; at most `max_pixels` pixels. Empty
+/// for a seed outside the field. The seed's own pixel is not included.
+///
+/// A correct curve map holds every pixel of this path up to the one where its particle
+/// stopped (included, since it is a curve pixel): the grader measures how far each seed's
+/// paths run on the student's curves.
+///
+/// References: Li & Mould 2011, §3.
+pub fn half_curve(
+    etf: ArrayView3<'_, f64>,
+    seed: [f64; 2],
+    index: usize,
+    field: Field,
+    params: &TraceParams,
+    backward: bool,
+    max_pixels: usize,
+) -> Vec<(usize, usize)> {
+    let (h, w, _) = etf.dim();
+    let Some(at) = pixel(seed, h, w) else {
+        return Vec::new();
+    };
+    let (dir, sign) = start(&etf, at, index);
+    let dir = if backward { [-dir[0], -dir[1]] } else { dir };
+    let mut path = vec![at];
+    walk(&etf, seed, dir, field, sign, params, |next| {
+        if path.len() > max_pixels || path.contains(&next) {
+            return false;
+        }
+        path.push(next);
+        true
+    });
+    path.remove(0);
+    path
 }
 
 /// Grows the curve of one seed `(x, y)` into `curves` (true = curve pixel): nothing when the
@@ -137,8 +203,7 @@ pub fn trace_seed(
         return;
     }
     curves[at] = true;
-    let dir = tangent(&etf, at.0, at.1).unwrap_or([1.0, 0.0]);
-    let sign = if index % 2 == 0 { 1.0 } else { -1.0 };
+    let (dir, sign) = start(&etf, at, index);
     grow(curves, &etf, seed, dir, field, sign, params);
     grow(curves, &etf, seed, [-dir[0], -dir[1]], field, sign, params);
 }
@@ -263,6 +328,28 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn half_curves_are_the_paths_trace_seed_grows_alone() {
+        let etf = constant(5, 7, 1.0, 0.0);
+        let fwd = half_curve(etf.view(), [3.5, 2.5], 0, Field::Etf, &PARAMS, false, 10);
+        assert_eq!(fwd, [(2, 4), (2, 5), (2, 6)]);
+        let back = half_curve(etf.view(), [3.5, 2.5], 0, Field::Etf, &PARAMS, true, 2);
+        assert_eq!(back, [(2, 2), (2, 1)]);
+        // A Lorentz half-curve alone covers what trace_seed marks alone, in order.
+        let etf = constant(64, 64, 1.0, 0.0);
+        let field = Field::Lorentz { charge_scale: 5e-4 };
+        let mut m = Array2::from_elem((64, 64), false);
+        trace_seed(&mut m, etf.view(), [32.0, 32.0], 1, field, &PARAMS);
+        let fwd = half_curve(etf.view(), [32.0, 32.0], 1, field, &PARAMS, false, 10_000);
+        let back = half_curve(etf.view(), [32.0, 32.0], 1, field, &PARAMS, true, 10_000);
+        // The backward half stops on meeting the forward one, which half_curve ignores.
+        let meet = back.iter().position(|p| fwd.contains(p) || *p == (32, 32));
+        let back = &back[..meet.unwrap_or(back.len())];
+        assert!(fwd.len() > 100 && !back.is_empty(), "{} {}", fwd.len(), back.len());
+        assert!(fwd.iter().chain(back).all(|&p| m[p]));
+        assert_eq!(m.iter().filter(|&&b| b).count(), 1 + fwd.len() + back.len());
     }
 
     #[test]
