@@ -13,7 +13,7 @@
 //! structure", ACM Computing Surveys 23(3), 1991, Sec. 1 (duality with the Delaunay
 //! triangulation); P. Bose, P. Morin, "Online routing in triangulations", SIAM J. Comput.
 //! 33(4), 2004 (greedy routing on Delaunay graphs); spade 2 documentation
-//! (`Triangulation::bulk_load`, `VertexHandle::out_edges`).
+//! (`Triangulation::insert`, `VertexHandle::out_edges`).
 
 use spade::{DelaunayTriangulation, HasPosition, Point2, Triangulation};
 
@@ -30,6 +30,25 @@ impl HasPosition for SiteVertex {
     fn position(&self) -> Point2<f64> {
         self.position
     }
+}
+
+/// The `site` of the three far vertices that enclose every site.
+const SENTINEL: usize = usize::MAX;
+
+/// Three vertices of a triangle around every site, about 2^31 L from the origin with L the
+/// largest |coordinate| of a site (at least 1): every query point (a pixel centre, a site;
+/// within 2^29 L of the origin) is nearer to some site than to them, so no walk ever goes
+/// there, and they lie outside the empty circle of every Voronoi edge that comes that near,
+/// so the neighbours seen from the image are all kept.
+fn sentinels(sites: &[[f64; 2]]) -> [SiteVertex; 3] {
+    let l = sites
+        .iter()
+        .fold(1.0f64, |m, s| m.max(s[0].abs()).max(s[1].abs()));
+    let r = l * (1u64 << 31) as f64;
+    [[-r, -r], [r, -r], [0.0, r]].map(|[x, y]| SiteVertex {
+        position: Point2::new(x, y),
+        site: SENTINEL,
+    })
 }
 
 /// The sites and their Voronoi neighbours.
@@ -82,13 +101,28 @@ impl Diagram {
                 }),
             }
         }
-        let triangulation: DelaunayTriangulation<SiteVertex> =
-            DelaunayTriangulation::bulk_load(unique).map_err(|e| {
-                format!("the triangulation refuses a site ({e:?}): coordinates must be 0 or between 2^-142 and 2^201 in magnitude")
-            })?;
+        let refused = |e: spade::InsertionError| {
+            format!("the triangulation refuses a site ({e:?}): coordinates must be 0 or between 2^-142 and 2^201 in magnitude")
+        };
+        // Three far sentinels first, then the sites in (x, y) order (each insertion's walk
+        // starts at the previous site): never a degenerate, all-collinear triangulation, whose
+        // insertions spade makes in linear time each (20,000 collinear sites took minutes).
+        let mut triangulation: DelaunayTriangulation<SiteVertex> = DelaunayTriangulation::new();
+        for v in sentinels(sites) {
+            triangulation.insert(v).map_err(refused)?;
+        }
+        for v in unique {
+            triangulation.insert(v).map_err(refused)?;
+        }
         let mut neighbours = vec![Vec::new(); sites.len()];
         for v in triangulation.vertices() {
-            neighbours[v.data().site] = v.out_edges().map(|e| e.to().data().site).collect();
+            if v.data().site != SENTINEL {
+                neighbours[v.data().site] = v
+                    .out_edges()
+                    .map(|e| e.to().data().site)
+                    .filter(|&j| j != SENTINEL)
+                    .collect();
+            }
         }
         Ok(Self {
             sites: sites.to_vec(),
@@ -195,6 +229,20 @@ mod tests {
         assert!(d.neighbours(2).is_empty());
         assert_eq!(d.nearest([1.2, 1.0], 2), 0);
         assert_eq!(d.neighbours(1), &[0]);
+    }
+
+    #[test]
+    fn collinear_sites_neighbour_along_their_line() {
+        // 1,000 sites on one row (spade alone would keep them as a degenerate line): each is
+        // adjacent to the sites before and after it, and a point above the line finds the
+        // site below it.
+        let sites: Vec<[f64; 2]> = (0..1000).map(|i| [0.25 * i as f64, 7.0]).collect();
+        let d = Diagram::new(&sites).unwrap();
+        let mut n = d.neighbours(500).to_vec();
+        n.sort_unstable();
+        assert_eq!(n, vec![499, 501]);
+        assert_eq!(d.neighbours(0), &[1]);
+        assert_eq!(d.nearest([100.1, 90.0], 0), 400);
     }
 
     #[test]
