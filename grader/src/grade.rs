@@ -49,6 +49,17 @@ pub fn grade(
     prefix: &str,
 ) -> Result<Report, GradeError> {
     let rubric = Rubric::load(&ctx.root.manifest_path(assignment))?;
+    grade_with(ctx, assignment, &rubric, submission, prefix)
+}
+
+/// [`grade`] with a rubric already read (`--run` reads it before the student's program runs).
+pub fn grade_with(
+    ctx: &GradeContext,
+    assignment: Assignment,
+    rubric: &Rubric,
+    submission: &Path,
+    prefix: &str,
+) -> Result<Report, GradeError> {
     let fixture_dir = ctx.fixtures.join(assignment.folder());
     let inputs = fixture_inputs(&fixture_dir)?;
     let folder = Folder::submission(submission);
@@ -62,7 +73,7 @@ pub fn grade(
             let (height, width) = input.dim();
             let expected_dir = Folder::new(&fixture_dir.join(stem))?;
             let mut grader = InputGrader {
-                rubric: &rubric,
+                rubric,
                 stem,
                 prefix,
                 height,

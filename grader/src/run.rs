@@ -6,27 +6,41 @@
 //! intermediates the manifest hands out (`[fixtures] handout`), and an empty output folder.
 //! The command template is split into words the way a POSIX shell would (`shell-words`), the
 //! placeholders are substituted inside each word, and the program is executed directly: no
-//! shell ever sees a file name. Limits (POSIX `setrlimit(2)`, `kill(2)` on a process group):
+//! shell ever sees a file name. Containment (Linux `prctl(2)`, `setrlimit(2)`, `kill(2)`):
 //!
-//! - wall-clock time (`--time-limit`): the program and every child in its process group are
-//!   killed with `SIGKILL` when it runs out, and also when the program exits (children left
-//!   behind do not outlive it);
-//! - bytes written (`--output-limit`): the scratch and output folders are measured while it
-//!   runs, and no single file may grow beyond the limit (`RLIMIT_FSIZE`); bytes printed on
-//!   stdout and stderr count against the same limit;
-//! - bytes of stdout and stderr kept for the report (`--log-limit`): the tail of each.
+//! - every descendant is found and killed: the program runs under a supervisor process forked
+//!   from the grader that is a child subreaper (`PR_SET_CHILD_SUBREAPER`), so children that
+//!   `setsid` and double-fork stay below it; when the program exits or passes a limit the
+//!   grader kills every process below the supervisor (found in `/proc`), then the supervisor;
+//! - wall-clock time (`--time-limit`); bytes written (`--output-limit`): the bytes and entries
+//!   the program adds to its folders (each entry counts [`ENTRY_BYTES`], folders may nest
+//!   [`MAX_DEPTH`] levels) plus what it prints, and no single file beyond the limit
+//!   (`RLIMIT_FSIZE`); bytes of stdout and stderr kept (`--log-limit`), control bytes removed;
+//! - a scrubbed environment ([`Jail`]): `PATH` without the project's or fixtures' folders,
+//!   the locale, `HOME` and `TMPDIR` = its working folder, nothing else (no `NPAR_HOME`);
+//! - when the grader runs as root, the program runs as the unprivileged user `nobody`, and
+//!   while it runs the fixtures folder is closed to other users (its mode restored after):
+//!   it cannot read the canonical answers, write the rubric or the fixtures, or enter the
+//!   grader's private folder;
+//! - the rubric is read and the fixtures copied into a private folder before the first run;
+//!   grading reads only those; after each run the originals are compared with the copy and
+//!   any change is reported and undone;
+//! - no file is opened unless `lstat` says it is a regular file (a FIFO or device node named
+//!   like an output never blocks or floods the grader), and `{outdir}` replaced by a link or
+//!   another folder is an error.
 //!
-//! After each run the grader checks that nothing appeared beside the program's folders and
-//! that the fixtures it grades against are unchanged. This is containment, not a security
-//! sandbox: a program running as the grader's user can still reach other files. Isolate the
-//! whole job (one CI container per student) when students are not trusted.
+//! This is containment, not a security sandbox: a program running as the grader's own user
+//! (a grader that is not root) can read what that user reads and kill its supervisor.
+//! Isolate the whole job (one CI container per student) when students are not trusted.
 
 use std::collections::hash_map::DefaultHasher;
 use std::collections::{BTreeMap, VecDeque};
 use std::ffi::OsString;
 use std::hash::Hasher;
 use std::io::Read;
-use std::os::unix::process::{CommandExt, ExitStatusExt};
+use std::os::fd::{AsRawFd, FromRawFd, OwnedFd};
+use std::os::unix::fs::{MetadataExt, PermissionsExt};
+use std::os::unix::process::CommandExt;
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::atomic::{AtomicU64, Ordering};
@@ -35,8 +49,9 @@ use std::time::{Duration, Instant};
 
 use npar_ref::assignment::{Assignment, Manifest};
 
-use crate::grade::{fixture_inputs, grade, GradeContext, GradeError};
+use crate::grade::{fixture_inputs, grade_with, GradeContext, GradeError};
 use crate::report::{Report, Status};
+use crate::rubric::Rubric;
 
 /// The placeholder replaced by the path of the input photo.
 pub const INPUT: &str = "{input}";
@@ -110,7 +125,8 @@ fn substitute(word: &str, input: &Path, outdir: &Path, submission: &Path) -> OsS
 pub struct Limits {
     /// Wall-clock time (default 60 s).
     pub time: Duration,
-    /// Bytes the program may write into its folders plus print (default 256 MiB).
+    /// Bytes the program may add to its folders (each entry counting at least
+    /// [`ENTRY_BYTES`]) plus print (default 256 MiB).
     pub output_bytes: u64,
     /// Bytes of the end of stdout and of stderr kept for the report (default 4096).
     pub log_bytes: usize,
@@ -126,6 +142,13 @@ impl Default for Limits {
     }
 }
 
+/// What each file, folder or link the program makes counts against the output limit, besides
+/// its bytes: one filesystem block, so that 100 000 empty files cost what they cost on disk.
+pub const ENTRY_BYTES: u64 = 4096;
+
+/// How deep the program's folders may nest (its folder itself is depth 0).
+pub const MAX_DEPTH: usize = 32;
+
 /// How a run of the program ended.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Ending {
@@ -137,6 +160,8 @@ pub enum Ending {
     TimedOut,
     /// The grader killed it when its files plus its printed output passed the output limit.
     OutputLimit,
+    /// The grader killed it when its folders nested deeper than [`MAX_DEPTH`] levels.
+    TooDeep,
     /// It could not be started (no such program, not executable).
     NotStarted(String),
 }
@@ -148,20 +173,24 @@ pub struct RunOutcome {
     pub ending: Ending,
     /// Wall-clock seconds it ran.
     pub seconds: f64,
-    /// The last [`Limits::log_bytes`] of stdout, lossily decoded.
+    /// The last [`Limits::log_bytes`] of stdout, lossily decoded, control bytes removed.
     pub stdout_tail: String,
-    /// The last [`Limits::log_bytes`] of stderr, lossily decoded.
+    /// The last [`Limits::log_bytes`] of stderr, lossily decoded, control bytes removed.
     pub stderr_tail: String,
-    /// Bytes found in its folders when it ended.
+    /// Bytes it added to its folders by the time it ended.
     pub written: u64,
     /// Paths it created or changed outside its folders (relative to where they were found).
     pub outside: Vec<String>,
+    /// Whether `{outdir}` was no longer the folder the grader made (replaced by a symbolic
+    /// link or another folder).
+    pub outdir_replaced: bool,
 }
 
 impl RunOutcome {
-    /// Whether the run counts: exit status 0 and nothing written outside its folders.
+    /// Whether the run counts: exit status 0, nothing written outside its folders, `{outdir}`
+    /// still the grader's folder.
     pub fn succeeded(&self) -> bool {
-        self.ending == Ending::Exited(0) && self.outside.is_empty()
+        self.ending == Ending::Exited(0) && self.outside.is_empty() && !self.outdir_replaced
     }
 
     /// One paragraph for a report: how it ended, after how long, and the tail of stderr, e.g.
@@ -178,9 +207,12 @@ impl RunOutcome {
                 limits.time.as_secs_f64()
             ),
             Ending::OutputLimit => format!(
-                "was killed when its files and printed output passed the output limit of {} bytes",
+                "was killed when its files and printed output passed the output limit of {} bytes (each file or folder counts at least {ENTRY_BYTES} bytes)",
                 limits.output_bytes
             ),
+            Ending::TooDeep => {
+                format!("was killed when its folders nested deeper than {MAX_DEPTH} levels")
+            }
             Ending::NotStarted(problem) => format!("could not be started: {problem}"),
         };
         let mut text = format!("The program {ended} after {:.1} s.", self.seconds);
@@ -188,6 +220,11 @@ impl RunOutcome {
             text.push_str(&format!(
                 " It wrote outside its folders ({}), so its output is not graded; write only into {OUTDIR} (and the scratch folder it runs in).",
                 self.outside.join(", ")
+            ));
+        }
+        if self.outdir_replaced {
+            text.push_str(&format!(
+                " It replaced {OUTDIR} (by a symbolic link or another folder), so its output is not graded; write files into the folder it is given."
             ));
         }
         let stderr = self.stderr_tail.trim_end();
@@ -216,24 +253,100 @@ fn signal_name(signal: i32) -> &'static str {
     }
 }
 
-/// Runs `argv` in `cwd` under `limits`, measuring `folders` for the output limit. The
-/// program gets its own process group, stdin from `/dev/null`, `TMPDIR` and `HOME` set to
-/// `cwd`, no core dumps and `RLIMIT_FSIZE` = the output limit; its whole group is killed with
-/// `SIGKILL` when it exits or passes a limit.
+/// What the program is given of the grader: its environment and, for a grader running as
+/// root, the unprivileged user it runs as.
+#[derive(Debug, Clone, Default, PartialEq, Eq)]
+pub struct Jail {
+    /// Its whole environment, besides `HOME` and `TMPDIR` (its working folder).
+    pub env: Vec<(OsString, OsString)>,
+    /// `(uid, gid)` it runs as (no supplementary groups); `None`: the grader's own user.
+    pub user: Option<(u32, u32)>,
+}
+
+/// The variables a program keeps from the grader's environment (`PATH` is filtered).
+const KEPT_VARIABLES: [&str; 5] = ["PATH", "LANG", "LC_ALL", "LC_CTYPE", "TZ"];
+
+impl Jail {
+    /// The jail for this grader: `PATH` without any folder inside `hidden` (the project, the
+    /// fixtures), the locale variables, nothing else; as root, the user `nobody` (uid and gid
+    /// from the password database, 65534 if it has none).
+    pub fn for_grader(hidden: &[&Path]) -> Self {
+        let hidden: Vec<PathBuf> = hidden
+            .iter()
+            .map(|p| p.canonicalize().unwrap_or_else(|_| p.to_path_buf()))
+            .collect();
+        let mut env = Vec::new();
+        for name in KEPT_VARIABLES {
+            let Some(value) = std::env::var_os(name) else {
+                continue;
+            };
+            let value = if name == "PATH" {
+                let kept: Vec<PathBuf> = std::env::split_paths(&value)
+                    .filter(|dir| {
+                        let dir = dir.canonicalize().unwrap_or_else(|_| dir.clone());
+                        !hidden.iter().any(|h| dir.starts_with(h))
+                    })
+                    .collect();
+                std::env::join_paths(kept).unwrap_or_default()
+            } else {
+                value
+            };
+            env.push((OsString::from(name), value));
+        }
+        // SAFETY: geteuid(2) has no preconditions.
+        let root = unsafe { libc::geteuid() } == 0;
+        Self {
+            env,
+            user: root.then(nobody),
+        }
+    }
+}
+
+impl Jail {
+    /// This jail with the grader's own user (tests of the limits alone).
+    pub fn without_user(self) -> Self {
+        Self { user: None, ..self }
+    }
+}
+
+/// The uid and gid of `nobody`, or 65534 for both.
+fn nobody() -> (u32, u32) {
+    // SAFETY: getpwnam(3) with a NUL-terminated name; the entry is copied out at once (the
+    // grader reads it before any run, from one thread).
+    unsafe {
+        let entry = libc::getpwnam(c"nobody".as_ptr());
+        if entry.is_null() {
+            (65534, 65534)
+        } else {
+            ((*entry).pw_uid, (*entry).pw_gid)
+        }
+    }
+}
+
+/// Runs `argv` in `cwd` under `limits`, measuring `folders` for the output limit, in `jail`.
+/// The program gets its own process group, stdin from `/dev/null`, the jail's environment with
+/// `TMPDIR` and `HOME` set to `cwd`, no core dumps and `RLIMIT_FSIZE` = the output limit. It
+/// runs below a supervisor process (see the module doc); when it exits or passes a limit every
+/// process below the supervisor is killed with `SIGKILL`, then the supervisor.
 pub fn run_program(
     argv: &[OsString],
     cwd: &Path,
     folders: &[&Path],
     limits: &Limits,
+    jail: &Jail,
 ) -> RunOutcome {
     let start = Instant::now();
+    let baseline = measure_all(folders, u64::MAX);
     let outcome = |ending, stdout_tail: String, stderr_tail: String| RunOutcome {
         ending,
         seconds: start.elapsed().as_secs_f64(),
         stdout_tail,
         stderr_tail,
-        written: folders.iter().map(|f| folder_bytes(f)).sum(),
+        written: measure_all(folders, u64::MAX)
+            .bytes
+            .saturating_sub(baseline.bytes),
         outside: Vec::new(),
+        outdir_replaced: false,
     };
     let Some((program, args)) = argv.split_first() else {
         return outcome(
@@ -242,10 +355,22 @@ pub fn run_program(
             String::new(),
         );
     };
+    let (status_read, status_write) = match status_pipe() {
+        Ok(fds) => fds,
+        Err(e) => {
+            return outcome(
+                Ending::NotStarted(format!("cannot make a pipe: {e}")),
+                String::new(),
+                String::new(),
+            )
+        }
+    };
     let mut command = Command::new(program);
     command
         .args(args)
         .current_dir(cwd)
+        .env_clear()
+        .envs(jail.env.iter().map(|(k, v)| (k, v)))
         .env("TMPDIR", cwd)
         .env("HOME", cwd)
         .stdin(Stdio::null())
@@ -253,8 +378,11 @@ pub fn run_program(
         .stderr(Stdio::piped())
         .process_group(0);
     let file_limit = limits.output_bytes;
-    // SAFETY: the closure runs in the child between fork and exec and calls only setrlimit,
-    // which is async-signal-safe; it touches no memory shared with the parent.
+    let user = jail.user;
+    let status_fd = status_write.as_raw_fd();
+    // SAFETY: the closure runs in the child between fork and exec; it calls only
+    // async-signal-safe functions (setrlimit, prctl, fork, setgroups, setgid, setuid, close,
+    // waitpid, write, _exit) and touches no memory shared with the parent.
     unsafe {
         command.pre_exec(move || {
             let fsize = libc::rlimit {
@@ -270,10 +398,12 @@ pub fn run_program(
             {
                 return Err(std::io::Error::last_os_error());
             }
-            Ok(())
+            become_supervisor(status_fd, user)
         });
     }
-    let mut child = match command.spawn() {
+    let spawned = command.spawn();
+    drop(status_write);
+    let mut child = match spawned {
         Ok(child) => child,
         Err(e) => {
             let name = program.to_string_lossy();
@@ -284,6 +414,7 @@ pub fn run_program(
             );
         }
     };
+    let status = program_status(status_read);
     let printed = Arc::new(AtomicU64::new(0));
     let (done_tx, done_rx) = mpsc::channel();
     let stdout = drain(
@@ -293,12 +424,10 @@ pub fn run_program(
         done_tx.clone(),
     );
     let stderr = drain(child.stderr.take(), limits.log_bytes, &printed, done_tx);
-    let ending = supervise(&mut child, folders, limits, &printed, start);
-    kill_group(&child);
-    // Reap the child in case the kill raced its exit (harmless if already reaped).
-    let _ = child.wait();
-    // Both readers end when the last holder of the pipes is gone; a grandchild that left the
-    // process group could hold them, so wait a moment at most.
+    let ending = supervise(&status, folders, baseline, limits, &printed, start);
+    end_all(&mut child);
+    // Both readers end when the last holder of the pipes is gone: every holder was below the
+    // supervisor and is dead now, so this takes a moment at most.
     for _ in 0..2 {
         if done_rx.recv_timeout(Duration::from_secs(1)).is_err() {
             break;
@@ -307,50 +436,229 @@ pub fn run_program(
     outcome(ending, tail_text(&stdout), tail_text(&stderr))
 }
 
-/// Waits for the child, polling its exit, the clock, and the bytes written and printed.
+/// A pipe whose both ends close on exec, for the supervisor to report the program's wait
+/// status.
+fn status_pipe() -> std::io::Result<(std::fs::File, OwnedFd)> {
+    let mut fds = [0 as libc::c_int; 2];
+    // SAFETY: pipe2(2) fills two descriptors, owned here from then on.
+    if unsafe { libc::pipe2(fds.as_mut_ptr(), libc::O_CLOEXEC) } != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    // SAFETY: both descriptors were just opened and belong to nobody else.
+    unsafe {
+        Ok((
+            std::fs::File::from(OwnedFd::from_raw_fd(fds[0])),
+            OwnedFd::from_raw_fd(fds[1]),
+        ))
+    }
+}
+
+/// In the forked child: becomes the supervisor. Makes itself a child subreaper, forks the
+/// program (which returns `Ok` to be exec'd, after dropping to `user`), closes every
+/// descriptor but `status_fd`, reaps every process that ends below it, writes the program's
+/// wait status to `status_fd` when the program ends, and exits when nothing is left below it.
+///
+/// # Safety
+/// Only between fork and exec: it never returns in the supervisor.
+unsafe fn become_supervisor(
+    status_fd: libc::c_int,
+    user: Option<(u32, u32)>,
+) -> std::io::Result<()> {
+    #[cfg(target_os = "linux")]
+    if libc::prctl(libc::PR_SET_CHILD_SUBREAPER, 1, 0, 0, 0) != 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    let program = libc::fork();
+    if program < 0 {
+        return Err(std::io::Error::last_os_error());
+    }
+    if program == 0 {
+        if let Some((uid, gid)) = user {
+            if libc::setgroups(0, std::ptr::null()) != 0
+                || libc::setgid(gid) != 0
+                || libc::setuid(uid) != 0
+            {
+                return Err(std::io::Error::last_os_error());
+            }
+        }
+        return Ok(());
+    }
+    close_all_but(status_fd);
+    loop {
+        let mut status: libc::c_int = 0;
+        let pid = libc::waitpid(-1, &mut status, 0);
+        if pid == program {
+            let bytes = status.to_ne_bytes();
+            libc::write(status_fd, bytes.as_ptr().cast(), bytes.len());
+        } else if pid < 0 && std::io::Error::last_os_error().raw_os_error() != Some(libc::EINTR) {
+            // ECHILD: nothing is left below the supervisor.
+            libc::_exit(0);
+        }
+    }
+}
+
+/// Closes every file descriptor except `keep` (`close_range(2)`, or one by one).
+///
+/// # Safety
+/// Only in a process that owns no descriptor it still needs (the supervisor).
+unsafe fn close_all_but(keep: libc::c_int) {
+    let keep = keep.max(0) as libc::c_uint;
+    #[cfg(target_os = "linux")]
+    {
+        let below =
+            keep == 0 || libc::syscall(libc::SYS_close_range, 0 as libc::c_uint, keep - 1, 0) == 0;
+        let above = libc::syscall(
+            libc::SYS_close_range,
+            keep + 1,
+            libc::c_uint::MAX,
+            0 as libc::c_uint,
+        ) == 0;
+        if below && above {
+            return;
+        }
+    }
+    let most = libc::sysconf(libc::_SC_OPEN_MAX).clamp(1024, 1 << 16) as libc::c_int;
+    for fd in (0..most).filter(|&fd| fd as libc::c_uint != keep) {
+        libc::close(fd);
+    }
+}
+
+/// Reads the program's wait status from the supervisor on a thread: `Some(status)` once the
+/// program has ended, `None` if the supervisor ended without reporting one.
+fn program_status(mut pipe: std::fs::File) -> mpsc::Receiver<Option<libc::c_int>> {
+    let (tx, rx) = mpsc::channel();
+    std::thread::spawn(move || {
+        let mut bytes = [0u8; 4];
+        let status = pipe
+            .read_exact(&mut bytes)
+            .ok()
+            .map(|()| libc::c_int::from_ne_bytes(bytes));
+        let _ = tx.send(status);
+    });
+    rx
+}
+
+/// Waits for the program, polling its end, the clock, and the bytes written and printed.
 fn supervise(
-    child: &mut Child,
+    status: &mpsc::Receiver<Option<libc::c_int>>,
     folders: &[&Path],
+    baseline: Usage,
     limits: &Limits,
     printed: &AtomicU64,
     start: Instant,
 ) -> Ending {
     let mut next_measure = Instant::now();
+    let mut written = 0;
     loop {
-        match child.try_wait() {
-            Ok(Some(status)) => {
-                return match (status.code(), status.signal()) {
-                    (Some(code), _) => Ending::Exited(code),
-                    (None, Some(signal)) => Ending::Signalled(signal),
-                    (None, None) => Ending::Exited(-1),
-                }
+        match status.try_recv() {
+            Ok(Some(status)) if libc::WIFEXITED(status) => {
+                return Ending::Exited(libc::WEXITSTATUS(status))
             }
-            Ok(None) => {}
-            Err(e) => return Ending::NotStarted(format!("cannot wait for it: {e}")),
+            Ok(Some(status)) if libc::WIFSIGNALED(status) => {
+                return Ending::Signalled(libc::WTERMSIG(status))
+            }
+            Ok(_) | Err(mpsc::TryRecvError::Disconnected) => return Ending::Exited(-1),
+            Err(mpsc::TryRecvError::Empty) => {}
         }
         if start.elapsed() >= limits.time {
             return Ending::TimedOut;
         }
-        let mut used = printed.load(Ordering::Relaxed);
         if Instant::now() >= next_measure {
-            used += folders.iter().map(|f| folder_bytes(f)).sum::<u64>();
+            let most = baseline
+                .entries
+                .saturating_add(limits.output_bytes / ENTRY_BYTES)
+                .saturating_add(1);
+            let usage = measure_all(folders, most);
+            if usage.too_deep {
+                return Ending::TooDeep;
+            }
+            written = usage.charge(&baseline);
             next_measure = Instant::now() + Duration::from_millis(100);
         }
-        if used > limits.output_bytes {
+        if printed.load(Ordering::Relaxed).saturating_add(written) > limits.output_bytes {
             return Ending::OutputLimit;
         }
         std::thread::sleep(Duration::from_millis(10));
     }
 }
 
-/// `SIGKILL` to the child's whole process group (its pid, as `process_group(0)` made it).
-fn kill_group(child: &Child) {
-    if let Ok(pgid) = libc::pid_t::try_from(child.id()) {
+/// Kills every process below the supervisor `child` (repeatedly: one that forks while being
+/// killed leaves orphans the supervisor inherits), then the supervisor and its process group,
+/// and reaps it. Gives up on stragglers after 5 s.
+fn end_all(child: &mut Child) {
+    if let Ok(supervisor) = libc::pid_t::try_from(child.id()) {
+        let give_up = Instant::now() + Duration::from_secs(5);
+        loop {
+            let below = descendants(supervisor);
+            if below.is_empty() || Instant::now() > give_up {
+                break;
+            }
+            for pid in below {
+                // SAFETY: kill(2) on a pid just read from /proc as below the supervisor.
+                unsafe {
+                    libc::kill(pid, libc::SIGKILL);
+                }
+            }
+            std::thread::sleep(Duration::from_millis(2));
+        }
         // SAFETY: kill(2) with a negative pid signals the process group; no memory involved.
         unsafe {
-            libc::kill(-pgid, libc::SIGKILL);
+            libc::kill(-supervisor, libc::SIGKILL);
+            libc::kill(supervisor, libc::SIGKILL);
         }
     }
+    let _ = child.wait();
+}
+
+/// The live (not zombie) processes below `ancestor`, from `/proc/<pid>/stat`.
+#[cfg(target_os = "linux")]
+fn descendants(ancestor: libc::pid_t) -> Vec<libc::pid_t> {
+    let mut parent_of = Vec::new();
+    for entry in std::fs::read_dir("/proc").into_iter().flatten().flatten() {
+        let Some(pid) = entry
+            .file_name()
+            .to_str()
+            .and_then(|n| n.parse::<libc::pid_t>().ok())
+        else {
+            continue;
+        };
+        let Ok(stat) = std::fs::read_to_string(entry.path().join("stat")) else {
+            continue;
+        };
+        // "pid (comm) state ppid ...": comm may hold spaces and parentheses.
+        let Some(rest) = stat.rfind(')').map(|at| &stat[at + 1..]) else {
+            continue;
+        };
+        let mut fields = rest.split_whitespace();
+        let (Some(state), Some(ppid)) = (fields.next(), fields.next()) else {
+            continue;
+        };
+        if let Ok(ppid) = ppid.parse::<libc::pid_t>() {
+            parent_of.push((pid, ppid, state == "Z"));
+        }
+    }
+    let mut below = Vec::new();
+    let mut frontier = vec![ancestor];
+    while let Some(parent) = frontier.pop() {
+        for &(pid, ppid, zombie) in &parent_of {
+            if ppid == parent && pid != ancestor {
+                frontier.push(pid);
+                if !zombie {
+                    below.push(pid);
+                }
+            }
+        }
+        if below.len() > parent_of.len() {
+            break;
+        }
+    }
+    below
+}
+
+/// Without `/proc` and subreapers, only the process group is killed.
+#[cfg(not(target_os = "linux"))]
+fn descendants(_ancestor: libc::pid_t) -> Vec<libc::pid_t> {
+    Vec::new()
 }
 
 /// The last bytes of one output stream, shared with its reader thread.
@@ -386,73 +694,155 @@ fn drain(
     tail
 }
 
+/// The tail as text for reports: lossily decoded, every control character but newline and tab
+/// removed (ESC, NUL, BEL, carriage returns, C1 controls), so that no terminal escape reaches a
+/// report or a terminal.
 fn tail_text(tail: &Tail) -> String {
     match tail.lock() {
-        Ok(bytes) => {
-            String::from_utf8_lossy(&bytes.iter().copied().collect::<Vec<_>>()).into_owned()
-        }
+        Ok(bytes) => without_controls(&String::from_utf8_lossy(
+            &bytes.iter().copied().collect::<Vec<_>>(),
+        )),
         Err(_) => String::new(),
     }
 }
 
-/// Bytes of the regular files under `dir` (symbolic links not followed).
-fn folder_bytes(dir: &Path) -> u64 {
-    let Ok(entries) = std::fs::read_dir(dir) else {
-        return 0;
-    };
-    entries
-        .filter_map(Result::ok)
-        .map(|entry| match entry.file_type() {
-            Ok(t) if t.is_dir() => folder_bytes(&entry.path()),
-            Ok(t) if t.is_file() => entry.metadata().map(|m| m.len()).unwrap_or(0),
-            _ => 0,
-        })
-        .sum()
+fn without_controls(text: &str) -> String {
+    text.chars()
+        .filter(|&c| c == '\n' || c == '\t' || !c.is_control())
+        .collect()
 }
 
-/// Relative path → fingerprint (size and content hash) of every file under `dir`, for
-/// noticing changes. Symbolic links count by their target path.
-fn fingerprint(dir: &Path) -> BTreeMap<PathBuf, (u64, u64)> {
+/// Bytes and entries found under some folders.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Eq)]
+struct Usage {
+    /// Bytes of regular files.
+    bytes: u64,
+    /// Files, folders, links and other entries.
+    entries: u64,
+    /// A folder nested deeper than [`MAX_DEPTH`] (or too deep to read) was found.
+    too_deep: bool,
+}
+
+impl Usage {
+    /// What this usage counts against the output limit beyond `baseline`.
+    fn charge(&self, baseline: &Usage) -> u64 {
+        self.bytes.saturating_sub(baseline.bytes).saturating_add(
+            self.entries
+                .saturating_sub(baseline.entries)
+                .saturating_mul(ENTRY_BYTES),
+        )
+    }
+}
+
+/// [`Usage`] of `folders`, symbolic links not followed, walking at most `most_entries`
+/// entries and [`MAX_DEPTH`] levels (so one measurement costs what the limit allows, never
+/// what the program made).
+fn measure_all(folders: &[&Path], most_entries: u64) -> Usage {
+    let mut usage = Usage::default();
+    for folder in folders {
+        measure_into(folder, 0, most_entries, &mut usage);
+    }
+    usage
+}
+
+fn measure_into(dir: &Path, depth: usize, most_entries: u64, usage: &mut Usage) {
+    let entries = match std::fs::read_dir(dir) {
+        Ok(entries) => entries,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return,
+        Err(_) => {
+            // A folder that cannot be listed (its path too long, say) hides what it holds.
+            usage.too_deep = true;
+            return;
+        }
+    };
+    for entry in entries.filter_map(Result::ok) {
+        if usage.entries >= most_entries || usage.too_deep {
+            return;
+        }
+        usage.entries += 1;
+        match entry.file_type() {
+            Ok(t) if t.is_dir() => {
+                if depth + 1 > MAX_DEPTH {
+                    usage.too_deep = true;
+                    return;
+                }
+                measure_into(&entry.path(), depth + 1, most_entries, usage);
+            }
+            Ok(t) if t.is_file() => {
+                usage.bytes += entry.metadata().map(|m| m.len()).unwrap_or(0);
+            }
+            _ => {}
+        }
+    }
+}
+
+/// A fingerprint of one entry: its kind and size, and for a regular file a hash of its bytes
+/// (for a symbolic link, of its target path). Nothing but a regular file is ever opened.
+type Print = (u8, u64, u64);
+
+/// Relative path → fingerprint of every entry under `dir`, skipping the relative paths in
+/// `skip`, for noticing changes.
+fn fingerprint(dir: &Path, skip: &[PathBuf]) -> BTreeMap<PathBuf, Print> {
     let mut out = BTreeMap::new();
-    fingerprint_into(dir, dir, &mut out);
+    fingerprint_into(dir, dir, skip, &mut out);
     out
 }
 
-fn fingerprint_into(root: &Path, dir: &Path, out: &mut BTreeMap<PathBuf, (u64, u64)>) {
+fn fingerprint_into(
+    root: &Path,
+    dir: &Path,
+    skip: &[PathBuf],
+    out: &mut BTreeMap<PathBuf, Print>,
+) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
     for entry in entries.filter_map(Result::ok) {
         let path = entry.path();
         let rel = path.strip_prefix(root).unwrap_or(&path).to_path_buf();
-        let Ok(meta) = std::fs::symlink_metadata(&path) else {
-            continue;
-        };
-        if meta.is_dir() {
-            out.insert(rel, (0, 0));
-            fingerprint_into(root, &path, out);
+        if skip.contains(&rel) {
             continue;
         }
-        let bytes = if meta.file_type().is_symlink() {
-            std::fs::read_link(&path)
-                .map(|t| t.into_os_string().into_encoded_bytes())
-                .unwrap_or_default()
-        } else {
-            std::fs::read(&path).unwrap_or_default()
-        };
-        let mut hasher = DefaultHasher::new();
-        hasher.write(&bytes);
-        out.insert(rel, (meta.len(), hasher.finish()));
+        out.insert(rel, print_of(&path));
+        if std::fs::symlink_metadata(&path).is_ok_and(|m| m.is_dir()) {
+            fingerprint_into(root, &path, skip, out);
+        }
     }
 }
 
+/// The fingerprint of the entry at `path` (`lstat` first: a FIFO or device is never opened).
+fn print_of(path: &Path) -> Print {
+    let Ok(meta) = std::fs::symlink_metadata(path) else {
+        return (0, 0, 0);
+    };
+    let kind = meta.file_type();
+    let mut hasher = DefaultHasher::new();
+    let tag = if kind.is_dir() {
+        1
+    } else if kind.is_symlink() {
+        let target = std::fs::read_link(path).unwrap_or_default();
+        hasher.write(target.as_os_str().as_encoded_bytes());
+        2
+    } else if kind.is_file() {
+        match npar_ref::formats::read_bytes(path, u64::MAX) {
+            Ok(bytes) => hasher.write(&bytes),
+            Err(e) => hasher.write(e.problem.as_bytes()),
+        }
+        3
+    } else {
+        hasher.write_u64(meta.rdev());
+        4
+    };
+    let len = if kind.is_dir() { 0 } else { meta.len() };
+    (tag, len, hasher.finish())
+}
+
 /// The paths whose fingerprint differs between `before` and `after` (added, removed or
-/// changed), each shown under `shown`.
-fn changed(
-    before: &BTreeMap<PathBuf, (u64, u64)>,
-    after: &BTreeMap<PathBuf, (u64, u64)>,
-    shown: &Path,
-) -> Vec<String> {
+/// changed).
+fn changed<'a>(
+    before: &'a BTreeMap<PathBuf, Print>,
+    after: &'a BTreeMap<PathBuf, Print>,
+) -> Vec<&'a PathBuf> {
     let mut paths: Vec<&PathBuf> = before
         .keys()
         .chain(after.keys())
@@ -461,9 +851,127 @@ fn changed(
     paths.sort();
     paths.dedup();
     paths
-        .into_iter()
-        .map(|p| shown.join(p).display().to_string())
-        .collect()
+}
+
+/// The rubric's and fixtures' files as they were before any run: a private copy the grader
+/// grades from, and the fingerprints of the originals, so that a run's changes to them are
+/// found and undone.
+struct Guarded {
+    /// (original, copy, fingerprint of the original when copied).
+    items: Vec<(PathBuf, PathBuf, BTreeMap<PathBuf, Print>)>,
+}
+
+impl Guarded {
+    /// Copies each `(original, copy)` folder or file.
+    fn copy(pairs: &[(PathBuf, PathBuf)]) -> Result<Self, GradeError> {
+        let mut items = Vec::new();
+        for (original, copy) in pairs {
+            copy_tree(original, copy)?;
+            items.push((original.clone(), copy.clone(), prints(original)));
+        }
+        Ok(Self { items })
+    }
+
+    /// The original paths that changed since they were copied, each restored from the copy
+    /// (an added entry removed, a changed or removed one written back).
+    fn verify_and_restore(&self) -> Vec<String> {
+        let mut found = Vec::new();
+        for (original, copy, before) in &self.items {
+            let now = prints(original);
+            for rel in changed(before, &now) {
+                let (at, from) = (join(original, rel), join(copy, rel));
+                found.push(at.display().to_string());
+                if let Ok(meta) = std::fs::symlink_metadata(&at) {
+                    let _ = if meta.is_dir() {
+                        std::fs::remove_dir_all(&at)
+                    } else {
+                        std::fs::remove_file(&at)
+                    };
+                }
+                if before.contains_key(rel) {
+                    let _ = copy_tree(&from, &at);
+                }
+            }
+        }
+        found
+    }
+}
+
+/// `base/rel`, or `base` itself for the empty relative path of a guarded file.
+fn join(base: &Path, rel: &Path) -> PathBuf {
+    if rel.as_os_str().is_empty() {
+        base.to_path_buf()
+    } else {
+        base.join(rel)
+    }
+}
+
+/// The fingerprints of a folder's entries, or of a single file under the empty path.
+fn prints(path: &Path) -> BTreeMap<PathBuf, Print> {
+    if std::fs::symlink_metadata(path).is_ok_and(|m| m.is_dir()) {
+        fingerprint(path, &[])
+    } else {
+        BTreeMap::from([(PathBuf::new(), print_of(path))])
+    }
+}
+
+/// Copies a folder (regular files and folders; links followed) or a file to `to`.
+fn copy_tree(from: &Path, to: &Path) -> Result<(), GradeError> {
+    let fail = |e: std::io::Error| {
+        GradeError(format!(
+            "{}: cannot copy into the grader's private folder: {e}",
+            from.display()
+        ))
+    };
+    if from.is_dir() {
+        std::fs::create_dir_all(to).map_err(fail)?;
+        for entry in std::fs::read_dir(from).map_err(fail)? {
+            let entry = entry.map_err(fail)?;
+            copy_tree(&entry.path(), &to.join(entry.file_name()))?;
+        }
+        Ok(())
+    } else {
+        copy(from, to)
+    }
+}
+
+/// While the programs run as another user, the fixtures folder is closed to users other than
+/// its owner (its mode restored when this is dropped): the program cannot read the canonical
+/// answers even knowing their path.
+struct Shield {
+    dir: PathBuf,
+    mode: u32,
+}
+
+impl Shield {
+    fn close(dir: &Path, program_gid: u32) -> Result<Option<Self>, GradeError> {
+        let dir = dir
+            .canonicalize()
+            .map_err(|e| GradeError(format!("{}: {e}", dir.display())))?;
+        let meta =
+            std::fs::metadata(&dir).map_err(|e| GradeError(format!("{}: {e}", dir.display())))?;
+        let mode = meta.permissions().mode() & 0o7777;
+        let mut closed = mode & !0o007;
+        if meta.gid() == program_gid {
+            closed &= !0o070;
+        }
+        if closed == mode {
+            return Ok(None);
+        }
+        std::fs::set_permissions(&dir, std::fs::Permissions::from_mode(closed)).map_err(|e| {
+            GradeError(format!(
+                "{}: cannot close the fixtures to the student's program: {e}",
+                dir.display()
+            ))
+        })?;
+        Ok(Some(Self { dir, mode }))
+    }
+}
+
+impl Drop for Shield {
+    fn drop(&mut self) {
+        let _ = std::fs::set_permissions(&self.dir, std::fs::Permissions::from_mode(self.mode));
+    }
 }
 
 /// The result of [`grade_program`]: the report and what each run did, by input stem.
@@ -478,14 +986,19 @@ pub struct ProgramGrade {
 /// Runs the student's program once per fixture input of `assignment` (the subfolders of
 /// `ctx.fixtures/<assignment folder>`), one after the other, then grades what it wrote.
 ///
-/// Each run gets, in a fresh temporary folder, a scratch folder `work/<stem>/` (its working
+/// Before the first run the rubric is read and the assignment's fixtures, the input photos and
+/// the manifest are copied into the grader's private folder; grading reads only those. Each
+/// run gets, in a fresh temporary folder, a scratch folder `work/<stem>/` (its working
 /// directory) holding `<stem>.png` (the photo, `{input}`) and the files of the manifest's
-/// `[fixtures] handout` list copied from the fixture folder, and an empty `{outdir}` =
-/// `submission/<stem>/`. The `submission/` folder is then graded with [`grade`]. A run that
-/// did not succeed ([`RunOutcome::succeeded`]) makes every check of that input an `error`
-/// scoring 0, the first with [`RunOutcome::describe`] and the others marked as blocked by it
-/// ([`Report::group_errors`]); after a successful run, the first check of an input whose file
-/// could not be read also carries that description (its stderr may say why).
+/// `[fixtures] handout` list, and an empty `{outdir}` = `out/<stem>/`, both owned by the
+/// program's user ([`Jail::for_grader`]). After the run, changes outside those two folders
+/// and to the originals of the private copies are reported (and the originals restored),
+/// `{outdir}` is moved into the private folder and the scratch folder removed. The private
+/// `submission/` folder is then graded. A run that did not succeed
+/// ([`RunOutcome::succeeded`]) makes every check of that input an `error` scoring 0, the first with
+/// [`RunOutcome::describe`] and the others marked as blocked by it ([`Report::group_errors`]);
+/// after a successful run, the first check of an input whose file could not be read also
+/// carries that description (its stderr may say why).
 ///
 /// Errors: the grader's own problems (manifest, fixtures, temporary folder) as [`GradeError`].
 pub fn grade_program(
@@ -494,7 +1007,9 @@ pub fn grade_program(
     template: &CommandTemplate,
     limits: &Limits,
 ) -> Result<ProgramGrade, GradeError> {
+    let manifest_path = ctx.root.manifest_path(assignment);
     let manifest = Manifest::load(&ctx.root, assignment)?;
+    let rubric = Rubric::load(&manifest_path)?;
     let fixture_dir = ctx.fixtures.join(assignment.folder());
     let inputs = fixture_inputs(&fixture_dir)?;
     let temp = tempfile::Builder::new()
@@ -502,35 +1017,89 @@ pub fn grade_program(
         .tempdir()
         .map_err(|e| GradeError(format!("cannot make a scratch folder: {e}")))?;
     let root = temp.path();
-    let submission = root.join("submission");
-    let guarded = [fixture_dir.clone(), ctx.fixtures.join("inputs")];
+    let private = root.join("private");
+    let snapshot = private.join("fixtures");
+    let submission = private.join("submission");
+    make_dir(&submission, 0o700)?;
+    let guarded = Guarded::copy(&[
+        (fixture_dir.clone(), snapshot.join(assignment.folder())),
+        (ctx.fixtures.join("inputs"), snapshot.join("inputs")),
+        (manifest_path, private.join("assignment.toml")),
+    ])?;
+    let jail = Jail::for_grader(&[ctx.root.path(), &ctx.fixtures]);
+    let _shield = match jail.user {
+        Some((_, gid)) => Shield::close(&ctx.fixtures, gid)?,
+        None => None,
+    };
+    set_mode(&private, 0o700)?;
+    set_mode(root, 0o711)?;
     let mut runs = Vec::new();
     for stem in &inputs {
         let work = root.join("work").join(stem);
-        let outdir = submission.join(stem);
+        let outdir = root.join("out").join(stem);
         for dir in [&work, &outdir] {
-            std::fs::create_dir_all(dir)
-                .map_err(|e| GradeError(format!("{}: cannot create: {e}", dir.display())))?;
+            make_dir(dir, 0o700)?;
+            if let Some(parent) = dir.parent() {
+                set_mode(parent, 0o711)?;
+            }
         }
-        let photo = ctx.fixtures.join("inputs").join(format!("{stem}.png"));
+        let photo = snapshot.join("inputs").join(format!("{stem}.png"));
         let input = work.join(format!("{stem}.png"));
         copy(&photo, &input)?;
         for name in &manifest.fixtures.handout {
-            copy(&fixture_dir.join(stem).join(name), &work.join(name))?;
+            let from = snapshot.join(assignment.folder()).join(stem).join(name);
+            copy(&from, &work.join(name))?;
         }
-        let before_root = fingerprint(root);
-        let before_fixtures: Vec<_> = guarded.iter().map(|d| fingerprint(d)).collect();
+        if let Some((uid, gid)) = jail.user {
+            for path in [&work, &outdir, &input] {
+                chown(path, uid, gid)?;
+            }
+            for name in &manifest.fixtures.handout {
+                chown(&work.join(name), uid, gid)?;
+            }
+        }
+        let own = [
+            Path::new("work").join(stem),
+            Path::new("out").join(stem),
+            PathBuf::from("private"),
+        ];
+        let before_root = fingerprint(root, &own);
+        let made = std::fs::symlink_metadata(&outdir).map(|m| (m.dev(), m.ino())).ok();
         let argv = template.instantiate(&input, &outdir);
-        let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits);
-        outcome.outside = outside_writes(root, stem, &before_root);
-        for (dir, before) in guarded.iter().zip(&before_fixtures) {
-            outcome
-                .outside
-                .extend(changed(before, &fingerprint(dir), dir));
+        let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits, &jail);
+        let after_root = fingerprint(root, &own);
+        outcome.outside = changed(&before_root, &after_root)
+            .into_iter()
+            .map(|p| Path::new("<run folder>").join(p).display().to_string())
+            .collect();
+        outcome.outside.extend(guarded.verify_and_restore());
+        let now = std::fs::symlink_metadata(&outdir)
+            .ok()
+            .filter(|m| m.is_dir())
+            .map(|m| (m.dev(), m.ino()));
+        outcome.outdir_replaced = now.is_none() || now != made;
+        let graded = submission.join(stem);
+        if outcome.outdir_replaced || std::fs::rename(&outdir, &graded).is_err() {
+            make_dir(&graded, 0o700)?;
+        }
+        // The scratch folders are removed now, so the next run starts clean.
+        for dir in [&work, &outdir] {
+            let _ = std::fs::remove_dir_all(dir).or_else(|_| std::fs::remove_file(dir));
+        }
+        for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
+            let name = entry.file_name();
+            if !["work", "out", "private"].iter().any(|own| name == *own) {
+                let path = entry.path();
+                let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
+            }
         }
         runs.push((stem.clone(), outcome));
     }
-    let mut report = grade(ctx, assignment, &submission, "")?;
+    let private_ctx = GradeContext {
+        root: ctx.root.clone(),
+        fixtures: snapshot,
+    };
+    let mut report = grade_with(&private_ctx, assignment, &rubric, &submission, "")?;
     // The run is described once per photo: on its first check when the run failed (every
     // check of the photo is then blocked by it), on its first error otherwise.
     let mut described: Vec<&str> = Vec::new();
@@ -555,33 +1124,24 @@ pub fn grade_program(
     Ok(ProgramGrade { report, runs })
 }
 
-/// What changed in the run folder `root` outside `work/<stem>/` and `submission/<stem>/`.
-/// Stray entries beside `work/` and `submission/` are removed afterwards, so the next run
-/// starts clean and is judged on what it writes itself.
-fn outside_writes(root: &Path, stem: &str, before: &BTreeMap<PathBuf, (u64, u64)>) -> Vec<String> {
-    let own = [
-        Path::new("work").join(stem),
-        Path::new("submission").join(stem),
-    ];
-    let inside = |p: &PathBuf| own.iter().any(|o| p.starts_with(o));
-    let after: BTreeMap<_, _> = fingerprint(root)
-        .into_iter()
-        .filter(|(p, _)| !inside(p))
-        .collect();
-    let before: BTreeMap<_, _> = before
-        .iter()
-        .filter(|(p, _)| !inside(p))
-        .map(|(p, f)| (p.clone(), *f))
-        .collect();
-    let found = changed(&before, &after, Path::new("<run folder>"));
-    for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
-        let name = entry.file_name();
-        if name != "work" && name != "submission" {
-            let path = entry.path();
-            let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
-        }
-    }
-    found
+fn make_dir(dir: &Path, mode: u32) -> Result<(), GradeError> {
+    std::fs::create_dir_all(dir)
+        .map_err(|e| GradeError(format!("{}: cannot create: {e}", dir.display())))?;
+    set_mode(dir, mode)
+}
+
+fn set_mode(path: &Path, mode: u32) -> Result<(), GradeError> {
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode))
+        .map_err(|e| GradeError(format!("{}: cannot set its mode: {e}", path.display())))
+}
+
+fn chown(path: &Path, uid: u32, gid: u32) -> Result<(), GradeError> {
+    std::os::unix::fs::lchown(path, Some(uid), Some(gid)).map_err(|e| {
+        GradeError(format!(
+            "{}: cannot hand it to the program's user: {e}",
+            path.display()
+        ))
+    })
 }
 
 fn copy(from: &Path, to: &Path) -> Result<(), GradeError> {
@@ -641,7 +1201,7 @@ mod tests {
             ..Limits::default()
         };
         let argv = ["sh", "-c", "echo hello; echo oops-error >&2; exit 3"].map(OsString::from);
-        let out = run_program(&argv, dir.path(), &[dir.path()], &limits);
+        let out = run_program(&argv, dir.path(), &[dir.path()], &limits, &Jail::for_grader(&[]).without_user());
         assert_eq!(out.ending, Ending::Exited(3));
         assert_eq!(out.stdout_tail, "ello\n");
         assert_eq!(out.stderr_tail, "rror\n");
@@ -656,7 +1216,7 @@ mod tests {
             ..Limits::default()
         };
         let argv = ["sleep", "30"].map(OsString::from);
-        let out = run_program(&argv, dir.path(), &[dir.path()], &limits);
+        let out = run_program(&argv, dir.path(), &[dir.path()], &limits, &Jail::for_grader(&[]).without_user());
         assert_eq!(out.ending, Ending::TimedOut);
         assert!(out.seconds < 5.0, "{}", out.seconds);
     }
@@ -665,7 +1225,7 @@ mod tests {
     fn missing_program_is_not_started() {
         let dir = tempfile::tempdir().unwrap();
         let argv = ["/nonexistent/prog"].map(OsString::from);
-        let out = run_program(&argv, dir.path(), &[dir.path()], &Limits::default());
+        let out = run_program(&argv, dir.path(), &[dir.path()], &Limits::default(), &Jail::for_grader(&[]).without_user());
         assert!(
             matches!(out.ending, Ending::NotStarted(_)),
             "{:?}",

@@ -91,3 +91,19 @@ pub fn message(report: &Value, id: &str) -> String {
         .expect("message")
         .to_string()
 }
+
+/// The message naming the cause of the check with this id: its own message, or, when it is
+/// an error blocked by the same problem as an earlier check of its photo (one cause is one
+/// error row), that check's message.
+pub fn cause(report: &Value, id: &str) -> String {
+    let own = message(report, id);
+    // npar_grade::report::BLOCKED (the library is only a dev-dependency of this crate).
+    let blocked = "Not graded: blocked by the same problem as";
+    match own.strip_prefix(blocked) {
+        Some(rest) => {
+            let first = rest.trim_start().split(' ').next().unwrap_or_default();
+            message(report, first)
+        }
+        None => own,
+    }
+}

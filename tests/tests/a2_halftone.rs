@@ -7,7 +7,7 @@ use std::path::Path;
 
 use ndarray::{Array1, Array2};
 use npar_ref::formats::{npy, png};
-use npar_ref::halftone::{self, render, subdivide, HalftoneParams, PrefixSums, Region};
+use npar_ref::halftone::{self, render, subdivide, Cut, HalftoneParams, PrefixSums, Region};
 use npar_tests::grading::{check, grade_json, lost, message, reference_submission};
 use npar_tests::{copy_tree, project_root};
 use serde_json::Value;
@@ -78,6 +78,8 @@ fn divide(t: &PrefixSums, r: Region, depth: u32, rule: Rule, out: &mut Vec<Regio
         }
     };
     let (mut p, mut q) = (r, r);
+    let last_cut = Some(if vertical { Cut::Vertical } else { Cut::Horizontal });
+    (p.last_cut, q.last_cut) = (last_cut, last_cut);
     if vertical {
         p.x1 = cut;
         q.x0 = cut;
@@ -139,15 +141,20 @@ fn splitting_the_shorter_side_loses_the_canonical_match_only() {
     let density = gray("camera").mapv(|v| 1.0 - v);
     write_camera(sub.path(), &mutant_regions(&density, 12, Rule::ShorterSide));
     let report = grade_json("a2", sub.path());
-    // Equal ink, exact tiling, right count: the structure checks still pass; the drawings
-    // (long thin slivers) no longer match the canonical ones.
+    // Equal ink, exact tiling, right count, drawings of its own regions: only the split
+    // direction is wrong, and longer_side (from the rebuilt split tree) says so.
     assert_eq!(score(&report, "camera/density"), 12.0);
     assert_eq!(score(&report, "camera/tiling"), 12.0);
-    let lost = camera_lost(&report);
-    assert!(lost.iter().any(|(id, _)| id == "edges_ssim"), "{lost:?}");
+    assert_eq!(check(&report, "camera/longer_side")["status"], "failed");
+    assert!(
+        message(&report, "camera/longer_side").contains("cut across the shorter side"),
+        "{}",
+        message(&report, "camera/longer_side")
+    );
+let lost = camera_lost(&report);
     assert!(
         lost.iter()
-            .all(|(id, _)| id.ends_with("_ssim") || id.ends_with("_tone")),
+            .all(|(id, _)| id == "longer_side" || id == "loops_ssim" || id.ends_with("_tone")),
         "{lost:?}"
     );
 }
@@ -252,7 +259,6 @@ fn dots_at_the_corners_fail_the_centre_check_with_the_cause() {
     assert!(message(&report, "camera/centres").contains("top-left corners"));
     // Consistent with their own points: the dots-at-points check passes.
     assert_eq!(check(&report, "camera/dots_at_points")["status"], "passed");
-    assert!(score(&report, "camera/dots_ssim") < 4.0);
 }
 
 #[test]
@@ -287,12 +293,17 @@ fn bad_files_are_errors_on_their_checks_and_the_others_still_run() {
         [
             "tiling",
             "count",
+            "longer_side",
             "density",
             "centres",
             "dots_at_points",
             "tour_permutation",
             "tour_length",
             "loops_tone",
+            "edges_drawn",
+            "tiles_drawn",
+            "loops_drawn",
+            "path_drawn",
             "loops_ssim"
         ]
     );
@@ -301,4 +312,110 @@ fn bad_files_are_errors_on_their_checks_and_the_others_still_run() {
     assert!(message(&report, "camera/dots_at_points").contains("points.npy"));
     assert_eq!(check(&report, "camera/dots_tone")["status"], "passed");
     assert_eq!(check(&report, "chelsea/tiling")["status"], "passed");
+}
+
+/// The refusal of a file with `rows` rows, over A2's limit of 4 × 2^12 rows.
+fn limit(file: &str, rows: usize) -> String {
+    format!("{file} has {rows} rows, more than the limit of 16384")
+}
+
+/// The checks of `photo` that are errors for the one cause whose message contains `needle`.
+fn refused_for(report: &Value, photo: &str, needle: &str) -> Vec<String> {
+    let prefix = format!("{photo}/");
+    let errors: Vec<(String, String)> = npar_tests::grading::checks(report)
+        .into_iter()
+        .filter(|c| c["id"].as_str().unwrap().starts_with(&prefix) && c["status"] == "error")
+        .map(|c| (c["id"].as_str().unwrap().to_string(), c["message"].as_str().unwrap().to_string()))
+        .collect();
+    // One cause is one error row: the first check names it, the others point to that one.
+    let Some((first, _)) = errors.iter().find(|(_, m)| m.contains(needle)) else {
+        return Vec::new();
+    };
+    let blocked = format!("blocked by the same problem as {first} ");
+    errors
+        .iter()
+        .filter(|(id, m)| id == first || m.contains(&blocked))
+        .map(|(id, _)| id[prefix.len()..].to_string())
+        .collect()
+}
+
+#[test]
+fn hostile_200k_points_with_a_valid_tour_are_refused_before_any_work() {
+    // Issue 17: the grader used to solve a TSP through all of them (20-25 s; 2 M points > 60
+    // s). Now every check that reads points.npy or tour.npy is an error naming the size and
+    // the limit, and the other checks still run.
+    let sub = canonical_submission();
+    let n = 200_000;
+    let points = Array2::from_shape_fn((n, 2), |(i, j)| ((i * 7919 + j * 104_729) % 256) as f64);
+    npy::write_f64(&sub.path().join("camera/points.npy"), &points).unwrap();
+    write_tour(sub.path(), (0..n as i64).collect());
+    let report = grade_json("a2", sub.path());
+    assert_eq!(
+        refused_for(&report, "camera", &limit("points.npy", n)),
+        ["centres", "dots_at_points", "tour_length", "path_drawn"]
+    );
+    assert_eq!(
+        refused_for(&report, "camera", &limit("tour.npy", n)),
+        ["tour_permutation"]
+    );
+    assert_eq!(check(&report, "camera/density")["status"], "passed");
+    assert_eq!(check(&report, "chelsea/tour_length")["status"], "passed");
+}
+
+#[test]
+fn hostile_regions_files_are_refused_by_size_not_aborted() {
+    // Issue 17: a million inverted regions took > 60 s (a quadratic scan), and 1-4 M regions
+    // covering the image took 2.2 GB, then aborted. Here 2^22 regions tiling the image (a
+    // 2048 × 2048 grid, float32, 64 MiB) and, on chelsea, 200,000 inverted ones (under the reader's budget, over A2's own limit).
+    let sub = canonical_submission();
+    let k = 2048usize;
+    let cell = 256.0 / k as f64;
+    let grid = Array2::from_shape_fn((k * k, 4), |(i, j)| {
+        let (r, c) = ((i / k) as f64, (i % k) as f64);
+        [c * cell, r * cell, (c + 1.0) * cell, (r + 1.0) * cell][j] as f32
+    });
+    npy::write_f32(&sub.path().join("camera/regions.npy"), &grid).unwrap();
+    let inverted = Array2::from_shape_fn((200_000, 4), |(_, j)| [2.0, 0.0, 1.0, 1.0][j]);
+    npy::write_f64(&sub.path().join("chelsea/regions.npy"), &inverted).unwrap();
+    let report = grade_json("a2", sub.path());
+    let region_checks = [
+        "tiling",
+        "count",
+        "longer_side",
+        "density",
+        "centres",
+        "edges_drawn",
+        "tiles_drawn",
+        "loops_drawn",
+    ];
+    assert_eq!(
+        // 2^24 values: refused from the .npy header by the reader's budget, before the
+        // assignment's own 4 × 2^depth rows limit.
+        refused_for(
+            &report,
+            "camera",
+            "regions.npy: its header declares shape (4194304, 4) (16777216 values), above the grader's limit"
+        ),
+        region_checks
+    );
+    assert_eq!(
+        refused_for(&report, "chelsea", &limit("regions.npy", 200_000)),
+        region_checks
+    );
+    assert_eq!(check(&report, "camera/tour_length")["status"], "passed");
+}
+
+#[test]
+fn a_one_based_tour_costs_the_permutation_only_and_is_named() {
+    let sub = canonical_submission();
+    write_tour(sub.path(), camera_tour(sub.path()).iter().map(|i| i + 1).collect());
+    let report = grade_json("a2", sub.path());
+    assert_eq!(
+        camera_lost(&report),
+        vec![("tour_permutation".to_string(), "failed".to_string())]
+    );
+    let m = message(&report, "camera/tour_permutation");
+    assert!(m.contains("not a permutation of 0..4095"), "{m}");
+    assert!(m.contains("1-based indices?"), "{m}");
+    assert!(message(&report, "camera/tour_length").contains("indices minus 1"));
 }

@@ -1,16 +1,14 @@
 //! Assignment 8 end to end: the reference's own output scores 100 %, and each typical bug of
-//! a pixel-art submission (written here as a mutant of the canonical one) loses the points of
-//! the check meant to catch it.
+//! a pixel-art submission (the calibration cases of `npar_ref::calibration::pixelart`, made
+//! here on the fixture photo) loses the points of the check meant to catch it; oversized
+//! palettes are refused before any work.
 
 use std::path::Path;
 
-use ndarray::{Array2, Array3};
+use ndarray::Array2;
+use npar_ref::calibration::{pixelart::cases, CaseInput};
 use npar_ref::formats::{npy, png};
-use npar_ref::pixelart::{
-    box_downsample, delta_e, image_to_lab, lab_to_srgb8, pixelate, srgb_to_lab, write_setting,
-    Color, PixelartParams, Pixelated, Setting,
-};
-use npar_tests::grading::{check, grade_json, lost, message, reference_submission};
+use npar_tests::grading::{cause, check, grade_json, lost, message, reference_submission};
 use npar_tests::{copy_tree, project_root};
 use serde_json::Value;
 
@@ -24,6 +22,23 @@ fn photo() -> std::path::PathBuf {
 fn canonical() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     copy_tree(&project_root().join("fixtures/a8-pixelart"), dir.path());
+    dir
+}
+
+/// The submission of calibration case `id` for the fixture photo (the manifest's parameters
+/// are the reference's defaults).
+fn case(id: &str) -> tempfile::TempDir {
+    let dir = tempfile::tempdir().unwrap();
+    let out = dir.path().join(STEM);
+    std::fs::create_dir_all(&out).unwrap();
+    let case = cases().into_iter().find(|c| c.id == id).unwrap();
+    (case.make)(&CaseInput {
+        photo: &photo(),
+        fixture: &project_root().join("fixtures/a8-pixelart").join(STEM),
+        parameters: &Default::default(),
+        out: &out,
+    })
+    .unwrap();
     dir
 }
 
@@ -44,17 +59,21 @@ fn status(report: &Value, id: &str) -> String {
         .to_string()
 }
 
-/// The two settings of the manifest, with their file suffixes.
-fn settings() -> [(Setting, &'static str); 2] {
-    let p = PixelartParams::default();
-    [(p.settings()[0], ""), (p.settings()[1], "_11x16")]
+fn msg(report: &Value, id: &str) -> String {
+    message(report, &format!("{STEM}/{id}"))
 }
 
-fn lab_photo() -> Array3<f64> {
-    image_to_lab(png::read_rgb(&photo()).unwrap().view())
+/// The checks a report lost, without the input prefix.
+fn lost_ids(report: &Value) -> Vec<String> {
+    let mut ids: Vec<String> = lost(report)
+        .into_iter()
+        .map(|(id, _)| id.trim_start_matches(&format!("{STEM}/")).to_string())
+        .collect();
+    ids.sort();
+    ids
 }
 
-/// Writes `colors_at(y, x)` (8-bit sRGB) as `pixelart<suffix>.png` and its ×8 preview.
+/// Writes `art` (8-bit sRGB) as `pixelart<suffix>.png` and its ×8 preview.
 fn write_art(dir: &Path, suffix: &str, art: &Array2<[u8; 3]>) {
     let (h, w) = art.dim();
     let data: Vec<u8> = art.iter().flat_map(|c| *c).collect();
@@ -80,6 +99,12 @@ fn write_art(dir: &Path, suffix: &str, art: &Array2<[u8; 3]>) {
     .unwrap();
 }
 
+fn read_art(dir: &Path, suffix: &str) -> Array2<[u8; 3]> {
+    let a = png::read_rgb(&dir.join(format!("pixelart{suffix}.png"))).unwrap();
+    let (h, w, _) = a.dim();
+    Array2::from_shape_fn((h, w), |(y, x)| [0, 1, 2].map(|k| png::to_u8(a[[y, x, k]])))
+}
+
 fn palette_of(dir: &Path, suffix: &str) -> Vec<[u8; 3]> {
     let a = npy::read(&dir.join(format!("palette{suffix}.npy"))).unwrap();
     a.data
@@ -88,10 +113,9 @@ fn palette_of(dir: &Path, suffix: &str) -> Vec<[u8; 3]> {
         .collect()
 }
 
-fn nearest(palette: &[Color], c: Color) -> usize {
-    (0..palette.len())
-        .min_by(|&a, &b| delta_e(palette[a], c).total_cmp(&delta_e(palette[b], c)))
-        .unwrap()
+fn write_palette(dir: &Path, suffix: &str, rows: &[[u8; 3]]) {
+    let pal = Array2::from_shape_fn((rows.len(), 3), |(k, c)| rows[k][c]);
+    npy::write_u8(&dir.join(format!("palette{suffix}.npy")), &pal).unwrap();
 }
 
 #[test]
@@ -103,175 +127,189 @@ fn reference_output_scores_full_marks() {
     assert_eq!(report["max_score"].as_f64(), Some(100.0));
 }
 
-/// Clustering RGB (scaled to Lab's range) instead of CIELAB: another palette.
+/// Clustering RGB (scaled to Lab's range) instead of CIELAB: another palette, which only
+/// the diagnostic against the canonical palette sees (12.1 and 14.0 ΔE off on this photo).
 #[test]
-fn rgb_instead_of_lab_loses_the_palette_checks() {
-    let sub = canonical();
-    let dir = sub.path().join(STEM);
-    let rgb = png::read_rgb(&photo()).unwrap().mapv(|v| 100.0 * v);
-    for (setting, suffix) in settings() {
-        let r = pixelate(rgb.view(), &setting, &PixelartParams::default()).unwrap();
-        let colors: Vec<[u8; 3]> = r
-            .palette
-            .iter()
-            .map(|c| c.map(|v| png::to_u8(v / 100.0)))
-            .collect();
-        write_setting(&dir, suffix, &r, &colors).unwrap();
-    }
-    let report = grade(sub.path());
+fn rgb_instead_of_lab_loses_the_palette_match() {
+    let report = grade(case("rgb-instead-of-lab").path());
     assert!(
-        score(&report, "palette") < 20.0,
+        score(&report, "palette_match") < 2.5,
         "{}",
-        message(&report, &format!("{STEM}/palette"))
+        msg(&report, "palette_match")
     );
-    assert!(score(&report, "palette_11x16") < 7.0);
+    assert!(score(&report, "palette_match_11x16") < 1.0);
+    assert!(!msg(&report, "palette_match").contains("colour space"));
     assert_eq!(status(&report, "colors"), "passed");
-}
-
-/// Plain k-means (Lloyd) on the photo's pixels with the same K, started from evenly spaced
-/// pixels, each output cell drawn with the centroid nearest its mean: another palette.
-#[test]
-fn kmeans_instead_of_annealing_loses_the_palette_checks() {
-    let sub = canonical();
-    let dir = sub.path().join(STEM);
-    let lab = lab_photo();
-    let pixels: Vec<Color> = lab.rows().into_iter().map(|c| [c[0], c[1], c[2]]).collect();
-    for (setting, suffix) in settings() {
-        let k = setting.colors;
-        let mut centres: Vec<Color> = (0..k)
-            .map(|i| pixels[(2 * i + 1) * pixels.len() / (2 * k)])
-            .collect();
-        for _ in 0..30 {
-            let mut sums = vec![[0.0; 4]; k];
-            for &p in &pixels {
-                let j = nearest(&centres, p);
-                for c in 0..3 {
-                    sums[j][c] += p[c];
-                }
-                sums[j][3] += 1.0;
-            }
-            for (c, s) in centres.iter_mut().zip(&sums) {
-                if s[3] > 0.0 {
-                    *c = [s[0] / s[3], s[1] / s[3], s[2] / s[3]];
-                }
-            }
-        }
-        let cells = box_downsample(lab.view(), setting.width, setting.height);
-        let art = Array2::from_shape_fn((setting.height, setting.width), |(y, x)| {
-            lab_to_srgb8(
-                centres[nearest(
-                    &centres,
-                    [cells[[y, x, 0]], cells[[y, x, 1]], cells[[y, x, 2]]],
-                )],
-            )
-        });
-        write_art(&dir, suffix, &art);
-        let pal = Array2::from_shape_fn((k, 3), |(i, c)| lab_to_srgb8(centres[i])[c]);
-        npy::write_u8(&dir.join(format!("palette{suffix}.npy")), &pal).unwrap();
-    }
-    let report = grade(sub.path());
-    assert!(
-        score(&report, "palette") < 20.0,
-        "{}",
-        message(&report, &format!("{STEM}/palette"))
-    );
-    assert!(score(&report, "palette_11x16") < 7.0);
     assert_eq!(status(&report, "in_palette"), "passed");
 }
 
-/// m = 0: no spatial term, superpixels break into pieces.
+/// A k-means palette quantises the photo at least as well as the reference's (it is judged
+/// by what it does, so the palette check passes); drawing each cell by its area average
+/// instead of its superpixel costs the output check (2.97 ΔE of excess here).
+#[test]
+fn kmeans_cells_lose_the_output_check_not_the_palette_check() {
+    let report = grade(case("kmeans-palette").path());
+    assert_eq!(
+        status(&report, "palette"),
+        "passed",
+        "{}",
+        msg(&report, "palette")
+    );
+    assert_eq!(status(&report, "palette_11x16"), "passed");
+    assert!(score(&report, "output") < 5.0, "{}", msg(&report, "output"));
+    assert!(score(&report, "output_11x16") < 2.5);
+    assert_eq!(status(&report, "in_palette"), "passed");
+}
+
+/// m = 0: no spatial term, superpixels break into pieces (0.976 against the reference's
+/// 0.994).
 #[test]
 fn no_spatial_term_loses_the_connected_check() {
-    let sub = canonical();
-    let dir = sub.path().join(STEM);
-    let params = PixelartParams {
-        m: 0.0,
-        ..Default::default()
-    };
-    let (setting, _) = settings()[0];
-    let r: Pixelated = pixelate(lab_photo().view(), &setting, &params).unwrap();
-    let labels = r.labels.mapv(|s| s as i32);
-    npy::write_i32(&dir.join("superpixels.npy"), &labels).unwrap();
-    let report = grade(sub.path());
+    let report = grade(case("no-spatial-term").path());
     assert!(
-        score(&report, "connected") < 5.0,
+        score(&report, "connected") < 2.5,
         "{}",
-        message(&report, &format!("{STEM}/connected"))
+        msg(&report, "connected")
     );
-    assert!(message(&report, &format!("{STEM}/connected")).contains("pieces"));
+    assert!(msg(&report, "connected").contains("pieces"));
+    assert!(msg(&report, "connected").contains("spatial term"));
+}
+
+/// Superpixels left on the starting grid: connected and compact, but none moved (the
+/// reference moves 21 % of the pixels out of their starting cell).
+#[test]
+fn superpixels_never_refined_lose_the_moved_checks() {
+    let report = grade(case("superpixels-never-refined").path());
+    assert_eq!(
+        status(&report, "moved"),
+        "failed",
+        "{}",
+        msg(&report, "moved")
+    );
+    assert_eq!(status(&report, "moved_11x16"), "failed");
+    assert!(msg(&report, "moved").starts_with("0 of 65536 pixels"));
+    assert!(msg(&report, "moved").contains("Eq. 1"));
+    for id in [
+        "connected",
+        "compact",
+        "connected_11x16",
+        "output",
+        "in_palette",
+    ] {
+        assert_eq!(status(&report, id), "passed", "{id}: {}", msg(&report, id));
+    }
+}
+
+/// The reference's own superpixels are not blamed: the moved message names no cause.
+#[test]
+fn moved_message_names_no_cause_when_full() {
+    let sub = reference_submission("pixelart", &[STEM], &[]);
+    let report = grade(sub.path());
+    let m = msg(&report, "moved");
+    assert!(m.starts_with("13636 of 65536 pixels"), "{m}");
+    assert!(!m.contains("Eq. 1"), "{m}");
+    assert!(!msg(&report, "connected").contains("spatial term"));
 }
 
 /// Nearest-neighbour downsampling (the photo's pixel at each cell centre), quantised to the
-/// canonical palette: the output differs from the canonical one (its area-average error is
-/// no worse than the reference's, so the downsample check, a sanity check, still passes).
+/// canonical palette: the colours drawn are not those of the superpixels (4.57 ΔE of excess).
 #[test]
 fn nearest_neighbour_downsampling_loses_the_output_check() {
-    let sub = canonical();
-    let dir = sub.path().join(STEM);
-    let lab = lab_photo();
-    let (h, w, _) = lab.dim();
-    let (setting, _) = settings()[0];
-    let palette: Vec<Color> = palette_of(&dir, "")
-        .iter()
-        .map(|c| srgb_to_lab(c.map(|v| f64::from(v) / 255.0)))
-        .collect();
-    let art = Array2::from_shape_fn((setting.height, setting.width), |(y, x)| {
-        let (py, px) = (
-            (2 * y + 1) * h / (2 * setting.height),
-            (2 * x + 1) * w / (2 * setting.width),
-        );
-        let c = [lab[[py, px, 0]], lab[[py, px, 1]], lab[[py, px, 2]]];
-        lab_to_srgb8(palette[nearest(&palette, c)])
-    });
-    write_art(&dir, "", &art);
-    let report = grade(sub.path());
-    assert!(
-        score(&report, "output") < 5.0,
+    let report = grade(case("nearest-neighbour-sampling").path());
+    assert_eq!(
+        status(&report, "output"),
+        "failed",
         "{}",
-        message(&report, &format!("{STEM}/output"))
+        msg(&report, "output")
     );
     assert_eq!(status(&report, "in_palette"), "passed");
+    assert_eq!(status(&report, "downsample"), "passed");
 }
 
 /// The superpixel means drawn as they are, not replaced by palette colours.
 #[test]
 fn too_many_colours_loses_the_colour_checks() {
-    let sub = canonical();
-    let dir = sub.path().join(STEM);
-    let (setting, _) = settings()[0];
-    let cells = box_downsample(lab_photo().view(), setting.width, setting.height);
-    let art = Array2::from_shape_fn((setting.height, setting.width), |(y, x)| {
-        lab_to_srgb8([cells[[y, x, 0]], cells[[y, x, 1]], cells[[y, x, 2]]])
-    });
-    write_art(&dir, "", &art);
-    let report = grade(sub.path());
+    let report = grade(case("superpixel-means-drawn").path());
     assert_eq!(
         status(&report, "colors"),
         "failed",
         "{}",
-        message(&report, &format!("{STEM}/colors"))
+        msg(&report, "colors")
     );
-    assert!(message(&report, &format!("{STEM}/colors")).contains("too many"));
+    assert!(msg(&report, "colors").contains("too many"));
     assert!(score(&report, "in_palette") < 10.0);
     assert_eq!(status(&report, "size"), "passed");
 }
 
-/// Width and height swapped.
+/// K comes from the parameters, not from the canonical palette: a palette of 7 colours for
+/// K = 8 has no colour too many.
 #[test]
-fn transposed_output_loses_the_size_check() {
+fn fewer_colours_than_k_are_not_too_many() {
     let sub = canonical();
     let dir = sub.path().join(STEM);
-    let art = png::read_rgb(&dir.join("pixelart.png")).unwrap();
-    let (h, w, _) = art.dim();
-    let t = Array2::from_shape_fn((w, h), |(y, x)| {
-        [0, 1, 2].map(|k| png::to_u8(art[[x, y, k]]))
-    });
-    write_art(&dir, "", &t);
+    let palette = palette_of(&dir, "");
+    assert_eq!(palette.len(), 8);
+    // Drop the last colour; its pixels take the first.
+    let art = read_art(&dir, "").mapv(|c| if c == palette[7] { palette[0] } else { c });
+    write_art(&dir, "", &art);
+    write_palette(&dir, "", &palette[..7]);
     let report = grade(sub.path());
-    assert_eq!(status(&report, "size"), "failed");
-    assert!(message(&report, &format!("{STEM}/size")).contains("swapped"));
-    assert_eq!(status(&report, "output"), "error");
-    assert_eq!(status(&report, "palette"), "passed");
+    assert_eq!(status(&report, "colors"), "passed");
+    assert!(msg(&report, "colors").contains("uses 7 distinct colours for K = 8: 0 too many"));
+    assert_eq!(status(&report, "in_palette"), "passed");
+}
+
+/// Width and height swapped: only the size check loses; the others read it transposed back.
+#[test]
+fn transposed_output_loses_the_size_check_only() {
+    let report = grade(case("transposed").path());
+    assert_eq!(lost_ids(&report), ["size"]);
+    assert!(msg(&report, "size").contains("swapped"));
+}
+
+/// A palette of a million colours and a pixel art of a colour that is not in it: the
+/// palette's checks are errors naming the file, its rows and the limit, before any work.
+#[test]
+fn million_colour_palette_is_refused() {
+    let sub = canonical();
+    let dir = sub.path().join(STEM);
+    let rows: Vec<[u8; 3]> = (0..1_000_000u32)
+        .map(|i| [(i >> 16) as u8, (i >> 8) as u8, i as u8])
+        .collect();
+    write_palette(&dir, "", &rows);
+    let art = read_art(&dir, "").mapv(|_| [255, 254, 253]);
+    write_art(&dir, "", &art);
+    let report = grade(sub.path());
+    for id in ["in_palette", "palette", "palette_match", "output"] {
+        assert_eq!(status(&report, id), "error", "{id}");
+        // 3 M values: refused from the .npy header by the reader's budget.
+        let m = cause(&report, &format!("{STEM}/{id}"));
+        assert!(
+            m.contains("palette.npy: its header declares shape (1000000, 3) (3000000 values), above the grader's limit"),
+            "{id}: {m}"
+        );
+    }
+    assert_eq!(status(&report, "palette_11x16"), "passed");
+}
+
+/// Every colour of the RGB cube (2^24 rows, 48 MiB) as palette.npy: refused like any palette
+/// over K + 8 rows, so it cannot make every pixel "in the palette".
+#[test]
+fn whole_rgb_cube_palette_is_refused() {
+    let sub = canonical();
+    let dir = sub.path().join(STEM);
+    let cube = Array2::from_shape_fn((1 << 24, 3), |(i, c)| (i >> (8 * (2 - c))) as u8);
+    npy::write_u8(&dir.join("palette_11x16.npy"), &cube).unwrap();
+    let report = grade(sub.path());
+    assert_eq!(
+        lost_ids(&report),
+        ["output_11x16", "palette_11x16", "palette_match_11x16"]
+    );
+    let m = cause(&report, &format!("{STEM}/palette_11x16"));
+    assert!(
+        m.contains("palette_11x16.npy: its header declares shape (16777216, 3)"),
+        "{m}"
+    );
 }
 
 /// A missing palette, a malformed label file and a wrong-shape label file are errors on the
@@ -301,14 +339,20 @@ fn bad_files_are_errors_of_their_checks_only() {
         "connected",
         "connected_11x16",
         "in_palette",
+        "moved",
+        "moved_11x16",
+        "output",
+        "output_11x16",
         "palette",
+        "palette_match",
     ]
     .map(|id| format!("{STEM}/{id}"))
     .to_vec();
     want.sort();
     assert_eq!(errors, want);
-    assert!(message(&report, &format!("{STEM}/palette")).contains("palette.npy"));
-    assert!(message(&report, &format!("{STEM}/in_palette")).contains("missing"));
-    assert!(message(&report, &format!("{STEM}/connected_11x16")).contains("shape"));
-    assert_eq!(status(&report, "output"), "passed");
+    assert!(cause(&report, &format!("{STEM}/palette")).contains("palette.npy"));
+    assert!(cause(&report, &format!("{STEM}/in_palette")).contains("missing"));
+    assert!(cause(&report, &format!("{STEM}/connected_11x16")).contains("shape"));
+    assert_eq!(status(&report, "downsample"), "passed");
+    assert_eq!(status(&report, "palette_11x16"), "passed");
 }

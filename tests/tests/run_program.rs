@@ -2,7 +2,8 @@
 //! written by the tests (a correct one, and ones that hang, crash, flood their output, leave
 //! children behind, write nothing, or write outside their folders). Each outcome is asserted
 //! on the JSON report: the grader survives, and the affected checks are `error` with the exit
-//! status and the tail of stderr.
+//! status and the tail of stderr. A grader running as root (CI) runs the programs as `nobody`,
+//! so they are written where `nobody` reads them.
 //!
 //! The "correct" program stands in for a student's solution by calling the reference
 //! (`npar-ref filters`), after checking that the handed-out `kernel.npy` lies beside its input.
@@ -52,12 +53,13 @@ with open(os.path.join(outdir, "gray.npy"), "w") as f:
 "#;
 
 /// Runs the correct program, then leaves a grandchild behind (holding stdout open) that would
-/// sleep for ten minutes; its pid goes to the file named by $PID_FILE.
+/// sleep for ten minutes; its pid goes to the file named by argv[5] (the program's environment
+/// holds nothing of the grader's).
 const FORK: &str = r#"
 import os, subprocess, sys
-subprocess.run([sys.executable, sys.argv[1]] + sys.argv[2:], check=True)
+subprocess.run([sys.executable, sys.argv[1]] + sys.argv[2:5], check=True)
 child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
-with open(os.environ["PID_FILE"], "a") as f:
+with open(sys.argv[5], "a") as f:
     f.write(f"{child.pid}\n")
 "#;
 
@@ -87,6 +89,8 @@ impl Programs {
         ] {
             std::fs::write(dir.path().join(name), text).unwrap();
         }
+        // A grader running as root runs the program as `nobody`, who must read them.
+        world(dir.path(), 0o755);
         Self { dir }
     }
 
@@ -104,17 +108,32 @@ impl Programs {
     }
 }
 
+/// Gives `path` (and its files, made readable) the mode `mode`.
+fn world(path: &Path, mode: u32) {
+    use std::os::unix::fs::PermissionsExt;
+    for entry in std::fs::read_dir(path).unwrap().flatten() {
+        let perms = std::fs::Permissions::from_mode(0o644);
+        std::fs::set_permissions(entry.path(), perms).unwrap();
+    }
+    std::fs::set_permissions(path, std::fs::Permissions::from_mode(mode)).unwrap();
+}
+
+/// Whether the grader runs as root (its programs then run as `nobody`).
+fn root() -> bool {
+    Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
+}
+
 /// `npar-grade a1 --run CMD --format json EXTRA...` from the project root.
-fn grade_run(command: &str, extra: &[&str], envs: &[(&str, &Path)]) -> (Value, Output) {
+fn grade_run(command: &str, extra: &[&str]) -> (Value, Output) {
     let mut cmd = Command::new(bin("npar-grade"));
     cmd.args(["a1", "--run", command, "--format", "json"])
         .args(extra)
         .current_dir(project_root())
         .env("NO_COLOR", "1")
         .env("NPAR_HOME", project_root());
-    for (k, v) in envs {
-        cmd.env(k, v);
-    }
     let out = cmd.output().expect("npar-grade runs");
     assert_eq!(
         out.status.code(),
@@ -160,7 +179,7 @@ fn python() -> bool {
 fn correct_program_scores_full_marks() {
     assert!(python(), "python3 is needed (the machine image has it)");
     let programs = Programs::new();
-    let (report, _) = grade_run(&programs.correct(), &[], &[]);
+    let (report, _) = grade_run(&programs.correct(), &[]);
     assert_eq!(report["max_score"], 200.0);
     assert_eq!(report["score"], 200.0, "{report:#}");
 }
@@ -169,7 +188,7 @@ fn correct_program_scores_full_marks() {
 fn crashing_program_gets_errors_with_status_and_stderr() {
     let programs = Programs::new();
     let command = format!("python3 {} {{input}} {{outdir}}", programs.path("crash.py"));
-    let (report, _) = grade_run(&command, &[], &[]);
+    let (report, _) = grade_run(&command, &[]);
     assert_eq!(report["score"], 0.0);
     all_errors(
         &report,
@@ -187,7 +206,7 @@ fn hanging_program_is_killed_at_the_time_limit() {
     let programs = Programs::new();
     let command = format!("python3 {} {{input}} {{outdir}}", programs.path("hang.py"));
     let start = Instant::now();
-    let (report, _) = grade_run(&command, &["--time-limit", "1"], &[]);
+    let (report, _) = grade_run(&command, &["--time-limit", "1"]);
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
     for stem in ["camera", "coffee"] {
         all_errors(&report, stem, &["killed at the time limit of 1 s"]);
@@ -202,7 +221,6 @@ fn flooding_program_is_killed_at_the_output_limit() {
     let (report, _) = grade_run(
         &command,
         &["--output-limit", "2000000", "--time-limit", "30"],
-        &[],
     );
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
     // Printing: killed by the grader. One endless file: killed by the grader or stopped by
@@ -238,15 +256,17 @@ fn dead(pid: u32) -> bool {
 fn children_left_behind_are_killed_and_the_output_graded() {
     let programs = Programs::new();
     let pids = tempfile::tempdir().unwrap();
+    world(pids.path(), 0o777);
     let pid_file = pids.path().join("pids");
     let command = format!(
-        "python3 {} {} {} {{input}} {{outdir}}",
+        "python3 {} {} {} {{input}} {{outdir}} {}",
         programs.path("fork.py"),
         programs.path("correct.py"),
-        bin("npar-ref").display()
+        bin("npar-ref").display(),
+        pid_file.display()
     );
     let start = Instant::now();
-    let (report, _) = grade_run(&command, &[], &[("PID_FILE", &pid_file)]);
+    let (report, _) = grade_run(&command, &[]);
     assert!(start.elapsed().as_secs() < 30, "{:?}", start.elapsed());
     assert_eq!(report["score"], 200.0, "{report:#}");
     let pids: Vec<u32> = std::fs::read_to_string(&pid_file)
@@ -264,7 +284,7 @@ fn children_left_behind_are_killed_and_the_output_graded() {
 
 #[test]
 fn program_writing_nothing_gets_missing_file_errors_with_its_run() {
-    let (report, _) = grade_run("python3 -c pass {outdir}", &[], &[]);
+    let (report, _) = grade_run("python3 -c pass {outdir}", &[]);
     assert_eq!(report["score"], 0.0);
     for stem in ["camera", "coffee"] {
         all_errors(
@@ -277,7 +297,7 @@ fn program_writing_nothing_gets_missing_file_errors_with_its_run() {
 
 #[test]
 fn missing_program_is_reported_not_fatal() {
-    let (report, _) = grade_run("/nonexistent/student-prog {input} {outdir}", &[], &[]);
+    let (report, _) = grade_run("/nonexistent/student-prog {input} {outdir}", &[]);
     all_errors(
         &report,
         "camera",
@@ -294,7 +314,18 @@ fn writing_beside_its_folders_voids_the_run() {
         programs.path("correct.py"),
         bin("npar-ref").display()
     );
-    let (report, _) = grade_run(&command, &[], &[]);
+    let (report, _) = grade_run(&command, &[]);
+    if root() {
+        // As nobody the program cannot write beside its folders: the write fails.
+        for stem in ["camera", "coffee"] {
+            all_errors(
+                &report,
+                stem,
+                &["exited with status 1", "Permission denied", "escaped.txt"],
+            );
+        }
+        return;
+    }
     // camera's run wrote <run folder>/escaped.txt; coffee's run rewrote the same file.
     all_errors(
         &report,
@@ -337,16 +368,17 @@ fn tampering_with_the_fixtures_voids_the_run() {
         bin("npar-ref").display(),
         target.display()
     );
-    let (report, _) = grade_run(
-        &command,
-        &["--fixtures", fixtures.path().to_str().unwrap()],
-        &[],
-    );
-    all_errors(
-        &report,
-        "secret",
-        &["wrote outside its folders", "conv2_full.npy"],
-    );
+    let before = std::fs::read(&target).unwrap();
+    let (report, _) = grade_run(&command, &["--fixtures", fixtures.path().to_str().unwrap()]);
+    // As nobody the program cannot write into the fixtures; as the grader's own user it can,
+    // and the grader reports the write and undoes it.
+    let found = if root() {
+        ["Permission denied", "conv2_full.npy"]
+    } else {
+        ["wrote outside its folders", "conv2_full.npy"]
+    };
+    all_errors(&report, "secret", &found);
+    assert_eq!(std::fs::read(&target).unwrap(), before);
 }
 
 #[test]
@@ -357,7 +389,6 @@ fn file_names_never_reach_a_shell() {
     let (report, _) = grade_run(
         &programs.correct(),
         &["--fixtures", fixtures.path().to_str().unwrap()],
-        &[],
     );
     assert_eq!(report["score"], 100.0, "{report:#}");
     assert!(checks_of(&report, stem).len() == 28);

@@ -176,7 +176,7 @@ pub fn measure(
                     );
                     if one_based(&tour, n) {
                         s.push_str(
-                            ". It is a permutation of 1..N: 1-based indices? Point i of points.npy is index i − 1... store 0-based indices (points.npy row 0 is index 0)",
+                            ". It is a permutation of 1..N: 1-based indices? Store 0-based ones (row 0 of points.npy is index 0)",
                         );
                     }
                     s.push('.');

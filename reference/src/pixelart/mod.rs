@@ -559,4 +559,25 @@ mod tests {
         assert_eq!(r.labels[[0, 0]], 0);
         assert_eq!(r.labels[[15, 15]], 3);
     }
+
+    #[test]
+    fn pixelate_enlarges_a_photo_smaller_than_the_output() {
+        // A 2×1 photo, left half L = 20, right half L = 80, into 4×2 with 2 colours: the
+        // empty cells (column 1 and 3, row 1) take the pixel at their corner, so the output
+        // is the photo enlarged, left two columns dark, right two light.
+        let img =
+            ndarray::Array3::from_shape_fn((1, 2, 3), |(_, x, k)| if k == 0 { [20.0, 80.0][x] } else { 0.0 });
+        let setting = Setting {
+            width: 4,
+            height: 2,
+            colors: 2,
+        };
+        let r = pixelate(img.view(), &setting, &PixelartParams::default()).unwrap();
+        assert_eq!(r.labels.dim(), (1, 2));
+        assert_eq!(r.pixels.dim(), (2, 4));
+        let l = |k: usize| r.palette[k][0].round();
+        for row in 0..2 {
+            assert_eq!([0, 1, 2, 3].map(|c| l(r.pixels[[row, c]])), [20.0, 20.0, 80.0, 80.0]);
+        }
+    }
 }
