@@ -788,12 +788,7 @@ fn fingerprint(dir: &Path, skip: &[PathBuf]) -> BTreeMap<PathBuf, Print> {
     out
 }
 
-fn fingerprint_into(
-    root: &Path,
-    dir: &Path,
-    skip: &[PathBuf],
-    out: &mut BTreeMap<PathBuf, Print>,
-) {
+fn fingerprint_into(root: &Path, dir: &Path, skip: &[PathBuf], out: &mut BTreeMap<PathBuf, Print>) {
     let Ok(entries) = std::fs::read_dir(dir) else {
         return;
     };
@@ -1064,7 +1059,9 @@ pub fn grade_program(
             PathBuf::from("private"),
         ];
         let before_root = fingerprint(root, &own);
-        let made = std::fs::symlink_metadata(&outdir).map(|m| (m.dev(), m.ino())).ok();
+        let made = std::fs::symlink_metadata(&outdir)
+            .map(|m| (m.dev(), m.ino()))
+            .ok();
         let argv = template.instantiate(&input, &outdir);
         let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits, &jail);
         let after_root = fingerprint(root, &own);
@@ -1116,7 +1113,13 @@ pub fn grade_program(
             check.message = format!("Not graded: {}", outcome.describe(limits));
         } else if check.status == Status::Error && !described.contains(&stem.as_str()) {
             described.push(stem);
-            check.message = format!("{} {}", check.message, outcome.describe(limits));
+            let own = check.message.trim_end();
+            let stop = if own.ends_with(['.', ')', '?', '!']) {
+                ""
+            } else {
+                "."
+            };
+            check.message = format!("{own}{stop} {}", outcome.describe(limits));
         }
     }
     let mut report = Report::new(report.assignment, report.checks);
@@ -1201,7 +1204,13 @@ mod tests {
             ..Limits::default()
         };
         let argv = ["sh", "-c", "echo hello; echo oops-error >&2; exit 3"].map(OsString::from);
-        let out = run_program(&argv, dir.path(), &[dir.path()], &limits, &Jail::for_grader(&[]).without_user());
+        let out = run_program(
+            &argv,
+            dir.path(),
+            &[dir.path()],
+            &limits,
+            &Jail::for_grader(&[]).without_user(),
+        );
         assert_eq!(out.ending, Ending::Exited(3));
         assert_eq!(out.stdout_tail, "ello\n");
         assert_eq!(out.stderr_tail, "rror\n");
@@ -1216,7 +1225,13 @@ mod tests {
             ..Limits::default()
         };
         let argv = ["sleep", "30"].map(OsString::from);
-        let out = run_program(&argv, dir.path(), &[dir.path()], &limits, &Jail::for_grader(&[]).without_user());
+        let out = run_program(
+            &argv,
+            dir.path(),
+            &[dir.path()],
+            &limits,
+            &Jail::for_grader(&[]).without_user(),
+        );
         assert_eq!(out.ending, Ending::TimedOut);
         assert!(out.seconds < 5.0, "{}", out.seconds);
     }
@@ -1225,7 +1240,13 @@ mod tests {
     fn missing_program_is_not_started() {
         let dir = tempfile::tempdir().unwrap();
         let argv = ["/nonexistent/prog"].map(OsString::from);
-        let out = run_program(&argv, dir.path(), &[dir.path()], &Limits::default(), &Jail::for_grader(&[]).without_user());
+        let out = run_program(
+            &argv,
+            dir.path(),
+            &[dir.path()],
+            &Limits::default(),
+            &Jail::for_grader(&[]).without_user(),
+        );
         assert!(
             matches!(out.ending, Ending::NotStarted(_)),
             "{:?}",

@@ -78,7 +78,11 @@ fn divide(t: &PrefixSums, r: Region, depth: u32, rule: Rule, out: &mut Vec<Regio
         }
     };
     let (mut p, mut q) = (r, r);
-    let last_cut = Some(if vertical { Cut::Vertical } else { Cut::Horizontal });
+    let last_cut = Some(if vertical {
+        Cut::Vertical
+    } else {
+        Cut::Horizontal
+    });
     (p.last_cut, q.last_cut) = (last_cut, last_cut);
     if vertical {
         p.x1 = cut;
@@ -151,7 +155,7 @@ fn splitting_the_shorter_side_loses_the_canonical_match_only() {
         "{}",
         message(&report, "camera/longer_side")
     );
-let lost = camera_lost(&report);
+    let lost = camera_lost(&report);
     assert!(
         lost.iter()
             .all(|(id, _)| id == "longer_side" || id == "loops_ssim" || id.ends_with("_tone")),
@@ -325,7 +329,12 @@ fn refused_for(report: &Value, photo: &str, needle: &str) -> Vec<String> {
     let errors: Vec<(String, String)> = npar_tests::grading::checks(report)
         .into_iter()
         .filter(|c| c["id"].as_str().unwrap().starts_with(&prefix) && c["status"] == "error")
-        .map(|c| (c["id"].as_str().unwrap().to_string(), c["message"].as_str().unwrap().to_string()))
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_string(),
+                c["message"].as_str().unwrap().to_string(),
+            )
+        })
         .collect();
     // One cause is one error row: the first check names it, the others point to that one.
     let Some((first, _)) = errors.iter().find(|(_, m)| m.contains(needle)) else {
@@ -408,7 +417,10 @@ fn hostile_regions_files_are_refused_by_size_not_aborted() {
 #[test]
 fn a_one_based_tour_costs_the_permutation_only_and_is_named() {
     let sub = canonical_submission();
-    write_tour(sub.path(), camera_tour(sub.path()).iter().map(|i| i + 1).collect());
+    write_tour(
+        sub.path(),
+        camera_tour(sub.path()).iter().map(|i| i + 1).collect(),
+    );
     let report = grade_json("a2", sub.path());
     assert_eq!(
         camera_lost(&report),

@@ -289,7 +289,8 @@ fn gradescope_bundle_grades_uploaded_files_found_in_a_nested_folder() {
     assert_eq!(empty["score"], 0.0);
     let output = empty["output"].as_str().unwrap();
     assert!(
-        output.contains("no folder camera/, coffee/ in it or up to 4 levels below; it holds nothing"),
+        output
+            .contains("no folder camera/, coffee/ in it or up to 4 levels below; it holds nothing"),
         "{output}"
     );
     // Another assignment's files: named as such.
@@ -377,10 +378,8 @@ fn gradescope_bundle_runs_the_uploaded_program_on_hidden_photos() {
     assert_eq!(correct["score"], 100.0, "{correct:#}");
     let tests = correct["tests"].as_array().unwrap();
     assert_eq!(tests.len(), 28);
-    assert!(tests
-        .iter()
-        .all(|t| t["visibility"] == "after_published"
-            && t["name"].as_str().unwrap().contains("hidden photo 1")));
+    assert!(tests.iter().all(|t| t["visibility"] == "after_published"
+        && t["name"].as_str().unwrap().contains("hidden photo 1")));
     for (mode, needle, blocked) in [
         ("crash", "RuntimeError: boom while reading", 27),
         ("hang", "killed at the time limit of 2 s", 27),
@@ -390,18 +389,33 @@ fn gradescope_bundle_runs_the_uploaded_program_on_hidden_photos() {
         let results = gs.grade(upload(mode));
         assert_eq!(results["score"], 0.0, "{mode}");
         let text = results.to_string();
-        assert!(!text.contains("secretcat"), "{mode}: the photo's name leaks: {text}");
+        assert!(
+            !text.contains("secretcat"),
+            "{mode}: the photo's name leaks: {text}"
+        );
         let first = results["tests"][0]["output"].as_str().unwrap();
         assert!(first.contains(needle), "{mode}: {first}");
-        assert_eq!(text.matches(needle).count(), 1, "{mode}: the run is told once");
+        assert_eq!(
+            text.matches(needle).count(),
+            1,
+            "{mode}: the run is told once"
+        );
         let pointing = results["tests"]
             .as_array()
             .unwrap()
             .iter()
-            .filter(|t| t["output"].as_str().unwrap().contains("blocked by the same problem as hidden photo 1/gray"))
+            .filter(|t| {
+                t["output"]
+                    .as_str()
+                    .unwrap()
+                    .contains("blocked by the same problem as hidden photo 1/gray")
+            })
             .count();
         if blocked > 0 {
-            assert_eq!(pointing, blocked, "{mode}: the other checks point to the first");
+            assert_eq!(
+                pointing, blocked,
+                "{mode}: the other checks point to the first"
+            );
         }
     }
 }
@@ -545,8 +559,15 @@ fn github_actions_workflow_passes_actionlint_which_flags_retired_action_versions
 /// Runs the workflow's grading script (`grade.sh a1`) in a student repository `repo` the way
 /// the Grade step does: npar-grade on PATH, the job summary and outputs in files.
 fn grade_step(repo: &Path) -> (std::process::Output, String, String) {
-    let bin_dir = npar_tests::bin("npar-grade").parent().unwrap().to_path_buf();
-    let path = format!("{}:{}", bin_dir.display(), std::env::var("PATH").unwrap_or_default());
+    let bin_dir = npar_tests::bin("npar-grade")
+        .parent()
+        .unwrap()
+        .to_path_buf();
+    let path = format!(
+        "{}:{}",
+        bin_dir.display(),
+        std::env::var("PATH").unwrap_or_default()
+    );
     let (summary, output) = (repo.join("summary.md"), repo.join("github_output"));
     let out = std::process::Command::new("bash")
         .arg(project_root().join("integrations/github-actions/grade.sh"))
@@ -580,14 +601,22 @@ fn github_actions_grade_step_writes_summary_annotations_outputs_and_fails_on_exi
         String::from_utf8_lossy(&out.stderr)
     );
     assert!(
-        stdout.contains("::error title=camera/edge_sobel 0/") && stdout.contains("edge_sobel.png: missing"),
+        stdout.contains("::error title=camera/edge_sobel 0/")
+            && stdout.contains("edge_sobel.png: missing"),
         "{stdout}"
     );
-    assert_eq!(stdout.lines().filter(|l| l.starts_with("::")).count(), 1, "{stdout}");
+    assert_eq!(
+        stdout.lines().filter(|l| l.starts_with("::")).count(),
+        1,
+        "{stdout}"
+    );
     assert!(summary.contains("a1: 197 / 200 (98.5%)"), "{summary}");
     assert!(outputs.contains("points=197\nmax_points=200"), "{outputs}");
     for name in ["report.json", "report.md", "report.html"] {
-        assert!(repo.path().join("npar-reports/a1").join(name).is_file(), "{name}");
+        assert!(
+            repo.path().join("npar-reports/a1").join(name).is_file(),
+            "{name}"
+        );
     }
     // A missing folder: exit status 2 (the job fails), said in the summary.
     std::fs::remove_dir_all(repo.path().join("a1")).unwrap();
@@ -615,12 +644,22 @@ fn github_actions_classroom_option_outputs_the_reporter_result() {
         &project_root().join("fixtures/a1-filters"),
         &repo.path().join("a1"),
     );
-    let bin_dir = npar_tests::bin("npar-grade").parent().unwrap().to_path_buf();
+    let bin_dir = npar_tests::bin("npar-grade")
+        .parent()
+        .unwrap()
+        .to_path_buf();
     let output = repo.path().join("github_output");
     let r = std::process::Command::new("bash")
         .args(["-c", &script])
         .current_dir(repo.path())
-        .env("PATH", format!("{}:{}", bin_dir.display(), std::env::var("PATH").unwrap_or_default()))
+        .env(
+            "PATH",
+            format!(
+                "{}:{}",
+                bin_dir.display(),
+                std::env::var("PATH").unwrap_or_default()
+            ),
+        )
         .env("GITHUB_OUTPUT", &output)
         .env("RUNNER_TEMP", repo.path())
         .env("ASSIGNMENT", "a1")

@@ -154,18 +154,32 @@ fn checks_of<'a>(report: &'a Value, stem: &str) -> Vec<&'a Value> {
         .collect()
 }
 
-/// Every check of `stem` is an error scoring 0 whose message contains each of `needles`.
+/// Every check of `stem` is an error scoring 0: one cause is one error row, so the first
+/// names it (its message contains each of `needles`) and the checks it blocks, and every
+/// other check points to it.
 fn all_errors(report: &Value, stem: &str, needles: &[&str]) {
     let checks = checks_of(report, stem);
     assert_eq!(checks.len(), 28, "{stem}");
-    for c in checks {
+    let first = checks[0]["id"].as_str().unwrap().to_string();
+    for (i, c) in checks.iter().enumerate() {
         assert_eq!(c["status"], "error", "{c}");
         assert_eq!(c["score"], 0.0, "{c}");
         let message = c["message"].as_str().unwrap();
-        for needle in needles {
+        if i == 0 {
+            for needle in needles {
+                assert!(
+                    message.contains(needle),
+                    "{stem}: {needle:?} not in {message:?}"
+                );
+            }
             assert!(
-                message.contains(needle),
-                "{stem}: {needle:?} not in {message:?}"
+                message.contains("This also blocks 27 more checks of this photo"),
+                "{message}"
+            );
+        } else {
+            assert_eq!(
+                message,
+                format!("Not graded: blocked by the same problem as {first} (see its message)."),
             );
         }
     }
@@ -287,11 +301,19 @@ fn program_writing_nothing_gets_missing_file_errors_with_its_run() {
     let (report, _) = grade_run("python3 -c pass {outdir}", &[]);
     assert_eq!(report["score"], 0.0);
     for stem in ["camera", "coffee"] {
-        all_errors(
-            &report,
-            stem,
-            &["missing", "The program exited with status 0 after"],
-        );
+        // Each missing file is its own cause; the run is described once, on the first.
+        let checks = checks_of(&report, stem);
+        assert_eq!(checks.len(), 28, "{stem}");
+        for (i, c) in checks.iter().enumerate() {
+            assert_eq!(c["status"], "error", "{c}");
+            let message = c["message"].as_str().unwrap();
+            let described = message.contains(". The program exited with status 0 after");
+            assert_eq!(described, i == 0, "{message}");
+            assert!(
+                message.contains("missing") || message.starts_with("Not graded: blocked by"),
+                "{message}"
+            );
+        }
     }
 }
 

@@ -309,8 +309,8 @@ fn tone(
         })
         .collect();
     let mean = means.iter().sum::<f64>() / means.len().max(1) as f64;
-    let std = (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / means.len().max(1) as f64)
-        .sqrt();
+    let std =
+        (means.iter().map(|m| (m - mean).powi(2)).sum::<f64>() / means.len().max(1) as f64).sqrt();
     if std < UNIFORM_STD {
         return Ok(Measurement::new(
             1.0,
@@ -914,7 +914,11 @@ mod tests {
         let short = [[0.0, 0.0, 1.5, 1.0], [1.5, 0.0, 3.0, 1.0]];
         let m = tiling(&short, 4, 2, 3, "r");
         assert!((m.value - 5.0).abs() < 1e-12, "{}", m.summary);
-        assert!(m.summary.contains("not [0, 0, W − 1, H − 1]"), "{}", m.summary);
+        assert!(
+            m.summary.contains("not [0, 0, W − 1, H − 1]"),
+            "{}",
+            m.summary
+        );
         // At depth 1 the same 5 px² are 5 / 4 region areas.
         assert!((tiling(&short, 4, 2, 1, "r").value - 1.25).abs() < 1e-12);
     }
@@ -924,7 +928,11 @@ mod tests {
         // 16,384 regions with x1 < x0 (the file limit at depth 12): each is looked up once.
         let inverted = vec![[2.0, 0.0, 1.0, 1.0]; 16_384];
         let m = tiling(&inverted, 256, 256, 12, "r");
-        assert!(m.summary.contains("16384 regions have x1 < x0"), "{}", m.summary);
+        assert!(
+            m.summary.contains("16384 regions have x1 < x0"),
+            "{}",
+            m.summary
+        );
         assert!(m.value >= 1.0, "{}", m.summary);
     }
 
@@ -951,7 +959,9 @@ mod tests {
         let m = longer_side(&bad, "r");
         assert!((m.value - 1.0 / 3.0).abs() < 1e-12, "{}", m.summary);
         assert!(
-            m.summary.contains("the parent [0, 0, 4, 2] is 4 wide and 2 tall but is cut by a horizontal line"),
+            m.summary.contains(
+                "the parent [0, 0, 4, 2] is 4 wide and 2 tall but is cut by a horizontal line"
+            ),
             "{}",
             m.summary
         );
@@ -959,7 +969,11 @@ mod tests {
         let shuffled = [good[0], good[2], good[1], good[3]];
         let m = longer_side(&shuffled, "r");
         assert_eq!(m.value, 1.0, "{}", m.summary);
-        assert!(m.summary.contains("keep the regions depth first"), "{}", m.summary);
+        assert!(
+            m.summary.contains("keep the regions depth first"),
+            "{}",
+            m.summary
+        );
     }
 
     #[test]
@@ -978,10 +992,19 @@ mod tests {
         let drawing = Array2::from_shape_fn((32, 32), |(r, c)| ((r + c) % 2) as f64);
         let m = tone(drawing.view(), uniform.view(), "dots.png", "r").unwrap();
         assert_eq!(m.value, 1.0);
-        assert!(m.summary.starts_with("Neutral on this photo"), "{}", m.summary);
+        assert!(
+            m.summary.starts_with("Neutral on this photo"),
+            "{}",
+            m.summary
+        );
         let ramp = Array2::from_shape_fn((32, 32), |(_, c)| c as f64 / 31.0);
         let blank = Array2::from_elem((32, 32), 1.0);
-        assert_eq!(tone(blank.view(), ramp.view(), "dots.png", "r").unwrap().value, 0.0);
+        assert_eq!(
+            tone(blank.view(), ramp.view(), "dots.png", "r")
+                .unwrap()
+                .value,
+            0.0
+        );
         // Ink where the photo is dark (left): r = 1 over 8×8 blocks.
         let ink = ramp.clone();
         let m = tone(ink.view(), ramp.view(), "dots.png", "r").unwrap();

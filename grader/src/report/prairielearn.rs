@@ -256,7 +256,9 @@ mod size_tests {
         let mut noise = || {
             let pixels = (0..side * side)
                 .map(|_| {
-                    state = state.wrapping_mul(6364136223846793005).wrapping_add(1442695040888963407);
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
                     (state >> 40) as f64 / (1u64 << 24) as f64
                 })
                 .collect();
@@ -284,7 +286,8 @@ mod size_tests {
     #[test]
     fn large_images_are_downscaled_then_dropped_under_the_budget() {
         // Small: images kept at full size, no note.
-        let small: serde_json::Value = serde_json::from_slice(&render(&noisy(1, 64)).unwrap()).unwrap();
+        let small: serde_json::Value =
+            serde_json::from_slice(&render(&noisy(1, 64)).unwrap()).unwrap();
         assert!(!small["message"].as_str().unwrap().contains("1 MB"));
         // 6 checks × 3 images of 256² noise ≈ 1.5 MB of PNG: downscaled, and said so.
         let bytes = render(&noisy(6, 256)).unwrap();

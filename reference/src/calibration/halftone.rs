@@ -380,11 +380,7 @@ fn write_png(input: &CaseInput<'_>, name: &str, img: &Array2<f64>) -> Result<(),
     png::write_gray(&input.out.join(name), img)
 }
 
-fn lines_png(
-    input: &CaseInput<'_>,
-    name: &str,
-    lines: &[Polyline],
-) -> Result<(), FileError> {
+fn lines_png(input: &CaseInput<'_>, name: &str, lines: &[Polyline]) -> Result<(), FileError> {
     let (h, w) = gray(input)?.dim();
     let p = params(input);
     let img = render::render_lines(lines, p.line_width, w, h)
@@ -425,7 +421,12 @@ fn loops_across_the_cut(input: &CaseInput<'_>) -> Result<(), FileError> {
         .chunks_exact(2)
         .filter_map(|pair| {
             let (a, b) = (&pair[0], &pair[1]);
-            let (x0, y0, x1, y1) = (a.x0.min(b.x0), a.y0.min(b.y0), a.x1.max(b.x1), a.y1.max(b.y1));
+            let (x0, y0, x1, y1) = (
+                a.x0.min(b.x0),
+                a.y0.min(b.y0),
+                a.x1.max(b.x1),
+                a.y1.max(b.y1),
+            );
             let rect = |x0: f64, y0: f64, x1: f64, y1: f64| Polyline {
                 points: vec![(x0, y0), (x1, y0), (x1, y1), (x0, y1)],
                 closed: true,

@@ -566,7 +566,10 @@ mod tests {
         // empty cells (column 1 and 3, row 1) take the pixel at their corner, so the output
         // is the photo enlarged, left two columns dark, right two light.
         let img =
-            ndarray::Array3::from_shape_fn((1, 2, 3), |(_, x, k)| if k == 0 { [20.0, 80.0][x] } else { 0.0 });
+            ndarray::Array3::from_shape_fn(
+                (1, 2, 3),
+                |(_, x, k)| if k == 0 { [20.0, 80.0][x] } else { 0.0 },
+            );
         let setting = Setting {
             width: 4,
             height: 2,
@@ -577,7 +580,10 @@ mod tests {
         assert_eq!(r.pixels.dim(), (2, 4));
         let l = |k: usize| r.palette[k][0].round();
         for row in 0..2 {
-            assert_eq!([0, 1, 2, 3].map(|c| l(r.pixels[[row, c]])), [20.0, 20.0, 80.0, 80.0]);
+            assert_eq!(
+                [0, 1, 2, 3].map(|c| l(r.pixels[[row, c]])),
+                [20.0, 20.0, 80.0, 80.0]
+            );
         }
     }
 }

@@ -347,7 +347,12 @@ mod tests {
         // The backward half stops on meeting the forward one, which half_curve ignores.
         let meet = back.iter().position(|p| fwd.contains(p) || *p == (32, 32));
         let back = &back[..meet.unwrap_or(back.len())];
-        assert!(fwd.len() > 100 && !back.is_empty(), "{} {}", fwd.len(), back.len());
+        assert!(
+            fwd.len() > 100 && !back.is_empty(),
+            "{} {}",
+            fwd.len(),
+            back.len()
+        );
         assert!(fwd.iter().chain(back).all(|&p| m[p]));
         assert_eq!(m.iter().filter(|&&b| b).count(), 1 + fwd.len() + back.len());
     }
