@@ -2,7 +2,7 @@
 //! intermediates from the photos, driven by `assignments/*/assignment.toml`, and proves that
 //! regeneration is byte-identical (`--check`).
 //!
-//! Layout (SPEC.md): `fixtures/inputs/<stem>.png` are the photos;
+//! Layout (the README's Layout): `fixtures/inputs/<stem>.png` are the photos;
 //! `fixtures/<assignment folder>/<stem>/` holds what `npar-ref <assignment> --input
 //! fixtures/inputs/<stem>.png --out ...` writes.
 

@@ -1,5 +1,5 @@
 //! `npar-ref`: the course's reference implementations on the command line. Parses arguments,
-//! calls the `npar_ref` library, prints. See SPEC.md and the README for the command lines.
+//! calls the `npar_ref` library, prints. See the README for the command lines.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -1,6 +1,6 @@
 //! Assignment 2: halftoning by recursive density subdivision (Ahmed, NPAR 2014).
 //!
-//! The density ρ = 1 − gray (SPEC.md) of the photo is divided recursively into 2^depth
+//! The density ρ = 1 − gray (the README's Conventions) of the photo is divided recursively into 2^depth
 //! rectangles of equal ink ([`subdivide`]); the rectangles and their centres are then drawn in
 //! five styles ([`render`]), the line styles also as SVG ([`svg`]). The canonical set that
 //! [`run`] writes for one photo of size W × H:

@@ -1,6 +1,6 @@
 //! Recursive division of an image into rectangles of equal ink (Ahmed, NPAR 2014, Sec. 3).
 //!
-//! The density ρ (1 − intensity, SPEC.md) is piecewise constant over pixels: pixel (r, c)
+//! The density ρ (1 − intensity, the README's Conventions) is piecewise constant over pixels: pixel (r, c)
 //! covers [c, c+1) × [r, r+1). Its cumulative integral F(x, y) = ∫₀ˣ∫₀ʸ ρ is therefore bilinear
 //! inside every pixel and equals the 2-D prefix sum S at pixel corners, so bilinear
 //! interpolation of S gives the exact mass of any rectangle, fractional bounds included. A split

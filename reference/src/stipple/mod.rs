@@ -1,7 +1,7 @@
 //! Assignment 5: weighted Voronoi stippling and Voronoi mosaics by Lloyd's method (Secord,
 //! NPAR 2002).
 //!
-//! N initial sites are drawn by the density ρ = 1 − gray (SPEC.md) ([`sample`]); Lloyd's
+//! N initial sites are drawn by the density ρ = 1 − gray (the README's Conventions) ([`sample`]); Lloyd's
 //! method ([`lloyd`]) then moves every site to the ρ-weighted centroid of its Voronoi cell
 //! over the raster until the mean displacement falls below ε. The diagram is spade's Delaunay
 //! triangulation read as its dual ([`voronoi`]); cells are rasterised and their centroids

@@ -2,7 +2,7 @@
 `stipple::sweep::tests::sweep_matches_scipy_ckdtree_labels_and_numpy_centroids`.
 
 Sites: 60 uniform points (numpy default_rng(5)) on a 64 x 48 crop (rows 40..88, columns
-100..164) of fixtures/inputs/chelsea.png; density rho = 1 - gray (SPEC.md). Labels: the nearest
+100..164) of fixtures/inputs/chelsea.png; density rho = 1 - gray (the README's Conventions). Labels: the nearest
 site of every pixel centre (c + 0.5, r + 0.5) by scipy.spatial.cKDTree (random float sites: no
 ties); centroids: sum rho * centre / sum rho per label with numpy.bincount.
 
