@@ -1,6 +1,7 @@
 //! The Python wheel (`wheel/pyproject.toml`, maturin `bindings = "bin"`): built with maturin,
 //! installed with pip into a fresh virtualenv, it puts `npar-grade` and `npar-ref` on PATH and
-//! the installed grader grades a submission against the course's fixtures.
+//! the installed grader grades a submission against the course's fixtures; its Python module
+//! `npar_toolkit` grades the same folder from a script, as a notebook would.
 //!
 //! Needs `python3` with maturin (`python3 -m pip install maturin`; `.ci/run` installs it). The
 //! build uses the `wheel-test` profile (its own target folder, unoptimised), so it costs one
@@ -155,4 +156,35 @@ fn pip_installed_wheel_puts_both_binaries_on_path() {
     assert_eq!(report["assignment"], "a1");
     assert!(report["max_score"].as_f64().unwrap() > 0.0);
     assert_eq!(report["score"], report["max_score"], "{report:#}");
+
+    // The notebook self-check: the module grades the same folder to the same score, shows as
+    // the HTML report in Jupyter, prints the text report, and a missing folder is an exception.
+    let script = format!(
+        r#"
+import npar_toolkit as npar
+r = npar.grade("a1", {folder:?})
+assert r["assignment"] == "a1" and r["score"] == r["max_score"] > 0, r["score"]
+assert r.percent == 100.0 and r.lost() == []
+html = r._repr_html_()
+assert html.lstrip().lower().startswith("<!doctype html>") and "a1" in html, html[:200]
+npar.check("a1", {folder:?})
+try:
+    npar.grade("a1", "no-such-folder")
+    raise SystemExit("a missing folder did not raise")
+except npar.GraderError as e:
+    assert "no such folder" in str(e), e
+print("score", r["score"])
+"#,
+        folder = root.join("fixtures/a1-filters").display().to_string()
+    );
+    std::fs::write(work.join("selfcheck.py"), script).unwrap();
+    let printed = ok(
+        "python selfcheck.py",
+        in_venv(&venv, &work, "python selfcheck.py"),
+    );
+    assert!(printed.contains("a1"), "{printed}");
+    assert!(
+        printed.ends_with(&format!("score {}\n", report["score"])),
+        "{printed}"
+    );
 }
