@@ -6,15 +6,26 @@
 //!
 //! The grader computes every cell and centroid itself from the student's own sites with the
 //! reference's exact raster method ([`npar_ref::stipple`]: every pixel in the cell of its
-//! nearest site, lowest index on ties).
+//! nearest site; `cells.npy` may break ties either way). `sites.npy` must hold exactly the N
+//! sites the parameters fix (`parameters.sites` of the fixture's `params.json`), checked before
+//! any work: a file of another size is an error on every check that reads it, so neither one
+//! site per pixel nor a huge file is ever triangulated. Its Voronoi diagram is built once per
+//! input and shared by the checks that read it. The stipples are checked against the photo's
+//! density only (their dots may lie anywhere a correct stippling puts them): block correlation
+//! and tone gain.
 //!
 //! References: A. Secord, "Weighted Voronoi Stippling", NPAR 2002, Sec. 3, Eq. 4; Wang et al.,
 //! "Image quality assessment: from error visibility to structural similarity", IEEE TIP 2004.
 
+use std::cell::RefCell;
+use std::rc::{Rc, Weak};
+
 use ndarray::{Array2, ArrayView2, ArrayView3};
+use npar_ref::stipple::voronoi::distance2;
 use npar_ref::stipple::{cell_colours, label_cells, weighted_centroids, Diagram, RowIntegrals};
 
 use super::{describe_range, fmt_num, image, numeric, rgb, Files, Measurement};
+use crate::metrics::{self, density::tone_gain, MetricError};
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
@@ -22,6 +33,12 @@ use crate::submission::Loaded;
 const SITES: &str = "sites.npy";
 /// The label file the mosaic is checked against.
 const CELLS: &str = "cells.npy";
+/// Below this many pixels per site a cell is a pixel or two and every site lies near its
+/// centroid: the photo cannot show whether the sites are centroidal.
+const MIN_PIXELS_PER_SITE: usize = 4;
+/// Below this mean chroma (8-bit levels) a photo's mean colours are its mean grays to within
+/// the check's band, so the mosaic check cannot tell them apart.
+const MIN_CHROMA: f64 = 6.0;
 
 super::metric_family! {
     /// Metrics of weighted Voronoi stippling and Voronoi mosaics.
@@ -29,6 +46,10 @@ super::metric_family! {
         /// Mean distance in px from each submitted site to the ρ-weighted centroid of its
         /// Voronoi cell over the raster, ρ = 1 − gray of the input (lower is better).
         CentroidDistance = "centroid_distance", lower;
+        /// How much nearer each submitted site is to the ρ-weighted centroid of its cell than
+        /// to its plain (unweighted) centroid: 1 − d_w / d_u, clamped to [−1, 1] (higher is
+        /// better).
+        WeightingGain = "weighting_gain", higher;
         /// Mean distance in px from each canonical site to the nearest submitted site (lower
         /// is better).
         SiteDistance = "site_distance", lower;
@@ -39,6 +60,13 @@ super::metric_family! {
         /// mosaic and the input's mean colour over the pixel's cell in `cells.npy` (lower is
         /// better).
         MosaicColour = "mosaic_colour", lower;
+        /// Pearson correlation of the stipples' ink with the photo's density ρ = 1 − gray over
+        /// `block`×`block` tiles (option `block`, px, default 8) (higher is better).
+        InkCorrelation = "ink_correlation", higher;
+        /// Tone gain of the stipples' ink against ρ after a blur of `sigma` px
+        /// ([`metrics::density::tone_gain`]): 1 = ink proportional to the density, 0 = no
+        /// better than a flat page (higher is better).
+        ToneGain = "tone_gain", higher;
     }
 }
 
@@ -51,9 +79,12 @@ pub fn measure(
     let range = describe_range(spec);
     match metric {
         Metric::CentroidDistance => centroid_distance(spec, files, &range),
+        Metric::WeightingGain => weighting_gain(spec, files, &range),
         Metric::SiteDistance => site_distance(spec, files, &range),
         Metric::CellLabels => cell_labels(spec, files, &range),
         Metric::MosaicColour => mosaic_colour(spec, files, &range),
+        Metric::InkCorrelation => ink_correlation(spec, files, &range),
+        Metric::ToneGain => ink_tone(spec, files, &range),
     }
 }
 
@@ -72,8 +103,64 @@ fn points(l: &Loaded, name: &str) -> Result<Vec<[f64; 2]>, String> {
     Ok(a.rows().into_iter().map(|r| [r[0], r[1]]).collect())
 }
 
-fn diagram(sites: &[[f64; 2]]) -> Result<Diagram, String> {
-    Diagram::new(sites).map_err(|e| format!("{SITES}: {e}"))
+/// The number of sites N the parameters fix (`parameters.sites` of the fixture's
+/// `params.json`).
+fn expected_count(files: &mut dyn Files) -> Result<usize, String> {
+    let params = files.expected("params.json")?;
+    let Loaded::Json(json) = &*params else {
+        return Err("fixture problem, tell your instructor: params.json is not JSON".into());
+    };
+    json["parameters"]["sites"]
+        .as_u64()
+        .and_then(|n| usize::try_from(n).ok())
+        .filter(|&n| n > 0)
+        .ok_or_else(|| {
+            "fixture problem, tell your instructor: params.json has no parameters.sites".into()
+        })
+}
+
+/// The submitted sites and their Voronoi diagram.
+struct Sites {
+    points: Vec<[f64; 2]>,
+    diagram: Diagram,
+}
+
+thread_local! {
+    /// The last `sites.npy` triangulated on this thread, as the loaded file it came from and
+    /// the N it was checked against: the checks of one input run one after the other on one
+    /// thread and share the file's `Rc`, so the diagram is built once per input. The weak
+    /// reference keeps a dropped file from ever matching a new one.
+    static LAST_SITES: RefCell<Option<(Weak<Loaded>, usize, Rc<Sites>)>> = const { RefCell::new(None) };
+}
+
+/// The submitted `sites.npy` with its diagram, after checking that it holds exactly the N
+/// sites the parameters fix (before any other work, so that a file of a million sites costs
+/// nothing).
+fn submitted_sites(files: &mut dyn Files) -> Result<Rc<Sites>, String> {
+    let loaded = files.submitted(SITES)?;
+    let n = expected_count(files)?;
+    let cached = LAST_SITES.with(|c| {
+        c.borrow().as_ref().and_then(|(file, count, sites)| {
+            (*count == n && file.upgrade().is_some_and(|f| Rc::ptr_eq(&f, &loaded)))
+                .then(|| Rc::clone(sites))
+        })
+    });
+    if let Some(sites) = cached {
+        return Ok(sites);
+    }
+    let count = numeric(&loaded)?.shape().first().copied().unwrap_or(0);
+    if count != n {
+        return Err(format!(
+            "{SITES}: {count} sites, but the parameters fix N = {n} (one per point of initial_points.npy, in its order); a file of another size is not graded"
+        ));
+    }
+    let points = points(&loaded, SITES)?;
+    let diagram = Diagram::new(&points).map_err(|e| format!("{SITES}: {e}"))?;
+    let sites = Rc::new(Sites { points, diagram });
+    LAST_SITES.with(|c| {
+        *c.borrow_mut() = Some((Rc::downgrade(&loaded), n, Rc::clone(&sites)));
+    });
+    Ok(sites)
 }
 
 fn centroid_distance(
@@ -81,10 +168,18 @@ fn centroid_distance(
     files: &mut dyn Files,
     range: &str,
 ) -> Result<Measurement, String> {
-    let sites = points(&*files.submitted(&spec.file)?, &spec.file)?;
+    let submitted = submitted_sites(files)?;
+    let sites = &submitted.points;
     let gray = files.input()?;
     let density = image(&gray)?.mapv(|v| 1.0 - v);
-    let cells = weighted_centroids(&diagram(&sites)?, &RowIntegrals::new(density.view()));
+    let (h, w) = density.dim();
+    if h * w < MIN_PIXELS_PER_SITE * sites.len() {
+        return Err(format!(
+            "the {w}×{h} photo has fewer than {MIN_PIXELS_PER_SITE} pixels per site for the {} sites: every cell is a pixel or two, whose centroid any site is near",
+            sites.len()
+        ));
+    }
+    let cells = weighted_centroids(&submitted.diagram, &RowIntegrals::new(density.view()));
     let (mut sum, mut counted, mut worst) = (0.0, 0usize, None::<(usize, [f64; 2], f64)>);
     for (i, (s, c)) in sites.iter().zip(&cells).enumerate() {
         if let Some(p) = c.point {
@@ -128,15 +223,78 @@ fn centroid_distance(
     ))
 }
 
+/// Mean distances `(d_w, d_u)` from each site to the ρ-weighted and to the plain centroid of
+/// its cell, over the sites whose cell holds ink; `None` when no cell does.
+fn centroid_distances(
+    sites: &[[f64; 2]],
+    d: &Diagram,
+    density: ArrayView2<'_, f64>,
+) -> Option<(f64, f64)> {
+    let weighted = weighted_centroids(d, &RowIntegrals::new(density));
+    let plain = weighted_centroids(d, &RowIntegrals::new(Array2::ones(density.dim()).view()));
+    let (mut dw, mut du, mut counted) = (0.0, 0.0, 0usize);
+    for ((s, w), u) in sites.iter().zip(&weighted).zip(&plain) {
+        if let (Some(w), Some(u)) = (w.point, u.point) {
+            dw += (w[0] - s[0]).hypot(w[1] - s[1]);
+            du += (u[0] - s[0]).hypot(u[1] - s[1]);
+            counted += 1;
+        }
+    }
+    (counted > 0).then(|| (dw / counted as f64, du / counted as f64))
+}
+
+fn weighting_gain(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let submitted = submitted_sites(files)?;
+    let (sites, d) = (&submitted.points, &submitted.diagram);
+    let gray = files.input()?;
+    let gray = image(&gray)?;
+    let density = gray.mapv(|v| 1.0 - v);
+    let Some((dw, du)) = centroid_distances(sites, d, density.view()) else {
+        return Err(format!(
+            "{}: none of the {} sites has a Voronoi cell with ink inside the {}×{} image (are they in pixels, (x, y) = (column, row)?)",
+            spec.file,
+            sites.len(),
+            gray.ncols(),
+            gray.nrows()
+        ));
+    };
+    // Both 0: the weighted and plain centroids coincide, nothing tells them apart.
+    let gain = if dw == 0.0 && du == 0.0 {
+        0.0
+    } else {
+        (1.0 - dw / du).clamp(-1.0, 1.0)
+    };
+    let cause = if gain <= 0.0 && dw > 0.0 {
+        " Your sites are no nearer the weighted centroids than the plain ones: the centroid is unweighted (every pixel weighs 1, or polygon centroids) or weighted by gray instead of 1 − gray."
+    } else {
+        ""
+    };
+    Ok(Measurement::new(
+        gain,
+        format!(
+            "Your sites are a mean {} px from the density-weighted centroids of their cells (ρ = 1 − gray) and {} px from their plain, unweighted centroids: gain 1 − {} / {} = {} ({range}).{cause}",
+            fmt_num(dw),
+            fmt_num(du),
+            fmt_num(dw),
+            fmt_num(du),
+            fmt_num(gain)
+        ),
+    ))
+}
+
 fn site_distance(
     spec: &CheckSpec,
     files: &mut dyn Files,
     range: &str,
 ) -> Result<Measurement, String> {
-    let sites = points(&*files.submitted(&spec.file)?, &spec.file)?;
+    let submitted = submitted_sites(files)?;
+    let (sites, d) = (&submitted.points, &submitted.diagram);
     let name = spec.fixture_or(SITES);
     let canonical = points(&*files.expected(name)?, name)?;
-    let d = diagram(&sites)?;
     let (mut sum, mut hint, mut worst) = (0.0, 0, (0usize, 0usize, -1.0f64));
     for (k, &c) in canonical.iter().enumerate() {
         hint = d.nearest(c, hint);
@@ -149,20 +307,11 @@ fn site_distance(
     }
     let mean = sum / canonical.len() as f64;
     let (k, j, dist) = worst;
-    let count_note = if sites.len() == canonical.len() {
-        String::new()
-    } else {
-        format!(
-            " You have {} sites, the canonical result {}: start from the handed-out initial_points.npy.",
-            sites.len(),
-            canonical.len()
-        )
-    };
     Ok(Measurement::new(
         mean,
         format!(
             "Mean distance {} px from each canonical site to your nearest site ({range}). \
-             Farthest: canonical site {k} at ({}, {}), your nearest is site {j} at ({}, {}), {} px away.{count_note} \
+             Farthest: canonical site {k} at ({}, {}), your nearest is site {j} at ({}, {}), {} px away. \
              Both start from initial_points.npy, so a correct Lloyd iteration ends close to the canonical sites.",
             fmt_num(mean),
             fmt_num(canonical[k][0]),
@@ -185,24 +334,16 @@ fn cell_labels(
     range: &str,
 ) -> Result<Measurement, String> {
     let cells = files.submitted(&spec.file)?;
-    let sites = points(&*files.submitted(SITES)?, SITES)?;
-    let submitted = labels(&cells, &spec.file, sites.len())?;
+    let own = submitted_sites(files)?;
+    let submitted = labels(&cells, &spec.file, own.points.len())?;
     let (h, w) = submitted.dim();
-    let nearest = label_cells(&diagram(&sites)?, w, h);
-    let mut wrong = 0usize;
-    let mut first = None;
-    for ((r, c), &l) in submitted.indexed_iter() {
-        let n = nearest[(r, c)];
-        if l != n {
-            wrong += 1;
-            first.get_or_insert((r, c, l, n));
-        }
-    }
+    let nearest = label_cells(&own.diagram, w, h);
+    let (wrong, first) = wrong_labels(submitted.view(), nearest.view(), &own.points);
     let fraction = 1.0 - wrong as f64 / (h * w).max(1) as f64;
     let detail = match first {
         None => "every pixel is labelled with its nearest site".to_string(),
         Some((r, c, l, n)) => format!(
-            "{wrong} pixels differ; the first at row {r}, column {c} (centre ({}, {})) has your label {l} but its nearest site is {n} (ties go to the lower index). \
+            "{wrong} pixels differ; the first at row {r}, column {c} (centre ({}, {})) has your label {l} but its nearest site is {n} (any of several equidistant sites counts as nearest). \
              Check that x is the column and y the row, and that labels are 0-based indices into sites.npy",
             fmt_num(c as f64 + 0.5),
             fmt_num(r as f64 + 0.5)
@@ -227,13 +368,22 @@ fn mosaic_colour(
     let photo = rgb(&photo).map_err(|e| format!("the input photo: {e}"))?;
     let cells = files.submitted(CELLS)?;
     let (h, w, _) = photo.dim();
-    let labels = labels(&cells, CELLS, 16 * h * w)?;
+    let labels = labels(&cells, CELLS, expected_count(files)?)?;
     if labels.dim() != (h, w) || mosaic.dim() != (h, w, 3) {
         return Err(format!(
             "{}: shape {:?} and {CELLS} shape {:?} must both be the photo's {h}×{w}",
             spec.file,
             mosaic.shape(),
             labels.shape()
+        ));
+    }
+    let gray = files.input()?;
+    let chroma = mean_chroma(photo, image(&gray)?);
+    if chroma < MIN_CHROMA {
+        return Err(format!(
+            "the photo has almost no colour (its R, G, B differ from its gray by a mean {} levels, under {}): the mean colour of a cell and its mean gray are too alike to tell apart",
+            fmt_num(chroma),
+            fmt_num(MIN_CHROMA)
         ));
     }
     let colours = cell_colours(labels.view(), photo);
@@ -258,6 +408,122 @@ fn mosaic_colour(
             level(mosaic[(r, c, 2)])
         ),
     ))
+}
+
+/// The pixels whose submitted label is not a nearest site (a label at the same squared
+/// distance as the grader's nearest, to 1e-9 relative, is one: a kd-tree breaks ties its own
+/// way), and the first of them `(row, column, label, nearest)`.
+fn wrong_labels(
+    submitted: ArrayView2<'_, usize>,
+    nearest: ArrayView2<'_, usize>,
+    sites: &[[f64; 2]],
+) -> (usize, Option<(usize, usize, usize, usize)>) {
+    let mut wrong = 0usize;
+    let mut first = None;
+    for ((r, c), &l) in submitted.indexed_iter() {
+        let n = nearest[(r, c)];
+        if l != n {
+            let p = [c as f64 + 0.5, r as f64 + 0.5];
+            let best = distance2(p, sites[n]);
+            if distance2(p, sites[l]) > best + 1e-9 * (1.0 + best) {
+                wrong += 1;
+                first.get_or_insert((r, c, l, n));
+            }
+        }
+    }
+    (wrong, first)
+}
+
+/// The stipples' ink (1 − intensity) and the photo's density (1 − gray), or an error naming the
+/// file when it has no ink at all (a blank page reproduces nothing, on any photo).
+fn ink_and_density(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+) -> Result<(Array2<f64>, Array2<f64>), String> {
+    let stipples = files.submitted(&spec.file)?;
+    let ink = image(&stipples)
+        .map_err(|e| format!("{}: {e}", spec.file))?
+        .mapv(|v| 1.0 - v);
+    let gray = files.input()?;
+    let density = image(&gray)?.mapv(|v| 1.0 - v);
+    if ink.dim() != density.dim() {
+        return Err(format!(
+            "{}: shape {:?} differs from the photo's {:?}",
+            spec.file,
+            ink.shape(),
+            density.shape()
+        ));
+    }
+    if ink.iter().all(|&v| v <= 0.0) {
+        return Err(format!(
+            "{}: no ink at all (every pixel is white): draw a black dot of radius dot_radius at every site",
+            spec.file
+        ));
+    }
+    Ok((ink, density))
+}
+
+fn ink_correlation(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let block = spec.option_f64("block", 8.0)?;
+    if !(block >= 1.0 && block.fract() == 0.0) {
+        return Err(format!("rubric problem, tell your instructor: option block = {block} of check '{}' must be a whole number of px ≥ 1", spec.id));
+    }
+    let (ink, density) = ink_and_density(spec, files)?;
+    let b = block as usize;
+    match metrics::block_density_correlation(ink.view(), density.view(), b) {
+        Ok(r) => Ok(Measurement::new(
+            r,
+            format!(
+                "The ink of {b}×{b} px tiles of {} correlates with the photo's density ρ = 1 − gray at r = {r:.4} ({range}){}.",
+                spec.file,
+                if r < 0.0 { ": more ink where the photo is light; the density is 1 − gray" } else { "" }
+            ),
+        )),
+        // Every tile alike, in the ink (all black) or in the photo (uniform): nothing follows.
+        Err(MetricError::Undefined { .. } | MetricError::TooSmall { .. }) => Ok(Measurement::new(
+            0.0,
+            format!(
+                "The ink of {} or the photo's density is the same in every {b}×{b} px tile (or there are fewer than two tiles), so no correlation can be measured: r = 0 ({range}).",
+                spec.file
+            ),
+        )),
+        Err(e) => Err(format!("{}: {e}", spec.file)),
+    }
+}
+
+fn ink_tone(spec: &CheckSpec, files: &mut dyn Files, range: &str) -> Result<Measurement, String> {
+    let (ink, density) = ink_and_density(spec, files)?;
+    let gain = tone_gain(ink.view(), density.view(), spec.sigma)
+        .map_err(|e| format!("{}: {e}", spec.file))?;
+    Ok(Measurement::new(
+        gain,
+        format!(
+            "Tone gain {} of {} ({range}): after a Gaussian blur of σ = {} px, your ink divided by its mean is off the photo's density ρ = 1 − gray divided by its mean by {} of what a flat, evenly inked page is off (1 = ink proportional to the density everywhere, 0 = no better than a flat page). \
+             Low: dots spread evenly or at random instead of crowding where the photo is dark.",
+            fmt_num(gain),
+            spec.file,
+            fmt_num(spec.sigma),
+            fmt_num(1.0 - gain),
+        ),
+    ))
+}
+
+/// Mean over pixels of the largest difference between a channel of `photo` and `gray`, in
+/// 8-bit levels: 0 for a gray photo.
+fn mean_chroma(photo: ArrayView3<'_, f64>, gray: ArrayView2<'_, f64>) -> f64 {
+    let sum: f64 = gray
+        .indexed_iter()
+        .map(|((r, c), &g)| {
+            (0..3)
+                .map(|k| (photo[(r, c, k)] - g).abs())
+                .fold(0.0, f64::max)
+        })
+        .sum();
+    255.0 * sum / gray.len().max(1) as f64
 }
 
 /// Mean over pixels of the largest channel difference from the cell's colour, in 8-bit levels,
@@ -301,6 +567,23 @@ mod tests {
         let (e, worst) = colour_error(labels.view(), mosaic.view(), &colours);
         assert!((e - 1.0).abs() < 1e-9, "{e}");
         assert_eq!((worst.0, worst.1), (0, 0));
+    }
+
+    #[test]
+    fn equidistant_sites_count_as_nearest() {
+        // Sites on integer coordinates (0, 0.5) and (1, 0.5) are both 0.5 from the centre
+        // (0.5, 0.5) of pixel (0, 0); the grader gives it site 0 (the lower index).
+        let sites = [[0.0, 0.5], [1.0, 0.5]];
+        let nearest = ndarray::array![[0usize, 1]];
+        // Pixel (0, 0) labelled 1 (the tie broken upward, as a kd-tree may): accepted.
+        let tie = ndarray::array![[1usize, 1]];
+        assert_eq!(wrong_labels(tie.view(), nearest.view(), &sites), (0, None));
+        // Pixel (0, 1) at (1.5, 0.5) labelled 0 (1.5 away instead of 0.5): wrong.
+        let wrong = ndarray::array![[0usize, 0]];
+        assert_eq!(
+            wrong_labels(wrong.view(), nearest.view(), &sites),
+            (1, Some((0, 1, 0, 1)))
+        );
     }
 
     #[test]

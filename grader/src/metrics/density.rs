@@ -1,5 +1,5 @@
 //! Statistics of halftones and stipplings: how well local ink follows the target density
-//! (block correlation), how alike two tone distributions are (histogram distance), and how
+//! (block correlation; tone gain, ink proportional to density after a blur), how alike two tone distributions are (histogram distance), and how
 //! even a set of values is (coefficient of variation, e.g. of Voronoi cell areas or
 //! nearest-neighbour distances of stipple dots).
 //!
@@ -11,7 +11,7 @@ use image::GrayImage;
 use image_compare::Metric;
 use ndarray::ArrayView2;
 
-use super::{all_finite, same_shape, MetricError};
+use super::{all_finite, gaussian_blur, same_shape, MetricError};
 
 /// Means of the complete `block`×`block` tiles of `img`, in row-major tile order.
 fn block_means(img: &ArrayView2<'_, f64>, block: usize) -> Vec<f64> {
@@ -92,6 +92,62 @@ pub fn block_density_correlation(
         });
     }
     Ok((sxy / (sxx * syy).sqrt()).clamp(-1.0, 1.0))
+}
+
+/// How much of a photo's tone a stippling reproduces: 1 − D / D_flat, where, after a Gaussian
+/// blur of `sigma` px of both images and division of each by its own mean,
+/// D = mean |ink − density| and D_flat = mean |1 − density| is the same error of a flat,
+/// evenly inked page. Stipples carry tone by their spacing alone, so the ink is proportional
+/// to the density, not equal to it (2,000 dots of radius 1 cover a tenth of a 256-px page):
+/// dividing by the means makes the comparison independent of how much ink there is.
+///
+/// - `ink`: `(H, W)` ink in [0, 1], 1 = black (1 − intensity of the stipples).
+/// - `density`: `(H, W)` target density ≥ 0 (1 − gray of the photo).
+/// - `sigma`: blur in px, larger than the dot texture (3 px for dots 6 px apart).
+///
+/// Returns the gain, clamped to [−1, 1]: 1 when the blurred ink is exactly proportional to the
+/// blurred density, 0 for a flat page (or one no closer), negative for ink that is worse than
+/// flat (e.g. where the photo is light). A density with no variation after the blur (D_flat = 0)
+/// gives 0: such a photo has no tone to reproduce. Errors: shapes differ, non-finite values, an
+/// invalid `sigma`, no ink at all ([`MetricError::Undefined`]), or a density that is 0 everywhere.
+///
+/// References: A. Secord, "Weighted Voronoi Stippling", NPAR 2002, Sec. 1 (stipple density
+/// proportional to the image's darkness); R. Ulichney, "Digital Halftoning", 1987, Ch. 1.
+pub fn tone_gain(
+    ink: ArrayView2<'_, f64>,
+    density: ArrayView2<'_, f64>,
+    sigma: f64,
+) -> Result<f64, MetricError> {
+    same_shape("tone_gain: ink and density", ink.shape(), density.shape())?;
+    all_finite("tone_gain: ink", ink.iter())?;
+    all_finite("tone_gain: density", density.iter())?;
+    let (bi, bd) = (gaussian_blur(ink, sigma)?, gaussian_blur(density, sigma)?);
+    let n = bi.len().max(1) as f64;
+    let (mi, md) = (bi.sum() / n, bd.sum() / n);
+    if !(mi > 0.0) {
+        return Err(MetricError::Undefined {
+            metric: "tone_gain",
+            reason: "there is no ink",
+        });
+    }
+    if !(md > 0.0) {
+        return Err(MetricError::Undefined {
+            metric: "tone_gain",
+            reason: "the density is 0 everywhere",
+        });
+    }
+    let (mut d, mut flat) = (0.0, 0.0);
+    for (&i, &r) in bi.iter().zip(&bd) {
+        let r = r / md;
+        d += (i / mi - r).abs();
+        flat += (1.0 - r).abs();
+    }
+    // Relative to the flat page's error, so that noise of the order of 1e-12 on a uniform
+    // photo does not count as tone.
+    if flat <= 1e-9 * n {
+        return Ok(0.0);
+    }
+    Ok((1.0 - d / flat).clamp(-1.0, 1.0))
 }
 
 /// Quantises gray values into `bins` levels stored as 8-bit pixel values 0..bins−1:
@@ -241,6 +297,27 @@ mod tests {
         assert!(histogram_distance(a.view(), a.view(), 0).is_err());
         assert!(histogram_distance(a.view(), a.view(), 257).is_err());
         assert!(histogram_distance(a.view(), white.t().slice(ndarray::s![..1, ..]), 2).is_err());
+    }
+
+    #[test]
+    fn tone_gain_on_literals() {
+        // Without blur: density (1, 3) has mean 2, normalised (0.5, 1.5), D_flat = mean(0.5,
+        // 0.5) = 0.5. Ink (0.1, 0.3) is proportional: gain 1. Flat ink (0.2, 0.2): gain 0.
+        // Ink (0.3, 0.1) normalised (1.5, 0.5): D = 1, gain 1 − 1 / 0.5 = −1.
+        let density = array![[1.0, 3.0]];
+        let gain = |ink: Array2<f64>| tone_gain(ink.view(), density.view(), 0.0).unwrap();
+        assert!((gain(array![[0.1, 0.3]]) - 1.0).abs() < 1e-12);
+        assert_eq!(gain(array![[0.2, 0.2]]), 0.0);
+        assert!((gain(array![[0.3, 0.1]]) + 1.0).abs() < 1e-12);
+        // Ink (0.2, 0.4): normalised (2/3, 4/3), D = mean(1/6, 1/6) = 1/6, gain 1 − 1/3.
+        assert!((gain(array![[0.2, 0.4]]) - 2.0 / 3.0).abs() < 1e-12);
+        // No ink, a white photo: undefined. A uniform photo has no tone: 0.
+        assert!(tone_gain(Array2::zeros((1, 2)).view(), density.view(), 0.0).is_err());
+        let ink = array![[0.1, 0.3]];
+        assert!(tone_gain(ink.view(), Array2::zeros((1, 2)).view(), 0.0).is_err());
+        let uniform = Array2::from_elem((1, 2), 0.7);
+        assert_eq!(tone_gain(ink.view(), uniform.view(), 0.0), Ok(0.0));
+        assert!(tone_gain(ink.view(), uniform.t(), 0.0).is_err());
     }
 
     #[test]
