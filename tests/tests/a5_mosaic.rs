@@ -1,13 +1,16 @@
-//! Assignment 5 end to end: the reference's own output scores 100 %, each typical bug (a mutant
-//! made here from the handed-out initial points with the altered rule) loses the points of the
-//! checks meant to catch it, and a missing, malformed or wrong-shape file is an `error` on its
-//! checks only.
+//! Assignment 5 end to end: the reference's own output scores 100 %, each calibration case
+//! ([`npar_ref::calibration::stipple`]: a typical bug or a legitimate variant, made from the
+//! handed-out initial points) loses the points of the checks meant to catch it or keeps full
+//! marks, a missing, malformed or wrong-shape file is an `error` on its checks only, and hostile
+//! `sites.npy` files (too many sites, collinear sites, one site per pixel) are refused or graded
+//! quickly.
 
 use std::path::Path;
 
-use ndarray::{Array2, Array3};
+use ndarray::Array2;
+use npar_ref::assignment::{Assignment, Manifest, ProjectRoot};
+use npar_ref::calibration::{self, CaseInput, Kind};
 use npar_ref::formats::{npy, png};
-use npar_ref::stipple::{self, lloyd, mosaic, read_points, Diagram, LloydOptions, StippleParams};
 use npar_tests::grading::{self, check, reference_submission};
 use npar_tests::{copy_tree, project_root, run};
 use serde_json::Value;
@@ -18,17 +21,16 @@ fn photo(stem: &str) -> std::path::PathBuf {
     project_root().join(format!("fixtures/inputs/{stem}.png"))
 }
 
-/// The parameters the fixtures are made with (the manifest's, which are the defaults).
-fn params() -> StippleParams {
-    StippleParams::default()
-}
-
 fn grade_json(dir: &Path) -> Value {
     grading::grade_json("a5", dir)
 }
 
 fn status(report: &Value, id: &str) -> String {
     check(report, id)["status"].as_str().unwrap().to_string()
+}
+
+fn message(report: &Value, id: &str) -> String {
+    check(report, id)["message"].as_str().unwrap().to_string()
 }
 
 /// Every check's (id, status, value), for failure messages.
@@ -48,39 +50,69 @@ fn canonical_submission() -> tempfile::TempDir {
     dir
 }
 
-/// A submission whose sites come from `lloyd_rule(density, gray, initial points)` for each
-/// input, with every other file derived from those sites as the reference does.
-fn submission_from_sites(
-    rule: impl Fn(&Array2<f64>, &[[f64; 2]]) -> Vec<[f64; 2]>,
-) -> tempfile::TempDir {
-    let dir = canonical_submission();
+/// The submission of calibration case `id` for both fixture photos.
+fn case_submission(id: &str) -> (calibration::Case, tempfile::TempDir) {
+    let case = calibration::cases(Assignment::Mosaic)
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap_or_else(|| panic!("no A5 calibration case {id}"));
+    let dir = tempfile::tempdir().unwrap();
+    let root = ProjectRoot::new(project_root());
+    let parameters = Manifest::load(&root, Assignment::Mosaic)
+        .unwrap()
+        .parameters;
     for stem in INPUTS {
-        let gray = png::read_gray(&photo(stem)).unwrap();
-        let rgb = png::read_rgb(&photo(stem)).unwrap();
-        let initial = read_points(&dir.path().join(stem).join("initial_points.npy")).unwrap();
-        let sites = rule(&gray, &initial);
-        stipple::write_outputs(&dir.path().join(stem), &sites, &rgb, params().dot_radius).unwrap();
+        let out = dir.path().join(stem);
+        std::fs::create_dir_all(&out).unwrap();
+        let fixture = project_root().join("fixtures/a5-mosaic").join(stem);
+        (case.make)(&CaseInput {
+            photo: &photo(stem),
+            fixture: &fixture,
+            parameters: &parameters,
+            out: &out,
+        })
+        .unwrap();
     }
-    dir
+    (case, dir)
 }
 
-/// Asserts that every input's `lose` checks did not pass and its `keep` checks did.
-fn assert_loses(report: &Value, lose: &[&str], keep: &[&str]) {
+/// Grades case `id`: a bug must lose at least half of each of its checks on both photos, a
+/// variant keep full marks on every other check; `keep` lists checks the bug must still pass
+/// (one mistake costs its own checks only).
+fn assert_case(id: &str, keep: &[&str]) {
+    let (case, sub) = case_submission(id);
+    let report = grade_json(sub.path());
     for stem in INPUTS {
-        for id in lose {
-            let id = format!("{stem}/{id}");
-            assert_ne!(status(report, &id), "passed", "{id}:\n{}", summary(report));
-        }
-        for id in keep {
-            let id = format!("{stem}/{id}");
-            assert_eq!(status(report, &id), "passed", "{id}:\n{}", summary(report));
+        for c in report["checks"].as_array().unwrap() {
+            let full = c["id"].as_str().unwrap();
+            let Some(check_id) = full.strip_prefix(&format!("{stem}/")) else {
+                continue;
+            };
+            let fraction = c["score"].as_f64().unwrap() / c["max_score"].as_f64().unwrap();
+            let tagged = case.checks.contains(&check_id);
+            // A photo that cannot tell right from wrong for a check gives everyone full marks.
+            let neutral = c["message"]
+                .as_str()
+                .unwrap()
+                .starts_with("Neutral on this photo");
+            match case.kind {
+                Kind::Bug if tagged && !neutral => {
+                    assert!(fraction <= 0.5, "{id}: {full}:\n{}", summary(&report))
+                }
+                Kind::Bug if keep.contains(&check_id) => {
+                    assert_eq!(c["status"], "passed", "{id}: {full}:\n{}", summary(&report))
+                }
+                Kind::Variant if !tagged => {
+                    assert_eq!(c["status"], "passed", "{id}: {full}:\n{}", summary(&report))
+                }
+                _ => {}
+            }
         }
     }
-    assert!(
-        report["score"].as_f64() < report["max_score"].as_f64(),
-        "{}",
-        summary(report)
-    );
+    if case.kind == Kind::Variant {
+        let percent = report["score"].as_f64().unwrap() / report["max_score"].as_f64().unwrap();
+        assert!(percent >= 0.9, "{id}: {percent}\n{}", summary(&report));
+    }
 }
 
 #[test]
@@ -126,149 +158,53 @@ fn the_handed_out_initial_points_reproduce_the_fixture() {
     }
 }
 
-fn options() -> LloydOptions {
-    params().lloyd_options()
+#[test]
+fn variants_keep_full_marks() {
+    for id in [
+        "other-initial-points",
+        "kd-tree-labels",
+        "float32-sites",
+        "iterated-further",
+        "aliased-dots",
+    ] {
+        assert_case(id, &[]);
+    }
 }
 
 #[test]
 fn mutant_unweighted_centroids() {
-    // Plain Voronoi: every pixel weighs 1, so the sites spread out evenly.
-    let sub = submission_from_sites(|gray, initial| {
-        let ones = Array2::ones(gray.dim());
-        lloyd(ones.view(), initial, &options()).unwrap().sites
-    });
-    assert_loses(
-        &grade_json(sub.path()),
-        &["centroidal", "sites"],
-        &["cells", "mosaic_colour"],
+    assert_case("unweighted-centroids", &["cells", "mosaic_colour"]);
+    // The message names the unweighted centroid as the cause.
+    let (_, sub) = case_submission("unweighted-centroids");
+    let m = message(&grade_json(sub.path()), "astronaut/weighted");
+    assert!(
+        m.contains("no nearer the weighted centroids than the plain ones"),
+        "{m}"
     );
-}
-
-#[test]
-fn mutant_density_not_inverted() {
-    // ρ = gray: the sites gather where the photo is light.
-    let sub = submission_from_sites(|gray, initial| {
-        lloyd(gray.view(), initial, &options()).unwrap().sites
-    });
-    assert_loses(
-        &grade_json(sub.path()),
-        &["centroidal", "sites", "stipple_density"],
-        &["cells", "mosaic_colour"],
-    );
-}
-
-#[test]
-fn mutant_one_lloyd_iteration() {
-    let sub = submission_from_sites(|gray, initial| {
-        let density = gray.mapv(|v| 1.0 - v);
-        let once = LloydOptions {
-            max_iterations: 1,
-            ..options()
-        };
-        lloyd(density.view(), initial, &once).unwrap().sites
-    });
-    assert_loses(
-        &grade_json(sub.path()),
-        &["centroidal", "sites"],
-        &["cells", "mosaic_colour"],
-    );
-}
-
-/// The cell of site `i` as a polygon: the image rectangle clipped by the bisector with every
-/// Voronoi neighbour (Sutherland–Hodgman).
-fn cell_polygon(d: &Diagram, i: usize, w: f64, h: f64) -> Vec<[f64; 2]> {
-    let s = d.sites()[i];
-    let mut poly = vec![[0.0, 0.0], [w, 0.0], [w, h], [0.0, h]];
-    for &j in d.neighbours(i) {
-        let t = d.sites()[j];
-        let n = [t[0] - s[0], t[1] - s[1]];
-        let m = [0.5 * (s[0] + t[0]), 0.5 * (s[1] + t[1])];
-        // Inside: (p − m)·n ≤ 0, the side of s.
-        let side = |p: [f64; 2]| (p[0] - m[0]) * n[0] + (p[1] - m[1]) * n[1];
-        let mut out = Vec::new();
-        for k in 0..poly.len() {
-            let (a, b) = (poly[k], poly[(k + 1) % poly.len()]);
-            let (fa, fb) = (side(a), side(b));
-            if fa <= 0.0 {
-                out.push(a);
-            }
-            if (fa <= 0.0) != (fb <= 0.0) {
-                let t = fa / (fa - fb);
-                out.push([a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]);
-            }
-        }
-        poly = out;
-    }
-    poly
-}
-
-/// Area centroid of a simple polygon (shoelace), `None` when its area is 0.
-fn polygon_centroid(poly: &[[f64; 2]]) -> Option<[f64; 2]> {
-    let (mut a, mut cx, mut cy) = (0.0, 0.0, 0.0);
-    for k in 0..poly.len() {
-        let (p, q) = (poly[k], poly[(k + 1) % poly.len()]);
-        let cross = p[0] * q[1] - q[0] * p[1];
-        a += cross;
-        cx += (p[0] + q[0]) * cross;
-        cy += (p[1] + q[1]) * cross;
-    }
-    (a.abs() > 1e-12).then(|| [cx / (3.0 * a), cy / (3.0 * a)])
 }
 
 #[test]
 fn mutant_polygon_centroids_instead_of_the_weighted_raster() {
-    // Lloyd's method with the geometric centroid of each clipped cell polygon: the density is
-    // ignored, as when a Voronoi library's polygons are used for the centroid.
-    let sub = submission_from_sites(|gray, initial| {
-        let (h, w) = gray.dim();
-        let mut sites = initial.to_vec();
-        for _ in 0..options().max_iterations {
-            let d = Diagram::new(&sites).unwrap();
-            let mut moved = 0.0;
-            let next: Vec<[f64; 2]> = (0..sites.len())
-                .map(|i| {
-                    let c = polygon_centroid(&cell_polygon(&d, i, w as f64, h as f64))
-                        .unwrap_or(sites[i]);
-                    moved += (c[0] - sites[i][0]).hypot(c[1] - sites[i][1]);
-                    c
-                })
-                .collect();
-            sites = next;
-            if moved / (sites.len() as f64) < options().epsilon {
-                break;
-            }
-        }
-        sites
-    });
-    assert_loses(
-        &grade_json(sub.path()),
-        &["centroidal", "sites"],
-        &["cells", "mosaic_colour"],
-    );
+    assert_case("polygon-centroids", &["cells", "mosaic_colour"]);
+}
+
+#[test]
+fn mutant_density_not_inverted() {
+    assert_case("density-not-inverted", &["cells", "mosaic_colour"]);
+}
+
+#[test]
+fn mutant_one_lloyd_iteration() {
+    assert_case("one-lloyd-iteration", &["cells", "mosaic_colour"]);
 }
 
 #[test]
 fn mutant_average_colour_from_gray() {
-    let sub = canonical_submission();
-    for stem in INPUTS {
-        let dir = sub.path().join(stem);
-        let gray = png::read_gray(&photo(stem)).unwrap();
-        let gray3 =
-            Array3::from_shape_fn((gray.nrows(), gray.ncols(), 3), |(r, c, _)| gray[(r, c)]);
-        let labels = npy::read_f64_2d(&dir.join("cells.npy"))
-            .unwrap()
-            .mapv(|v| v as usize);
-        png::write_rgb(
-            &dir.join("mosaic.png"),
-            &mosaic(labels.view(), gray3.view()),
-        )
-        .unwrap();
-    }
-    assert_loses(
-        &grade_json(sub.path()),
-        &["mosaic_colour", "mosaic_ssim"],
+    assert_case(
+        "gray-mean-colour",
         &[
             "centroidal",
+            "weighted",
             "sites",
             "cells",
             "stipple_density",
@@ -279,18 +215,136 @@ fn mutant_average_colour_from_gray() {
 
 #[test]
 fn mutant_x_and_y_swapped_in_sites() {
-    let sub = canonical_submission();
-    for stem in INPUTS {
-        let path = sub.path().join(stem).join("sites.npy");
-        let sites = npy::read_f64_2d(&path).unwrap();
-        let swapped = Array2::from_shape_fn(sites.dim(), |(i, j)| sites[(i, 1 - j)]);
-        npy::write_f64(&path, &swapped).unwrap();
-    }
-    assert_loses(
-        &grade_json(sub.path()),
-        &["centroidal", "sites", "cells"],
-        &["stipple_density", "mosaic_colour", "mosaic_ssim"],
+    assert_case(
+        "x-y-swapped",
+        &["stipple_density", "stipple_tone", "mosaic_colour"],
     );
+}
+
+#[test]
+fn blank_stipples_fail_both_stipple_checks_with_a_message() {
+    assert_case(
+        "blank-stipples",
+        &["centroidal", "weighted", "sites", "cells", "mosaic_colour"],
+    );
+    let (_, sub) = case_submission("blank-stipples");
+    let report = grade_json(sub.path());
+    let m = message(&report, "astronaut/stipple_density");
+    assert!(m.contains("stipples.png: no ink at all"), "{m}");
+    let m = message(&report, "astronaut/stipple_tone");
+    assert!(
+        m.contains("blocked by the same problem as astronaut/stipple_density"),
+        "{m}"
+    );
+}
+
+#[test]
+fn uniform_random_dots_lose_the_stipple_checks() {
+    assert_case(
+        "uniform-random-dots",
+        &["centroidal", "weighted", "sites", "cells"],
+    );
+}
+
+/// The canonical submission with chelsea's `sites.npy` replaced by `sites` (`(n, 2)`).
+fn with_chelsea_sites(sites: &Array2<f64>) -> tempfile::TempDir {
+    let sub = canonical_submission();
+    npy::write_f64(&sub.path().join("chelsea/sites.npy"), sites).unwrap();
+    sub
+}
+
+#[test]
+fn too_many_sites_are_an_error_before_any_work() {
+    // A million random sites (refused from the .npy header, above the grader's size limit)
+    // and 20,000 collinear ones (refused by their count, naming the file, the count and N):
+    // an error on every check that reads sites.npy (the first says why, the others point to
+    // it); the others still run.
+    let mut state = 7u64;
+    let mut random = || {
+        state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (state >> 11) as f64 / (1u64 << 53) as f64
+    };
+    let million = Array2::from_shape_fn((1_000_000, 2), |(_, j)| random() * [256.0, 170.0][j]);
+    let collinear =
+        Array2::from_shape_fn((20_000, 2), |(i, j)| [i as f64 * 256.0 / 20_000.0, 85.0][j]);
+    let refused = [
+        (
+            million,
+            "sites.npy: its header declares shape (1000000, 2)".to_string(),
+        ),
+        (
+            collinear,
+            "sites.npy: 20000 sites, but the parameters fix N = 2000".to_string(),
+        ),
+    ];
+    for (sites, why) in refused {
+        let report = grade_json(with_chelsea_sites(&sites).path());
+        let m = message(&report, "chelsea/centroidal");
+        assert!(m.contains(&why), "{m}");
+        for id in ["centroidal", "weighted", "sites", "cells"] {
+            let id = format!("chelsea/{id}");
+            assert_eq!(status(&report, &id), "error", "{id}");
+            let m = message(&report, &id);
+            assert!(
+                m.contains(&why) || m.contains("blocked by the same problem as chelsea/centroidal"),
+                "{m}"
+            );
+        }
+        for id in ["stipple_density", "stipple_tone", "mosaic_colour"] {
+            assert_eq!(status(&report, &format!("chelsea/{id}")), "passed", "{id}");
+        }
+    }
+}
+
+#[test]
+fn n_collinear_sites_are_graded_not_refused() {
+    // 2,000 sites on one row: the right count, graded (spade alone would triangulate them in
+    // quadratic time); far from centroidal, so the checks fail on their merits.
+    let collinear = Array2::from_shape_fn((2000, 2), |(i, j)| [i as f64 * 0.128, 85.0][j]);
+    let report = grade_json(with_chelsea_sites(&collinear).path());
+    for id in ["centroidal", "sites", "cells"] {
+        assert_eq!(
+            status(&report, &format!("chelsea/{id}")),
+            "failed",
+            "{id}:\n{}",
+            summary(&report)
+        );
+    }
+}
+
+#[test]
+fn one_site_per_pixel_centre_earns_nothing() {
+    // Sites at every pixel centre, cells = their indices and the photo as the mosaic: every
+    // cell would be trivially centroidal and exactly coloured, but the count is not N and the
+    // labels are not indices of N sites.
+    let sub = canonical_submission();
+    let dir = sub.path().join("chelsea");
+    let (h, w) = png::read_gray(&photo("chelsea")).unwrap().dim();
+    let sites = Array2::from_shape_fn((h * w, 2), |(i, j)| {
+        [(i % w) as f64 + 0.5, (i / w) as f64 + 0.5][j]
+    });
+    npy::write_f64(&dir.join("sites.npy"), &sites).unwrap();
+    let cells = Array2::from_shape_fn((h, w), |(r, c)| (r * w + c) as i32);
+    npy::write_i32(&dir.join("cells.npy"), &cells).unwrap();
+    png::write_rgb(
+        &dir.join("mosaic.png"),
+        &png::read_rgb(&photo("chelsea")).unwrap(),
+    )
+    .unwrap();
+    let report = grade_json(sub.path());
+    for id in ["centroidal", "weighted", "sites", "cells", "mosaic_colour"] {
+        let id = format!("chelsea/{id}");
+        assert_eq!(
+            status(&report, &id),
+            "error",
+            "{id}: {}",
+            message(&report, &id)
+        );
+        assert_eq!(check(&report, &id)["score"].as_f64(), Some(0.0));
+    }
+    assert!(message(&report, "chelsea/mosaic_colour").contains("cells.npy: the label 2000"));
 }
 
 #[test]
@@ -304,24 +358,24 @@ fn bad_files_are_errors_on_their_checks_only() {
     std::fs::write(chelsea.join("mosaic.png"), b"not a png").unwrap();
     npy::write_i32(&chelsea.join("cells.npy"), &Array2::<i32>::zeros((3, 4))).unwrap();
     let report = grade_json(sub.path());
-    for id in ["centroidal", "sites", "cells"] {
+    for id in ["centroidal", "weighted", "sites", "cells"] {
         let c = check(&report, &format!("astronaut/{id}"));
         assert_eq!(c["status"], "error", "{id}: {c}");
-        assert!(c["message"].as_str().unwrap().contains("sites.npy"), "{c}");
+        let m = c["message"].as_str().unwrap();
+        assert!(
+            m.contains("sites.npy")
+                || m.contains("blocked by the same problem as astronaut/centroidal"),
+            "{c}"
+        );
     }
-    for id in [
-        "stipple_density",
-        "stipple_tone",
-        "mosaic_colour",
-        "mosaic_ssim",
-    ] {
+    for id in ["stipple_density", "stipple_tone", "mosaic_colour"] {
         assert_eq!(
             status(&report, &format!("astronaut/{id}")),
             "passed",
             "{id}"
         );
     }
-    for id in ["mosaic_colour", "mosaic_ssim", "cells"] {
+    for id in ["mosaic_colour", "cells"] {
         assert_eq!(status(&report, &format!("chelsea/{id}")), "error", "{id}");
     }
     let cells = check(&report, "chelsea/cells")["message"]
@@ -332,7 +386,13 @@ fn bad_files_are_errors_on_their_checks_only() {
         cells.contains("cells.npy") && cells.contains("shape"),
         "{cells}"
     );
-    for id in ["centroidal", "sites", "stipple_density", "stipple_tone"] {
+    for id in [
+        "centroidal",
+        "weighted",
+        "sites",
+        "stipple_density",
+        "stipple_tone",
+    ] {
         assert_eq!(status(&report, &format!("chelsea/{id}")), "passed", "{id}");
     }
 }

@@ -1,8 +1,9 @@
 //! Structural checks of Assignment 5 (weighted Voronoi stippling and Voronoi mosaics, Secord,
-//! NPAR 2002): the student's sites must be centroidal for the density ρ = 1 − gray, close to
-//! the canonical sites grown from the same initial points, dense where the photo is dark; their
-//! `cells.npy` must be the nearest-site labelling of their sites, and their mosaic the input's
-//! mean colour over each of those cells.
+//! NPAR 2002): the student's sites must be centroidal for the density ρ = 1 − gray (and
+//! nearer the weighted than the plain centroids of their cells), close to the canonical sites
+//! grown from the same initial points; their stipples dense where the photo is dark; their
+//! `cells.npy` the nearest-site labelling of their sites, and their mosaic the input's mean
+//! colour over each of those cells.
 //!
 //! The grader computes every cell and centroid itself from the student's own sites with the
 //! reference's exact raster method ([`npar_ref::stipple`]: every pixel in the cell of its
@@ -12,10 +13,12 @@
 //! site per pixel nor a huge file is ever triangulated. Its Voronoi diagram is built once per
 //! input and shared by the checks that read it. The stipples are checked against the photo's
 //! density only (their dots may lie anywhere a correct stippling puts them): block correlation
-//! and tone gain.
+//! and tone gain. A photo that cannot show a check's property (fewer than 4 px per site for
+//! centroidality, almost no colour for the mosaic) makes that check unmeasurable, on the
+//! reference's files as on the student's, so the rubric makes it neutral there.
 //!
-//! References: A. Secord, "Weighted Voronoi Stippling", NPAR 2002, Sec. 3, Eq. 4; Wang et al.,
-//! "Image quality assessment: from error visibility to structural similarity", IEEE TIP 2004.
+//! References: A. Secord, "Weighted Voronoi Stippling", NPAR 2002, Sec. 3, Eq. 4; S. Lloyd,
+//! "Least squares quantization in PCM", IEEE Trans. Inf. Theory 28(2), 1982.
 
 use std::cell::RefCell;
 use std::rc::{Rc, Weak};
@@ -125,12 +128,16 @@ struct Sites {
     diagram: Diagram,
 }
 
+/// A triangulated `sites.npy`: the loaded file it came from, the N it was checked against and
+/// its sites with their diagram.
+type SitesCache = Option<(Weak<Loaded>, usize, Rc<Sites>)>;
+
 thread_local! {
     /// The last `sites.npy` triangulated on this thread, as the loaded file it came from and
     /// the N it was checked against: the checks of one input run one after the other on one
     /// thread and share the file's `Rc`, so the diagram is built once per input. The weak
     /// reference keeps a dropped file from ever matching a new one.
-    static LAST_SITES: RefCell<Option<(Weak<Loaded>, usize, Rc<Sites>)>> = const { RefCell::new(None) };
+    static LAST_SITES: RefCell<SitesCache> = const { RefCell::new(None) };
 }
 
 /// The submitted `sites.npy` with its diagram, after checking that it holds exactly the N
@@ -567,6 +574,17 @@ mod tests {
         let (e, worst) = colour_error(labels.view(), mosaic.view(), &colours);
         assert!((e - 1.0).abs() < 1e-9, "{e}");
         assert_eq!((worst.0, worst.1), (0, 0));
+    }
+
+    #[test]
+    fn chroma_is_the_largest_channel_off_the_gray_in_levels() {
+        // Pixel 0 is gray (0.5, 0.5, 0.5); pixel 1 is (0.5, 0.5, 0.5 + 4/255) against a gray
+        // of 0.5: 4 levels. Mean over the two pixels: 2 levels.
+        let gray = array![[0.5, 0.5]];
+        let mut photo = ndarray::Array3::from_elem((1, 2, 3), 0.5);
+        photo[(0, 1, 2)] = 0.5 + 4.0 / 255.0;
+        let chroma = mean_chroma(photo.view(), gray.view());
+        assert!((chroma - 2.0).abs() < 1e-9, "{chroma}");
     }
 
     #[test]

@@ -1,7 +1,8 @@
 //! Statistics of halftones and stipplings: how well local ink follows the target density
-//! (block correlation; tone gain, ink proportional to density after a blur), how alike two tone distributions are (histogram distance), and how
-//! even a set of values is (coefficient of variation, e.g. of Voronoi cell areas or
-//! nearest-neighbour distances of stipple dots).
+//! (block correlation; tone gain, ink proportional to the density after a blur), how alike
+//! two tone distributions are (histogram distance), and how even a set of values is
+//! (coefficient of variation, e.g. of Voronoi cell areas or nearest-neighbour distances of
+//! stipple dots).
 //!
 //! References: R. Ulichney, "Digital Halftoning", MIT Press, 1987 (local average ink must
 //! equal the gray level); A. Secord, "Weighted Voronoi Stippling", NPAR 2002 (density-
@@ -124,13 +125,14 @@ pub fn tone_gain(
     let (bi, bd) = (gaussian_blur(ink, sigma)?, gaussian_blur(density, sigma)?);
     let n = bi.len().max(1) as f64;
     let (mi, md) = (bi.sum() / n, bd.sum() / n);
-    if !(mi > 0.0) {
+    // Both means are finite (the inputs are), so `<= 0` covers every case without ink.
+    if mi <= 0.0 {
         return Err(MetricError::Undefined {
             metric: "tone_gain",
             reason: "there is no ink",
         });
     }
-    if !(md > 0.0) {
+    if md <= 0.0 {
         return Err(MetricError::Undefined {
             metric: "tone_gain",
             reason: "the density is 0 everywhere",
