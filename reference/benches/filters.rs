@@ -1,12 +1,16 @@
 //! `imfilter` speed on a 512×512 image, 'symmetric' boundary, with 5×5 and 15×15 random
 //! (direct path) and Gaussian (separable path) kernels, against the unoptimised textbook loop
-//! (`baseline/*`) run in the same process.
+//! (`baseline/*`) run in the same process; and the crossover of the direct sum and the
+//! discrete Fourier transform for kernels that are not rank 1 (`crossover_<size>/direct|fourier/<k>`),
+//! which sets `filters::fft`'s rule.
 //!
 //! `cargo bench -p npar-ref --bench filters -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
 use ndarray::{Array2, ArrayView2};
-use npar_ref::filters::{fspecial, imfilter, pad, Boundary, ImfilterOptions, Kernel};
+use npar_ref::filters::{
+    correlate_valid_by, fspecial, imfilter, pad, Boundary, ImfilterOptions, Kernel, Method,
+};
 use std::hint::black_box;
 
 const SIZE: usize = 512;
@@ -70,5 +74,23 @@ fn bench(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench);
+/// Direct sum against the transform for random (full-rank) kernels of growing size.
+fn crossover(c: &mut Criterion) {
+    for size in [256, 1024] {
+        let image = noise((size, size), 3);
+        let mut group = c.benchmark_group(format!("crossover_{size}"));
+        group.sample_size(10);
+        for k in [5, 7, 9, 11, 15, 21] {
+            let h = noise((k, k), 4) - 0.5;
+            for (name, method) in [("direct", Method::Direct), ("fourier", Method::Fourier)] {
+                group.bench_with_input(BenchmarkId::new(name, k), &h, |b, h| {
+                    b.iter(|| correlate_valid_by(black_box(image.view()), h.view(), method))
+                });
+            }
+        }
+        group.finish();
+    }
+}
+
+criterion_group!(benches, bench, crossover);
 criterion_main!(benches);

@@ -8,12 +8,15 @@
 //! Both functions pad the image and then correlate over the "valid" positions. Rank-1
 //! kernels (Gaussian, average, Sobel, Prewitt) are applied as a row pass and a column pass;
 //! other kernels by the direct sum, in the same order as the textbook loop (so bit-identical
-//! to it), both row by row in registers and over rayon's threads for large images.
+//! to it), both row by row in registers and over rayon's threads for large images; large
+//! kernels that are not rank 1 on large images by the discrete Fourier transform ([`fft`]).
 
 use std::borrow::Cow;
 
 use ndarray::{s, Array2, ArrayView2};
 use rayon::prelude::*;
+
+use super::fft;
 
 /// The part of the full 2-D convolution `conv2` returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -237,9 +240,33 @@ const PARALLEL_WORK: usize = 1 << 17;
 /// (0 when the kernel is larger).
 ///
 /// A rank-1 kernel (Gaussian, average, Sobel, ...) `h = v uᵀ` is applied as a row pass with
-/// `u` and a column pass with `v`, `O(mh + nh)` per pixel instead of `O(mh · nh)`; the result
-/// equals the direct sum up to rounding.
+/// `u` and a column pass with `v`, `O(mh + nh)` per pixel instead of `O(mh · nh)`; a large
+/// kernel that is not rank 1 on a large image goes through the discrete Fourier transform
+/// ([`fft`]). Both equal the direct sum up to rounding.
 fn correlate_valid(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Array2<f64> {
+    correlate_valid_by(p, h, Method::Auto)
+}
+
+/// How [`correlate_valid_by`] computes a correlation.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Method {
+    /// What `conv2` and `imfilter` do: rank-1 kernels by two passes, large kernels on large
+    /// images by the transform (the measured crossover), the rest by the direct sum.
+    Auto,
+    /// The direct sum (rank-1 kernels still by two passes).
+    Direct,
+    /// The discrete Fourier transform, whatever the sizes.
+    Fourier,
+}
+
+/// The correlation over the positions where `h` lies wholly inside `p` (see
+/// [`correlate_valid`]) by the given method; for the benchmarks and tests that compare the
+/// paths.
+pub fn correlate_valid_by(
+    p: ArrayView2<'_, f64>,
+    h: ArrayView2<'_, f64>,
+    method: Method,
+) -> Array2<f64> {
     let (mp, np) = p.dim();
     let (mh, nh) = h.dim();
     let (mo, no) = ((mp + 1).saturating_sub(mh), (np + 1).saturating_sub(nh));
@@ -248,7 +275,13 @@ fn correlate_valid(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Array2<f64
     }
     let ps = contiguous(&p);
     let out = match separate(h) {
+        _ if method == Method::Fourier => {
+            fft::correlate_valid(&ps, (mp, np), &contiguous(&h), (mh, nh))
+        }
         Some((v, u)) if mh > 1 && nh > 1 => correlate_separable(&ps, (mp, np), &v, &u),
+        _ if method == Method::Auto && fft::worth_it((mp, np), (mh, nh)) => {
+            fft::correlate_valid(&ps, (mp, np), &contiguous(&h), (mh, nh))
+        }
         _ => correlate_direct(&ps, (mp, np), &contiguous(&h), (mh, nh)),
     };
     Array2::from_shape_vec((mo, no), out).expect("the passes return mo × no values")
@@ -463,6 +496,30 @@ mod tests {
         assert_eq!(
             correlate_valid(strided, h.view()),
             textbook(&strided.to_owned(), &h)
+        );
+    }
+
+    #[test]
+    fn large_kernels_on_large_images_go_through_the_transform_and_match_the_textbook() {
+        // 300 × 300 with a 25 × 25 random kernel, 'symmetric': the padded 324 × 324 image is
+        // above the crossover (fft::worth_it), and the result is the textbook sum to 1e-12
+        // of its largest value.
+        let a = noise((300, 300), 9);
+        let h = noise((25, 25), 10) - 0.5;
+        let p = pad(a.view(), (12, 12), (12, 12), Boundary::Symmetric);
+        assert!(fft::worth_it(p.dim(), h.dim()));
+        let opts = ImfilterOptions {
+            boundary: Boundary::Symmetric,
+            ..Default::default()
+        };
+        let got = imfilter(a.view(), h.view(), &opts);
+        let want = textbook(&p, &h);
+        let largest = want.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let worst = (&got - &want).iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        assert!(worst <= 1e-12 * largest, "{worst:e} of {largest:e}");
+        assert!(
+            worst > 0.0,
+            "the transform path rounds differently from the direct sum"
         );
     }
 

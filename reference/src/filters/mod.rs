@@ -8,11 +8,13 @@
 //! the 0-based centre `(size(h) - 1) / 2` (integer division) here.
 
 mod convolve;
+mod fft;
 mod fspecial;
 mod gradient;
 
 pub use convolve::{
-    conv2, imfilter, pad, Boundary, FilterMode, ImfilterOptions, OutputSize, Shape,
+    conv2, correlate_valid_by, imfilter, pad, Boundary, FilterMode, ImfilterOptions, Method,
+    OutputSize, Shape,
 };
 pub use fspecial::{fspecial, FilterError, Kernel, KERNEL_NAMES};
 pub use gradient::{imgradient, imgradientxy, GradientMethod};
