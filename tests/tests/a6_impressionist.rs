@@ -1,11 +1,14 @@
-//! Assignment 6 end to end: the reference's own output scores 100 %, and each typical bug (a
-//! mutant of the canonical strokes, or the library run with the altered rule) loses the points
-//! of the check meant to catch it; bad files are errors for their checks only.
+//! Assignment 6 end to end: the reference's own output scores 100 %, every calibration variant
+//! keeps full marks and each calibration bug loses at least half of the points of the check
+//! meant to catch it on both fixture photos; bad and oversized files are errors naming the file
+//! and the limit, for their checks only.
 
 use std::path::Path;
 
+use npar_ref::calibration::impressionist::cases;
+use npar_ref::calibration::{CaseInput, Kind};
 use npar_ref::formats::png;
-use npar_ref::impressionist::{place_strokes, render, ImpressionistParams, StrokeList};
+use npar_ref::impressionist::StrokeList;
 use npar_tests::grading::{self, check};
 use npar_tests::{copy_tree, project_root};
 use serde_json::Value;
@@ -37,34 +40,6 @@ fn strokes(dir: &Path, stem: &str) -> StrokeList {
     StrokeList::read(&dir.join(stem).join("strokes.json")).unwrap()
 }
 
-/// Writes `list` and its painting (the reference renderer's) for `stem`, so that only the
-/// strokes differ from the canonical submission.
-fn write_painting(dir: &Path, stem: &str, list: &StrokeList) {
-    list.write(&dir.join(stem).join("strokes.json")).unwrap();
-    png::write_rgb(&dir.join(stem).join("painting.png"), &render(list).unwrap()).unwrap();
-}
-
-/// Grades the canonical submission after `mutate` changed the strokes of every input.
-fn mutant(mutate: impl Fn(&Path, &str, StrokeList) -> StrokeList) -> Value {
-    let sub = canonical_submission();
-    for stem in INPUTS {
-        let list = mutate(sub.path(), stem, strokes(sub.path(), stem));
-        write_painting(sub.path(), stem, &list);
-    }
-    grade_json(sub.path())
-}
-
-fn assert_loses(report: &Value, check_name: &str) {
-    for stem in INPUTS {
-        let id = format!("{stem}/{check_name}");
-        let c = check(report, &id);
-        assert!(
-            c["score"].as_f64().unwrap() < c["max_score"].as_f64().unwrap(),
-            "{id} did not lose points: {c}"
-        );
-    }
-}
-
 #[test]
 fn reference_output_scores_full_marks() {
     let out = grading::reference_submission("impressionist", &INPUTS, &[]);
@@ -74,70 +49,169 @@ fn reference_output_scores_full_marks() {
     assert_eq!(report["max_score"].as_f64(), Some(200.0));
 }
 
-#[test]
-fn mutant_strokes_along_the_gradient() {
-    // Each stroke turned by 90° about its centre: it now follows the gradient.
-    let report = mutant(|_, _, mut list| {
-        for s in &mut list.strokes {
-            let [cx, cy] = s.centre;
-            s.endpoints = s.endpoints.map(|[x, y]| [cx - (y - cy), cy + (x - cx)]);
-        }
-        list
-    });
-    assert_loses(&report, "strokes.direction");
-    assert!(check(&report, "astronaut/strokes.direction")["message"]
-        .as_str()
-        .unwrap()
-        .contains("perpendicular"));
+/// Writes every input's submission for the calibration case `id` into a fresh folder.
+fn case_submission(id: &str) -> tempfile::TempDir {
+    let case = cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap_or_else(|| panic!("no calibration case {id}"));
+    let dir = tempfile::tempdir().unwrap();
+    let parameters = toml::Table::new();
+    for stem in INPUTS {
+        let out = dir.path().join(stem);
+        std::fs::create_dir_all(&out).unwrap();
+        let photo = project_root().join(format!("fixtures/inputs/{stem}.png"));
+        let fixture = project_root().join("fixtures/a6-impressionist").join(stem);
+        (case.make)(&CaseInput {
+            photo: &photo,
+            fixture: &fixture,
+            parameters: &parameters,
+            out: &out,
+        })
+        .unwrap();
+    }
+    dir
 }
 
 #[test]
-fn mutant_raster_order() {
-    let report = mutant(|_, _, mut list| {
-        list.strokes.sort_by(|a, b| {
-            a.centre[1]
-                .total_cmp(&b.centre[1])
-                .then(a.centre[0].total_cmp(&b.centre[0]))
-        });
-        list
-    });
-    assert_loses(&report, "strokes.order");
-    assert_eq!(check(&report, "chelsea/strokes.order")["status"], "failed");
-}
-
-#[test]
-fn mutant_no_clipping() {
-    // The library with the clipping rule switched off (no magnitude is an edge).
-    let report = mutant(|_, stem, _| {
-        let rgb =
-            png::read_rgb(&project_root().join(format!("fixtures/inputs/{stem}.png"))).unwrap();
-        let params = ImpressionistParams {
-            edge_threshold: f64::INFINITY,
-            ..Default::default()
-        };
-        place_strokes(rgb.view(), &params)
-    });
-    assert_loses(&report, "strokes.clipping");
-}
-
-#[test]
-fn mutant_colour_sampled_at_y_x() {
-    // The perturbation kept, but the photo read at rgb[x, y] instead of rgb[y, x].
-    let report = mutant(|_, stem, mut list| {
-        let rgb =
-            png::read_rgb(&project_root().join(format!("fixtures/inputs/{stem}.png"))).unwrap();
-        let (h, w, _) = rgb.dim();
-        for s in &mut list.strokes {
-            let (r, c) = (s.centre[1] as usize, s.centre[0] as usize);
-            // Swapped indices, kept inside the photo when it is not square.
-            let (sr, sc) = (c.min(h - 1), r.min(w - 1));
-            for k in 0..3 {
-                s.colour[k] = (s.colour[k] - rgb[(r, c, k)] + rgb[(sr, sc, k)]).clamp(0.0, 1.0);
+fn every_bug_loses_at_least_half_of_its_checks_and_variants_keep_full_marks() {
+    for case in cases() {
+        let report = grade_json(case_submission(case.id).path());
+        for stem in INPUTS {
+            for c in grading::checks(&report) {
+                let id = c["id"].as_str().unwrap();
+                let Some(check_id) = id.strip_prefix(&format!("{stem}/")) else {
+                    continue;
+                };
+                let (score, max) = (
+                    c["score"].as_f64().unwrap(),
+                    c["max_score"].as_f64().unwrap(),
+                );
+                let tagged = case.checks.contains(&check_id);
+                match case.kind {
+                    Kind::Bug if tagged => assert!(
+                        score <= 0.5 * max,
+                        "bug {} keeps {score} of {max} on {id}: {}",
+                        case.id,
+                        c["message"]
+                    ),
+                    Kind::Variant if !tagged => assert_eq!(
+                        score, max,
+                        "variant {} loses points on {id}: {}",
+                        case.id, c["message"]
+                    ),
+                    _ => {}
+                }
             }
         }
-        list
-    });
-    assert_loses(&report, "strokes.colour");
+        if case.kind == Kind::Variant {
+            let percent = report["score"].as_f64().unwrap() / report["max_score"].as_f64().unwrap();
+            assert!(percent >= 0.9, "variant {} scores {percent}", case.id);
+        }
+    }
+}
+
+#[test]
+fn bug_messages_name_the_likely_cause() {
+    let report = grade_json(case_submission("along-gradient").path());
+    assert!(grading::message(&report, "astronaut/strokes.direction").contains("perpendicular"));
+    let report = grade_json(case_submission("raster-order").path());
+    assert_eq!(check(&report, "chelsea/strokes.order")["status"], "failed");
+    let report = grade_json(case_submission("colour-at-end").path());
+    let m = grading::message(&report, "astronaut/strokes.colour_site");
+    assert!(m.contains("sampled near the first endpoint"), "{m}");
+    let report = grade_json(case_submission("one-side-only").path());
+    let m = grading::message(&report, "chelsea/strokes.length");
+    assert!(m.contains("grow both halves from the centre"), "{m}");
+}
+
+/// Grades the canonical submission with `list` as astronaut's strokes.json (its painting kept).
+fn grade_with_astronaut_strokes(list: &StrokeList) -> Value {
+    let sub = canonical_submission();
+    list.write(&sub.path().join("astronaut/strokes.json"))
+        .unwrap();
+    grade_json(sub.path())
+}
+
+#[test]
+fn a_stroke_a_billion_pixels_long_is_measured_inside_the_canvas() {
+    // Issue 17: the clipping check used to sample every 0.5 px of the whole length (hang).
+    let mut list = strokes(
+        &project_root().join("fixtures/a6-impressionist"),
+        "astronaut",
+    );
+    list.strokes[0].endpoints = [[-1e9, 100.5], [1e9, 100.5]];
+    list.strokes[0].centre = [0.0, 100.5];
+    let report = grade_with_astronaut_strokes(&list);
+    for id in ["strokes.clipping", "strokes.coverage", "strokes.direction"] {
+        assert_ne!(
+            check(&report, &format!("astronaut/{id}"))["status"],
+            "error",
+            "{id}"
+        );
+    }
+    // One stroke of 7396 is too long: 0.014 % of the strokes break the growth rule.
+    let m = grading::message(&report, "astronaut/strokes.length");
+    assert!(m.contains("more than L_max / 2"), "{m}");
+}
+
+#[test]
+fn huge_radii_and_too_many_strokes_are_errors_naming_the_limit() {
+    let canonical = strokes(
+        &project_root().join("fixtures/a6-impressionist"),
+        "astronaut",
+    );
+    // 20,000 strokes of radius 1e6: each would be painted over the whole canvas.
+    let mut list = canonical.clone();
+    list.strokes = (0..20_000)
+        .map(|i| {
+            let mut s = canonical.strokes[i % canonical.strokes.len()].clone();
+            s.radius = 1e6;
+            s
+        })
+        .collect();
+    let report = grade_with_astronaut_strokes(&list);
+    for id in [
+        "strokes.clipping",
+        "strokes.coverage",
+        "painting.from_strokes",
+    ] {
+        let c = check(&report, &format!("astronaut/{id}"));
+        assert_eq!(c["status"], "error", "{id}");
+        let m = c["message"].as_str().unwrap();
+        assert!(
+            m.contains("strokes.json")
+                && m.contains("above the grader's limit of 4194304 (64 × the 256×256 photo"),
+            "{m}"
+        );
+    }
+    assert_eq!(
+        check(&report, "chelsea/strokes.clipping")["status"],
+        "passed"
+    );
+
+    // 70,000 ordinary strokes, a 7.6 MB file: more than one stroke per pixel.
+    list.strokes = (0..70_000)
+        .map(|i| canonical.strokes[i % canonical.strokes.len()].clone())
+        .collect();
+    let report = grade_with_astronaut_strokes(&list);
+    let m = grading::message(&report, "astronaut/strokes.schema");
+    assert!(
+        m.contains("70000 strokes, above the grader's limit of 65536"),
+        "{m}"
+    );
+    assert_eq!(check(&report, "astronaut/strokes.order")["status"], "error");
+
+    // 1,000,000 ordinary strokes (about 110 MB): refused by size before it is parsed.
+    list.strokes = (0..1_000_000)
+        .map(|i| canonical.strokes[i % canonical.strokes.len()].clone())
+        .collect();
+    let report = grade_with_astronaut_strokes(&list);
+    let m = grading::message(&report, "astronaut/strokes.colour");
+    assert!(
+        m.contains("above the limit of 16777216 bytes; the grader reads at most 64 bytes of JSON per pixel"),
+        "{m}"
+    );
 }
 
 #[test]
@@ -155,7 +229,9 @@ fn bad_files_are_errors_and_every_other_check_runs() {
             "strokes.schema",
             "strokes.direction",
             "strokes.colour",
+            "strokes.colour_site",
             "strokes.clipping",
+            "strokes.length",
             "strokes.order",
             "strokes.coverage",
             "painting.from_strokes",

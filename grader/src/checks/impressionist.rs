@@ -6,11 +6,17 @@
 //! References: Peter Litwinowicz, "Processing Images and Video for an Impressionist Effect",
 //! SIGGRAPH 97, Sec. 3.1–3.5; JSON Schema 2020-12 (`strokes.schema.json` beside this file).
 
+use std::cell::RefCell;
+use std::rc::{Rc, Weak};
 use std::sync::OnceLock;
 
-use ndarray::ArrayView2;
+use ndarray::{Array3, ArrayView2};
 use npar_ref::formats::png::rgb_to_gray;
-use npar_ref::impressionist::{coverage, edge_field, render, Stroke, StrokeList};
+use npar_ref::impressionist::{
+    clipped_length, coverage, edge_field, render, EdgeField, Stroke, StrokeList,
+};
+use serde::de::IgnoredAny;
+use serde::Deserialize;
 
 use super::{describe_range, fmt_num, image, images, Files, Measurement};
 use crate::metrics;
@@ -19,6 +25,17 @@ use crate::submission::Loaded;
 
 /// The JSON Schema of `strokes.json` (handed out with Assignment 6).
 pub const STROKES_SCHEMA: &str = include_str!("strokes.schema.json");
+
+/// Most strokes a file may hold: one per pixel of the photo (the reference's grid at spacing
+/// 3 has one per 9 pixels).
+pub fn max_strokes(height: usize, width: usize) -> usize {
+    height * width
+}
+
+/// Most pixels the strokes' bounding boxes may cover in total, inside the canvas, as a
+/// multiple of the photo's pixels (the reference's strokes cover about 8 ×): what bounds the
+/// cost of rendering and sampling a file by the photo.
+pub const MAX_PAINTED_AREA: usize = 64;
 
 super::metric_family! {
     /// Assignment 6: structural checks of the strokes (Litwinowicz 1997).
@@ -32,9 +49,18 @@ super::metric_family! {
         /// Mean |stroke colour − photo at the centre pixel| over strokes and channels, in
         /// levels of 255 (lower is better).
         StrokeColour = "stroke_colour", lower;
-        /// Percentage of the strokes reaching a strong edge that run across it instead of
-        /// stopping at it (lower is better).
+        /// How much of the colour's departure from the centre pixel follows the photo's change
+        /// towards one end rather than the other: |β₁ − β₂|, β the least-squares slopes of
+        /// (colour − I(centre)) on both (I(end) − I(centre)) at once; 0 when sampled at the
+        /// centre (or symmetrically about it), about 1 when sampled at an end (lower is better).
+        StrokeColourSite = "stroke_colour_site", lower;
+        /// Percentage of the strokes reaching an edge with a half that runs past it: longer than
+        /// the clipping rule's distance from the centre to the edge (lower is better).
         StrokeClipping = "stroke_clipping", lower;
+        /// Percentage of strokes whose halves break the growth rule: the centre off the segment,
+        /// a half shorter than both max(the other half, L_min / 2) and its clipping distance, or
+        /// longer than L_max / 2 (lower is better).
+        StrokeLength = "stroke_length", lower;
         /// Mean distance between strokes painted one after the other, over the mean distance
         /// between random pairs of the same centres: about 1 when shuffled, near 0 in raster
         /// order (higher is better).
@@ -62,27 +88,36 @@ pub fn measure(
                 return Err("this check reads a JSON file".into());
             };
             let (h, w) = input_size(files)?;
-            schema(value, h, w, &range)
+            schema(value, &spec.file, h, w, &range)
         }
         Metric::StrokeDirection => {
             let list = stroke_list(files, &spec.file)?;
             let gray = files.input()?;
             direction(&list, image(&gray)?, spec, &range)
         }
-        Metric::StrokeColour => {
+        Metric::StrokeColour | Metric::StrokeColourSite => {
             let list = stroke_list(files, &spec.file)?;
             let rgb = files.input_rgb()?;
             let Loaded::Rgb(rgb) = &*rgb else {
                 return Err("fixture problem, tell your instructor: the photo is not RGB".into());
             };
-            colour(&list, rgb, &range)
+            if metric == Metric::StrokeColour {
+                colour(&list, rgb, spec, &range)
+            } else {
+                colour_site(&list, rgb, spec, &range)
+            }
         }
         Metric::StrokeClipping => {
             let list = stroke_list(files, &spec.file)?;
             let gray = files.input()?;
             clipping(&list, image(&gray)?, spec, &range)
         }
-        Metric::PaintOrder => paint_order(&stroke_list(files, &spec.file)?, &range),
+        Metric::StrokeLength => {
+            let list = stroke_list(files, &spec.file)?;
+            let gray = files.input()?;
+            length(&list, image(&gray)?, spec, &range)
+        }
+        Metric::PaintOrder => paint_order(&*stroke_list(files, &spec.file)?, &range),
         Metric::CanvasCoverage => {
             let list = stroke_list(files, &spec.file)?;
             let cov = coverage(&list)?;
@@ -129,15 +164,34 @@ fn validator() -> Result<&'static jsonschema::Validator, String> {
         .map_err(|e| format!("internal error: the strokes schema does not compile: {e}"))
 }
 
+/// An error naming `name` when the file holds more strokes than [`max_strokes`].
+fn check_count(value: &serde_json::Value, name: &str, h: usize, w: usize) -> Result<(), String> {
+    let count = value
+        .get("strokes")
+        .and_then(|s| s.as_array())
+        .map_or(0, Vec::len);
+    let limit = max_strokes(h, w);
+    if count > limit {
+        return Err(format!(
+            "{name}: {count} strokes, above the grader's limit of {limit} (one per pixel of the {w}×{h} photo; the paper's grid at spacing 3 has about {})",
+            limit / 9
+        ));
+    }
+    Ok(())
+}
+
 fn schema(
     value: &serde_json::Value,
+    name: &str,
     h: usize,
     w: usize,
     range: &str,
 ) -> Result<Measurement, String> {
+    check_count(value, name, h, w)?;
     let validator = validator()?;
     let mut problems: Vec<String> = validator
         .iter_errors(value)
+        .take(1000)
         .map(|e| {
             let at = e.instance_path.to_string();
             format!("at '{}': {e}", if at.is_empty() { "/" } else { &at })
@@ -155,7 +209,10 @@ fn schema(
         }
     }
     let count = problems.len();
-    let mut summary = format!("{count} schema problems in strokes.json ({range})");
+    let mut summary = format!(
+        "{count}{} schema problems in {name} ({range})",
+        if count > 1000 { "+" } else { "" }
+    );
     if count == 0 {
         summary.push_str(": valid against strokes.schema.json.");
     } else {
@@ -165,22 +222,70 @@ fn schema(
     Ok(Measurement::new(count as f64, summary))
 }
 
-/// The submitted strokes, validated, with the photo's size.
-fn stroke_list(files: &mut dyn Files, name: &str) -> Result<StrokeList, String> {
+/// `strokes.json` as the schema describes it (the header's values are checked by the loader).
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct StrokesFile {
+    #[serde(rename = "format")]
+    _format: Option<IgnoredAny>,
+    #[serde(rename = "version")]
+    _version: Option<IgnoredAny>,
+    width: usize,
+    height: usize,
+    strokes: Vec<Stroke>,
+}
+
+/// The stroke lists parsed on this thread, by the loaded file they came from: each file is
+/// parsed once however many checks read it. A `Weak` keeps the file's allocation from being
+/// reused while its entry exists, so a pointer match is the same file.
+type Parsed = (Weak<Loaded>, Result<Rc<StrokeList>, String>);
+
+thread_local! {
+    static PARSED: RefCell<Vec<Parsed>> = const { RefCell::new(Vec::new()) };
+}
+
+/// The submitted strokes, validated against the photo and the grader's limits, parsed once per
+/// file.
+fn stroke_list(files: &mut dyn Files, name: &str) -> Result<Rc<StrokeList>, String> {
     let loaded = files.submitted(name)?;
-    let Loaded::Json(value) = &*loaded else {
+    let (h, w) = input_size(files)?;
+    let cached = PARSED.with(|p| {
+        let mut p = p.borrow_mut();
+        p.retain(|(weak, _)| weak.strong_count() > 0);
+        p.iter()
+            .find(|(weak, _)| std::ptr::eq(weak.as_ptr(), Rc::as_ptr(&loaded)))
+            .map(|(_, list)| list.clone())
+    });
+    let parsed = match cached {
+        Some(parsed) => parsed,
+        None => {
+            let parsed = parse(&loaded, name, h, w).map(Rc::new);
+            PARSED.with(|p| {
+                p.borrow_mut()
+                    .push((Rc::downgrade(&loaded), parsed.clone()))
+            });
+            parsed
+        }
+    };
+    parsed
+}
+
+fn parse(loaded: &Loaded, name: &str, h: usize, w: usize) -> Result<StrokeList, String> {
+    let Loaded::Json(value) = loaded else {
         return Err(format!("{name}: expected a JSON file"));
     };
-    let mut fields = value
-        .as_object()
-        .cloned()
-        .ok_or_else(|| format!("{name}: the top level must be an object"))?;
-    fields.remove("format");
-    fields.remove("version");
-    let list: StrokeList = serde_json::from_value(serde_json::Value::Object(fields))
+    if !value.is_object() {
+        return Err(format!("{name}: the top level must be an object"));
+    }
+    check_count(value, name, h, w)?;
+    let file = StrokesFile::deserialize(value)
         .map_err(|e| format!("{name}: not a stroke list ({e}); see strokes.schema.json"))?;
+    let list = StrokeList {
+        width: file.width,
+        height: file.height,
+        strokes: file.strokes,
+    };
     list.validate().map_err(|e| format!("{name}: {e}"))?;
-    let (h, w) = input_size(files)?;
     if (list.width, list.height) != (w, h) {
         return Err(format!(
             "{name}: width × height is {}×{}, but the photo is {w}×{h}",
@@ -190,13 +295,44 @@ fn stroke_list(files: &mut dyn Files, name: &str) -> Result<StrokeList, String> 
     if list.strokes.is_empty() {
         return Err(format!("{name}: there are no strokes"));
     }
+    let area: f64 = list.strokes.iter().map(|s| box_area(s, h, w)).sum();
+    let limit = (MAX_PAINTED_AREA * h * w) as f64;
+    if area > limit {
+        return Err(format!(
+            "{name}: the strokes' bounding boxes cover {} pixels of the canvas in total, above the grader's limit of {} ({MAX_PAINTED_AREA} × the {w}×{h} photo; the paper's strokes, radius ≤ 2 px and length ≤ 10 px on a 3-px grid, cover about 8 ×): radii or lengths far beyond the paper's",
+            fmt_num(area),
+            fmt_num(limit)
+        ));
+    }
     Ok(list)
+}
+
+/// Pixels of the canvas inside the stroke's bounding box (its segment grown by the radius).
+fn box_area(s: &Stroke, h: usize, w: usize) -> f64 {
+    let [[ax, ay], [bx, by]] = s.endpoints;
+    let side = |lo: f64, hi: f64, n: usize| {
+        ((hi + s.radius + 1.0).min(n as f64) - (lo - s.radius - 1.0).max(0.0)).max(0.0)
+    };
+    side(ax.min(bx), ax.max(bx), w) * side(ay.min(by), ay.max(by), h)
 }
 
 /// The pixel (row, column) holding the point (x, y), clamped into the image.
 fn pixel(x: f64, y: f64, h: usize, w: usize) -> (usize, usize) {
     let clamp = |v: f64, n: usize| (v.max(0.0) as usize).min(n - 1);
     (clamp(y, h), clamp(x, w))
+}
+
+/// `m` at the point `(x, y)` (px), bilinear between pixel centres, borders replicated.
+fn bilinear(m: ArrayView2<'_, f64>, x: f64, y: f64) -> f64 {
+    let (h, w) = m.dim();
+    let fx = (x - 0.5).clamp(0.0, (w - 1) as f64);
+    let fy = (y - 0.5).clamp(0.0, (h - 1) as f64);
+    let (c0, r0) = (fx as usize, fy as usize);
+    let (c1, r1) = ((c0 + 1).min(w - 1), (r0 + 1).min(h - 1));
+    let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
+    let top = m[(r0, c0)] * (1.0 - tx) + m[(r0, c1)] * tx;
+    let bottom = m[(r1, c0)] * (1.0 - tx) + m[(r1, c1)] * tx;
+    top * (1.0 - ty) + bottom * ty
 }
 
 /// Stroke direction in degrees, counter-clockwise with y up, from the second endpoint to the
@@ -212,6 +348,12 @@ fn orientation_difference(a: f64, b: f64) -> f64 {
     d.min(180.0 - d)
 }
 
+/// Fraction of the photo's pixels whose edge magnitude is at least `at`.
+fn fraction_at_least(field: &EdgeField, at: f64) -> f64 {
+    let n = field.magnitude.iter().filter(|&&m| m >= at).count();
+    n as f64 / field.magnitude.len().max(1) as f64
+}
+
 fn direction(
     list: &StrokeList,
     gray: ArrayView2<'_, f64>,
@@ -220,6 +362,15 @@ fn direction(
 ) -> Result<Measurement, String> {
     let field = edge_field(gray, spec.sigma);
     let min_magnitude = spec.option_f64("min_magnitude", 0.1)?;
+    let textured = fraction_at_least(&field, min_magnitude);
+    if textured < 0.005 {
+        return Err(format!(
+            "only {:.2} % of this photo's pixels have a gradient magnitude ≥ {} (photo smoothed with σ = {} px), too few to tell the strokes' direction",
+            100.0 * textured,
+            fmt_num(min_magnitude),
+            fmt_num(spec.sigma)
+        ));
+    }
     let (h, w) = gray.dim();
     let (mut sum, mut n, mut along) = (0.0, 0usize, 0usize);
     for s in &list.strokes {
@@ -238,7 +389,7 @@ fn direction(
         }
     }
     if n == 0 {
-        return Err("strokes.json: no stroke of 1 px or more lies where the photo has a gradient: cannot measure directions".into());
+        return Err(format!("strokes.json: no stroke of 1 px or more lies where the photo has a gradient (magnitude ≥ {}, {:.1} % of its pixels): cannot measure directions", fmt_num(min_magnitude), 100.0 * textured));
     }
     let mean = sum / n as f64;
     let mut summary = format!(
@@ -255,32 +406,57 @@ fn direction(
     Ok(Measurement::new(mean, summary))
 }
 
+/// The photo's colour at the pixel holding `p`.
+fn photo_at(rgb: &Array3<f64>, p: [f64; 2]) -> [f64; 3] {
+    let (h, w, _) = rgb.dim();
+    let (r, c) = pixel(p[0], p[1], h, w);
+    std::array::from_fn(|k| rgb[(r, c, k)])
+}
+
+/// Mean |I − mean(I)| over pixels and channels, in levels of 255: how much the photo's colours
+/// vary.
+fn colour_spread(rgb: &Array3<f64>) -> f64 {
+    let n = (rgb.len() / 3).max(1) as f64;
+    let mean: [f64; 3] = std::array::from_fn(|k| rgb.index_axis(ndarray::Axis(2), k).sum() / n);
+    rgb.indexed_iter()
+        .map(|((_, _, k), v)| (v - mean[k]).abs())
+        .sum::<f64>()
+        * 255.0
+        / (3.0 * n)
+}
+
 fn colour(
     list: &StrokeList,
-    rgb: &ndarray::Array3<f64>,
+    rgb: &Array3<f64>,
+    spec: &CheckSpec,
     range: &str,
 ) -> Result<Measurement, String> {
-    let (h, w, _) = rgb.dim();
+    let min_spread = spec.option_f64("min_spread", 8.0)?;
     let mut sum = 0.0;
     let mut worst = (0.0, 0usize);
     for (i, s) in list.strokes.iter().enumerate() {
-        let (r, c) = pixel(s.centre[0], s.centre[1], h, w);
-        let d: f64 = (0..3)
-            .map(|k| (s.colour[k] - rgb[(r, c, k)]).abs())
-            .sum::<f64>()
-            * 255.0
-            / 3.0;
+        let at = photo_at(rgb, s.centre);
+        let d: f64 = (0..3).map(|k| (s.colour[k] - at[k]).abs()).sum::<f64>() * 255.0 / 3.0;
         sum += d;
         if d > worst.0 {
             worst = (d, i);
         }
     }
     let mean = sum / list.strokes.len() as f64;
+    let spread = colour_spread(rgb);
+    if spread < min_spread {
+        return Err(format!(
+            "the photo's colours vary by {} levels of 255 on average, under {}: too little beside the paper's perturbations (±15 levels, intensity ×[0.85, 1.15]) to tell where a colour was sampled (the strokes differ from their centre pixel by {} levels)",
+            fmt_num(spread),
+            fmt_num(min_spread),
+            fmt_num(mean)
+        ));
+    }
     let s = &list.strokes[worst.1];
     Ok(Measurement::new(
         mean,
         format!(
-            "mean |stroke colour − photo at the stroke's centre pixel| = {} levels of 255 ({range}); the paper's perturbations (±15 levels, intensity ×[0.85, 1.15]) give about 10. Largest: strokes[{}] at ({}, {}) differs by {} levels. A large value: sample the photo at row y, column x (rgb[y, x], not rgb[x, y]) of the centre.",
+            "mean |stroke colour − photo at the stroke's centre pixel| = {} levels of 255 ({range}; the thresholds follow the reference's own strokes on this photo, whose perturbations, ±15 levels and intensity ×[0.85, 1.15], give about 10). Largest: strokes[{}] at ({}, {}) differs by {} levels. A large value: sample the photo at row y, column x (rgb[y, x], not rgb[x, y]) of the centre.",
             fmt_num(mean),
             worst.1,
             fmt_num(s.centre[0]),
@@ -290,6 +466,70 @@ fn colour(
     ))
 }
 
+fn colour_site(
+    list: &StrokeList,
+    rgb: &Array3<f64>,
+    spec: &CheckSpec,
+    range: &str,
+) -> Result<Measurement, String> {
+    let max_error = spec.option_f64("max_standard_error", 0.1)?;
+    // Least squares of r = colour − I(centre) on both Δ_e = I(end e) − I(centre) at once (the
+    // two share −I(centre), so each alone would pick up half of the other's slope):
+    // the sums Σ Δ_e Δ_f, Σ r Δ_e and Σ r².
+    let (mut s11, mut s22, mut s12) = (0.0f64, 0.0f64, 0.0f64);
+    let (mut r1, mut r2, mut rr, mut n) = (0.0f64, 0.0f64, 0.0f64, 0usize);
+    for s in &list.strokes {
+        if stroke_angle(s).is_none() {
+            continue;
+        }
+        let centre = photo_at(rgb, s.centre);
+        let ends = s.endpoints.map(|p| photo_at(rgb, p));
+        for k in 0..3 {
+            let r = s.colour[k] - centre[k];
+            let (d1, d2) = (ends[0][k] - centre[k], ends[1][k] - centre[k]);
+            s11 += d1 * d1;
+            s22 += d2 * d2;
+            s12 += d1 * d2;
+            r1 += r * d1;
+            r2 += r * d2;
+            rr += r * r;
+        }
+        n += 1;
+    }
+    let det = s11 * s22 - s12 * s12;
+    let samples = 3 * n;
+    // Standard error of β₁ − β₂: σ² (A₁₁ + A₂₂ − 2 A₁₂) with A = (ΔᵀΔ)⁻¹.
+    let (beta, error) = if det > 1e-12 * (s11 * s22).max(f64::MIN_POSITIVE) && samples > 2 {
+        let beta = [(s22 * r1 - s12 * r2) / det, (s11 * r2 - s12 * r1) / det];
+        let residual = (rr - beta[0] * r1 - beta[1] * r2).max(0.0) / (samples - 2) as f64;
+        (beta, (residual * (s11 + s22 + 2.0 * s12) / det).sqrt())
+    } else {
+        ([0.0; 2], f64::INFINITY)
+    };
+    if error.is_nan() || error > max_error {
+        return Err(format!(
+            "the photo changes too little between the {n} strokes' centres and ends to tell where their colours were sampled (standard error of the measure {}, above {})",
+            fmt_num(error),
+            fmt_num(max_error)
+        ));
+    }
+    let value = (beta[0] - beta[1]).abs();
+    let mut summary = format!(
+        "(colour − photo at the centre) follows the photo's change towards the first end with slope {} and towards the second with slope {} (fitted together): they differ by {} ± {} ({range}; 0 when colours are sampled at the centre, or symmetrically about it, about 1 at an end)",
+        fmt_num(beta[0]),
+        fmt_num(beta[1]),
+        fmt_num(value),
+        fmt_num(error)
+    );
+    if value >= 0.5 {
+        let end = if beta[0] > beta[1] { "first" } else { "second" };
+        summary.push_str(&format!(". Your colours look sampled near the {end} endpoint: take the colour of the pixel holding the centre, where the stroke grows from."));
+    } else {
+        summary.push('.');
+    }
+    Ok(Measurement::new(value, summary))
+}
+
 fn clipping(
     list: &StrokeList,
     gray: ArrayView2<'_, f64>,
@@ -297,62 +537,282 @@ fn clipping(
     range: &str,
 ) -> Result<Measurement, String> {
     let field = edge_field(gray, spec.sigma);
-    let strong = spec.option_f64("strong", 1.0)?;
-    let margin = spec.option_f64("margin", 1.5)?;
-    let (h, w) = gray.dim();
-    let m = |x: f64, y: f64| {
-        let (r, c) = pixel(x, y, h, w);
-        field.magnitude[(r, c)]
-    };
-    let (mut crossing, mut touching, mut worst) = (0usize, 0usize, None::<(f64, usize)>);
+    let length_max = spec.option_f64("length_max", 10.0)?;
+    let threshold = spec.option_f64("edge_threshold", 0.5)?;
+    let tolerance = spec.option_f64("tolerance", 1.0)?;
+    let min_touching = spec.option_f64("min_touching", 20.0)?;
+    let mag = field.magnitude.view();
+    let cap = 0.5 * length_max;
+    let (mut crossing, mut touching, mut worst) = (0usize, 0usize, None::<(f64, f64, usize)>);
     for (i, s) in list.strokes.iter().enumerate() {
-        let [[x1, y1], [x2, y2]] = s.endpoints;
-        let len = (x1 - x2).hypot(y1 - y2);
-        let ends = m(x1, y1).max(m(x2, y2));
-        let steps = (2.0 * len).ceil() as usize;
-        let interior = (0..=steps)
-            .map(|k| k as f64 * len / steps.max(1) as f64)
-            .filter(|t| *t > margin && *t < len - margin)
-            .map(|t| m(x2 + t / len * (x1 - x2), y2 + t / len * (y1 - y2)))
-            .fold(0.0f64, f64::max);
-        if ends.max(interior) < strong {
+        let c = (s.centre[0], s.centre[1]);
+        let [p1, p2] = s.endpoints;
+        let (dx, dy) = (p1[0] - p2[0], p1[1] - p2[1]);
+        let len = dx.hypot(dy);
+        if len < 0.5 {
+            continue;
+        }
+        let d = (dx / len, dy / len);
+        let along = (c.0 - p2[0]) * d.0 + (c.1 - p2[1]) * d.1;
+        let halves = [len - along, along];
+        let mut reached = false;
+        let mut past = None::<(f64, f64)>;
+        for (k, half) in halves.into_iter().enumerate() {
+            let dir = if k == 0 { d } else { (-d.0, -d.1) };
+            // Where the rule stops this half at an edge, by the more lenient reading of the
+            // magnitude; `None` when neither reading meets an edge within L_max / 2.
+            let stop = match (
+                edge_stop(mag, c, dir, cap, threshold, Reading::Nearest),
+                edge_stop(mag, c, dir, cap, threshold, Reading::Bilinear),
+            ) {
+                (Some(a), Some(b)) => Some(a.max(b)),
+                _ => None,
+            };
+            if let Some(stop) = stop {
+                reached = true;
+                if half > stop + tolerance && past.is_none_or(|(h, e)| half - stop > h - e) {
+                    past = Some((half, stop));
+                }
+            }
+        }
+        if !reached {
             continue;
         }
         touching += 1;
-        if interior >= strong && interior > 1.25 * ends {
+        if let Some((half, stop)) = past {
             crossing += 1;
-            if worst.is_none_or(|(v, _)| interior > v) {
-                worst = Some((interior, i));
+            if worst.is_none_or(|(h, e, _)| half - stop > h - e) {
+                worst = Some((half, stop, i));
             }
         }
     }
-    if touching == 0 {
+    if (touching as f64) < min_touching {
         return Err(format!(
-            "strokes.json: no stroke reaches an edge of magnitude ≥ {}: cannot check the clipping",
-            fmt_num(strong)
+            "only {touching} of the strokes reach an edge within L_max / 2 = {} px of their centre (where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {}), fewer than {}: too few to tell whether strokes stop at edges",
+            fmt_num(cap),
+            fmt_num(spec.sigma),
+            fmt_num(threshold),
+            fmt_num(min_touching)
         ));
     }
     let value = 100.0 * crossing as f64 / touching as f64;
     let mut summary = format!(
-        "{} % of your strokes that reach a strong edge ({crossing} of {touching}) run across it (Sobel magnitude ≥ {} of the photo smoothed with σ = {} px, more than {} px inside the stroke and 25 % above both ends; {range})",
+        "{} % of your strokes that reach an edge ({crossing} of {touching}) run more than {} px past it: a half is longer than the distance from the centre to where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {} (the longer of two readings: the pixel holding each point, or bilinear; {range})",
         fmt_num(value),
-        fmt_num(strong),
+        fmt_num(tolerance),
         fmt_num(spec.sigma),
-        fmt_num(margin)
+        fmt_num(threshold)
     );
     match worst {
-        Some((v, i)) => {
+        Some((half, stop, i)) => {
             let s = &list.strokes[i];
             summary.push_str(&format!(
-                "; the strongest edge crossed ({}) is by strokes[{i}] centred at ({}, {}). Grow each half of the stroke from its centre and stop where the edge magnitude starts to fall.",
-                fmt_num(v),
+                "; the farthest: a half of strokes[{i}] centred at ({}, {}) is {} px long where the edge stops it at {} px. Grow each half from the centre one pixel at a time and stop where the edge magnitude starts to fall.",
                 fmt_num(s.centre[0]),
-                fmt_num(s.centre[1])
+                fmt_num(s.centre[1]),
+                fmt_num(half),
+                fmt_num(stop)
             ));
         }
         None => summary.push('.'),
     }
     Ok(Measurement::new(value, summary))
+}
+
+/// How the edge magnitude is read at a point of a growing stroke.
+#[derive(Clone, Copy)]
+enum Reading {
+    /// The pixel holding the point (the reference's [`clipped_length`]).
+    Nearest,
+    /// Bilinear between the four pixel centres around the point ([`bilinear`]).
+    Bilinear,
+}
+
+/// The clipping rule of [`clipped_length`] along `dir` from `centre`, read as `reading`: the
+/// distance (px) at which an edge stops the half, or `None` when it reaches `half_length` or
+/// leaves the canvas first (no edge stops it).
+fn edge_stop(
+    m: ArrayView2<'_, f64>,
+    centre: (f64, f64),
+    dir: (f64, f64),
+    half_length: f64,
+    threshold: f64,
+    reading: Reading,
+) -> Option<f64> {
+    let (h, w) = m.dim();
+    let read = |x: f64, y: f64| {
+        (x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64).then(|| match reading {
+            Reading::Nearest => m[pixel(x, y, h, w)],
+            Reading::Bilinear => bilinear(m, x, y),
+        })
+    };
+    let mut here = read(centre.0, centre.1)?;
+    let mut k = 0.0;
+    loop {
+        let next = k + 1.0;
+        if next > half_length {
+            return None;
+        }
+        let v = read(centre.0 + next * dir.0, centre.1 + next * dir.1)?;
+        if here >= threshold && v < here {
+            return Some(k);
+        }
+        here = v;
+        k = next;
+    }
+}
+
+/// Why one stroke's halves break the growth rule, if they do.
+enum LengthProblem {
+    /// The centre is this far (px) from the segment.
+    OffCentre(f64),
+    /// A half (0 = towards the first endpoint) is this long, shorter than the rule's least.
+    Short(usize, f64, f64),
+    /// A half is this long, longer than L_max / 2.
+    Long(usize, f64),
+}
+
+fn length(
+    list: &StrokeList,
+    gray: ArrayView2<'_, f64>,
+    spec: &CheckSpec,
+    range: &str,
+) -> Result<Measurement, String> {
+    let field = edge_field(gray, spec.sigma);
+    let length_min = spec.option_f64("length_min", 4.0)?;
+    let length_max = spec.option_f64("length_max", 10.0)?;
+    let threshold = spec.option_f64("edge_threshold", 0.5)?;
+    let tolerance = spec.option_f64("tolerance", 1.0)?;
+    let (h, w) = gray.dim();
+    let mag = field.magnitude.view();
+    let cap = 0.5 * length_max + tolerance;
+    // The clipping distance along `d`: the smaller of the rule's two readings of the magnitude
+    // (the pixel holding each point, or bilinear), at most `cap`; a half may stop at either.
+    let clip = |c: (f64, f64), d: (f64, f64)| {
+        let nearest = clipped_length(mag, c, d, cap, threshold);
+        nearest.min(clipped_length_bilinear(mag, c, d, cap, threshold))
+    };
+    let mut bad = 0usize;
+    let mut first: Option<(usize, LengthProblem)> = None;
+    for (i, s) in list.strokes.iter().enumerate() {
+        let c = (s.centre[0], s.centre[1]);
+        let [p1, p2] = s.endpoints;
+        let (dx, dy) = (p1[0] - p2[0], p1[1] - p2[1]);
+        let len = dx.hypot(dy);
+        let problem = if len < 0.5 {
+            // A dot: both halves must be clipped at once along the photo's stroke direction.
+            let (r, col) = pixel(c.0, c.1, h, w);
+            let t = field.stroke_angle_deg(r, col).to_radians();
+            let d = (t.cos(), -t.sin());
+            let off = (p1[0] - c.0).hypot(p1[1] - c.1);
+            let least = clip(c, d).min(clip(c, (-d.0, -d.1))).min(0.5 * length_min);
+            if off > tolerance {
+                Some(LengthProblem::OffCentre(off))
+            } else if least > tolerance {
+                Some(LengthProblem::Short(0, 0.0, least))
+            } else {
+                None
+            }
+        } else {
+            let d = (dx / len, dy / len);
+            let along = (c.0 - p2[0]) * d.0 + (c.1 - p2[1]) * d.1;
+            let off = ((c.0 - p2[0]) * d.1 - (c.1 - p2[1]) * d.0).abs();
+            let halves = [len - along, along];
+            if off > tolerance || along < -tolerance || along > len + tolerance {
+                Some(LengthProblem::OffCentre(off.max(-along).max(along - len)))
+            } else if let Some(k) = (0..2).find(|&k| halves[k] > 0.5 * length_max + tolerance) {
+                Some(LengthProblem::Long(k, halves[k]))
+            } else {
+                (0..2).find_map(|k| {
+                    let dir = if k == 0 { d } else { (-d.0, -d.1) };
+                    let other = halves[1 - k].clamp(0.5 * length_min, 0.5 * length_max);
+                    let least = other.min(clip(c, dir));
+                    (halves[k] < least - tolerance)
+                        .then_some(LengthProblem::Short(k, halves[k], least))
+                })
+            }
+        };
+        if let Some(p) = problem {
+            bad += 1;
+            if first.is_none() {
+                first = Some((i, p));
+            }
+        }
+    }
+    let n = list.strokes.len();
+    let value = 100.0 * bad as f64 / n as f64;
+    let mut summary = format!(
+        "{} % of your strokes ({bad} of {n}) break the growth rule: the centre on the segment, each half min(L / 2, the distance to where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {}), L in [{}, {}] shared by both halves, ± {} px ({range})",
+        fmt_num(value),
+        fmt_num(spec.sigma),
+        fmt_num(threshold),
+        fmt_num(length_min),
+        fmt_num(length_max),
+        fmt_num(tolerance)
+    );
+    if let Some((i, p)) = first {
+        let s = &list.strokes[i];
+        let at = format!(
+            "strokes[{i}] centred at ({}, {})",
+            fmt_num(s.centre[0]),
+            fmt_num(s.centre[1])
+        );
+        let end = |k: usize| if k == 0 { "first" } else { "second" };
+        summary.push_str(&match p {
+            LengthProblem::OffCentre(d) => format!(
+                "; first: {at} is {} px off its segment: the centre is the point both halves grow from, between the endpoints.",
+                fmt_num(d)
+            ),
+            LengthProblem::Short(k, l, least) => format!(
+                "; first: the half of {at} towards its {} endpoint is {} px long where the rule gives at least {} px: grow both halves from the centre, each to L / 2 unless an edge stops it.",
+                end(k),
+                fmt_num(l),
+                fmt_num(least)
+            ),
+            LengthProblem::Long(k, l) => format!(
+                "; first: the half of {at} towards its {} endpoint is {} px long, more than L_max / 2 = {} px: each half is at most L / 2.",
+                end(k),
+                fmt_num(l),
+                fmt_num(0.5 * length_max)
+            ),
+        });
+    } else {
+        summary.push('.');
+    }
+    Ok(Measurement::new(value, summary))
+}
+
+/// [`clipped_length`]'s rule with the magnitude read bilinearly ([`bilinear`]).
+fn clipped_length_bilinear(
+    m: ArrayView2<'_, f64>,
+    centre: (f64, f64),
+    dir: (f64, f64),
+    half_length: f64,
+    threshold: f64,
+) -> f64 {
+    let (h, w) = m.dim();
+    let inside = |x: f64, y: f64| x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64;
+    if !inside(centre.0, centre.1) {
+        return 0.0;
+    }
+    let mut here = bilinear(m, centre.0, centre.1);
+    let mut k = 0.0;
+    loop {
+        let next = k + 1.0;
+        if next > half_length {
+            return half_length;
+        }
+        let (x, y) = (centre.0 + next * dir.0, centre.1 + next * dir.1);
+        if !inside(x, y) {
+            return k;
+        }
+        let v = bilinear(m, x, y);
+        if here >= threshold && v < here {
+            return k;
+        }
+        here = v;
+        k = next;
+    }
 }
 
 fn paint_order(list: &StrokeList, range: &str) -> Result<Measurement, String> {
@@ -418,7 +878,7 @@ fn rerender(
     Ok(Measurement {
         value: map.mean,
         summary: format!(
-            "SSIM {:.4} between your painting.png and the reference renderer's painting of your strokes.json ({range}); the difference image shows where they disagree. A low value: paint every stroke of strokes.json, in its order, as a round-ended segment 2·radius wide in its colour on a white canvas.",
+            "SSIM {:.4} between your painting.png and the reference renderer's painting of your strokes.json ({range}); the difference image shows where they disagree. A low value: paint every stroke of strokes.json, in its order, as a round-ended segment 2·radius wide in its colour on a white canvas, antialiased (with PIL: draw at 4× size, a line plus a disc at each end, then resize with Image.BOX).",
             map.mean
         ),
         images: Some(images(ours.view(), painting, map.map.view())),
@@ -438,6 +898,27 @@ mod tests {
     }
 
     #[test]
+    fn a_half_stops_where_the_magnitude_starts_to_fall_above_the_threshold() {
+        // One row, magnitudes rising to a ridge at column 4 (x = 4.5), then falling.
+        let m = ndarray::Array2::from_shape_vec(
+            (1, 9),
+            vec![0.1, 0.2, 0.4, 0.6, 0.9, 0.7, 0.3, 0.2, 0.1],
+        )
+        .unwrap();
+        let stop = |x: f64, dir: f64, half: f64, reading| {
+            edge_stop(m.view(), (x, 0.5), (dir, 0.0), half, 0.5, reading)
+        };
+        assert_eq!(stop(0.5, 1.0, 5.0, Reading::Nearest), Some(4.0));
+        assert_eq!(stop(0.5, 1.0, 3.0, Reading::Nearest), None);
+        // Bilinear from x = 1.0: 0.15, 0.3, 0.5, 0.75, 0.8, then 0.5 < 0.8 at x = 6.0.
+        assert_eq!(stop(1.0, 1.0, 5.0, Reading::Bilinear), Some(4.0));
+        assert_eq!(stop(1.0, 1.0, 4.0, Reading::Bilinear), None);
+        // Leaving the canvas is no edge.
+        assert_eq!(stop(7.5, 1.0, 5.0, Reading::Nearest), None);
+        assert_eq!(stop(4.5, -1.0, 5.0, Reading::Nearest), Some(0.0));
+    }
+
+    #[test]
     fn the_schema_compiles_and_refuses_a_bad_stroke() {
         let v = validator().unwrap();
         let good = serde_json::json!({"format": "npar-strokes", "version": 1, "width": 4, "height": 4,
@@ -446,9 +927,9 @@ mod tests {
         let mut bad = good.clone();
         bad["strokes"][0]["colour"] = serde_json::json!([0.1, 2.0, 0.3]);
         assert!(!v.is_valid(&bad));
-        let m = schema(&bad, 4, 4, "r").unwrap();
+        let m = schema(&bad, "strokes.json", 4, 4, "r").unwrap();
         assert_eq!(m.value, 1.0);
         assert!(m.summary.contains("/strokes/0/colour/1"), "{}", m.summary);
-        assert_eq!(schema(&good, 5, 4, "r").unwrap().value, 1.0);
+        assert_eq!(schema(&good, "strokes.json", 5, 4, "r").unwrap().value, 1.0);
     }
 }

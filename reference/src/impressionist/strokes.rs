@@ -29,7 +29,7 @@ pub struct EdgeField {
 
 impl EdgeField {
     /// The stroke orientation at pixel (r, c) before perturbation: the gradient direction
-    /// `atan2(−Gy, Gx)` plus 90°, in degrees counter-clockwise with y up (SPEC.md).
+    /// `atan2(−Gy, Gx)` plus 90°, in degrees counter-clockwise with y up (the handout's conventions).
     pub fn stroke_angle_deg(&self, r: usize, c: usize) -> f64 {
         (-self.gy[(r, c)]).atan2(self.gx[(r, c)]).to_degrees() + 90.0
     }
