@@ -171,20 +171,27 @@ fn huge_radii_and_too_many_strokes_are_errors_naming_the_limit() {
         })
         .collect();
     let report = grade_with_astronaut_strokes(&list);
+    // The first check that parses the strokes names the limit; the others point to it.
+    let m = grading::message(&report, "astronaut/strokes.direction");
+    assert!(
+        m.contains("strokes.json")
+            && m.contains("above the grader's limit of 4.19e6 (64 × the 256×256 photo"),
+        "{m}"
+    );
     for id in [
+        "strokes.direction",
         "strokes.clipping",
         "strokes.coverage",
         "painting.from_strokes",
     ] {
-        let c = check(&report, &format!("astronaut/{id}"));
-        assert_eq!(c["status"], "error", "{id}");
-        let m = c["message"].as_str().unwrap();
-        assert!(
-            m.contains("strokes.json")
-                && m.contains("above the grader's limit of 4194304 (64 × the 256×256 photo"),
-            "{m}"
+        assert_eq!(
+            check(&report, &format!("astronaut/{id}"))["status"],
+            "error",
+            "{id}"
         );
     }
+    assert!(grading::message(&report, "astronaut/strokes.clipping")
+        .contains("astronaut/strokes.direction"));
     assert_eq!(
         check(&report, "chelsea/strokes.clipping")["status"],
         "passed"
@@ -207,11 +214,14 @@ fn huge_radii_and_too_many_strokes_are_errors_naming_the_limit() {
         .map(|i| canonical.strokes[i % canonical.strokes.len()].clone())
         .collect();
     let report = grade_with_astronaut_strokes(&list);
-    let m = grading::message(&report, "astronaut/strokes.colour");
+    let m = grading::message(&report, "astronaut/strokes.schema");
     assert!(
         m.contains("above the limit of 16777216 bytes; the grader reads at most 64 bytes of JSON per pixel"),
         "{m}"
     );
+    // The other checks reading it point to that message.
+    let m = grading::message(&report, "astronaut/strokes.colour");
+    assert!(m.contains("astronaut/strokes.schema"), "{m}");
 }
 
 #[test]
@@ -251,7 +261,7 @@ fn bad_files_are_errors_and_every_other_check_runs() {
         .as_str()
         .unwrap()
         .contains("strokes.json"));
-    assert!(check(&report, "chelsea/strokes.direction")["message"]
+    assert!(check(&report, "chelsea/strokes.schema")["message"]
         .as_str()
         .unwrap()
         .contains("invalid JSON"));
