@@ -106,6 +106,22 @@ pub fn cases() -> Vec<Case> {
             },
         },
         Case {
+            id: "seed-4-bilinear",
+            kind: Kind::Variant,
+            about: "bilinear edge sampling with seed 4: another reading of the magnitude and other random draws at once",
+            checks: &[],
+            make: |i| {
+                placed(
+                    i,
+                    4,
+                    Rules {
+                        sampling: Sampling::Bilinear,
+                        ..Rules::REFERENCE
+                    },
+                )
+            },
+        },
+        Case {
             id: "float32",
             kind: Kind::Variant,
             about: "every number in float32 (numpy's default for images read with PIL then / 255.0 in float32), written unrounded",
