@@ -31,8 +31,8 @@ pub const MAX_ELEMENTS_PER_PHOTO_PIXEL: u64 = 4;
 /// Most elements a `.npy` may declare on any photo, however small.
 pub const MIN_ELEMENT_BUDGET: u64 = 1 << 20;
 /// Most bytes of a submitted JSON file, per pixel of the photo: A6's canonical strokes take
-/// 13 bytes per pixel.
-pub const MAX_JSON_BYTES_PER_PHOTO_PIXEL: u64 = 64;
+/// 13 bytes per pixel, Python's `json.dump` 28 (47 with `indent=2`, 65 with `indent=4`).
+pub const MAX_JSON_BYTES_PER_PHOTO_PIXEL: u64 = 96;
 /// Most bytes of a JSON file on any photo, however small.
 pub const MIN_JSON_BUDGET: u64 = 16 << 20;
 
@@ -488,7 +488,7 @@ mod tests {
         let err = load(&ok_path, Path::new("ok.npy"), &any, 4, 4).unwrap_err();
         assert!(err.problem.starts_with("has data after its array"), "{err}");
 
-        // JSON above 64 bytes a photo pixel (and the 16 MiB floor).
+        // JSON above 96 bytes a photo pixel (and the 16 MiB floor).
         let json_path = dir.path().join("s.json");
         std::fs::write(&json_path, vec![b' '; (16 << 20) + 1]).unwrap();
         let json = spec("s.json", FileKind::Json, None);

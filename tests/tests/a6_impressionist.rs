@@ -216,7 +216,7 @@ fn huge_radii_and_too_many_strokes_are_errors_naming_the_limit() {
     let report = grade_with_astronaut_strokes(&list);
     let m = grading::message(&report, "astronaut/strokes.schema");
     assert!(
-        m.contains("above the limit of 16777216 bytes; the grader reads at most 64 bytes of JSON per pixel"),
+        m.contains("above the limit of 16777216 bytes; the grader reads at most 96 bytes of JSON per pixel"),
         "{m}"
     );
     // The other checks reading it point to that message.
