@@ -134,6 +134,87 @@ fn a_flipped_light_loses_the_shading_checks() {
     );
 }
 
+/// The submission of the calibration case `id` of `npar_ref::calibration::oil` on the fixture
+/// photo, graded.
+fn case_report(id: &str) -> Value {
+    let root = npar_ref::assignment::ProjectRoot::new(project_root());
+    let manifest =
+        npar_ref::assignment::Manifest::load(&root, npar_ref::assignment::Assignment::Oil).unwrap();
+    let case = npar_ref::calibration::oil::cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap();
+    let sub = tempfile::tempdir().unwrap();
+    let out = sub.path().join(STEM);
+    std::fs::create_dir_all(&out).unwrap();
+    (case.make)(&npar_ref::calibration::CaseInput {
+        photo: &project_root().join(format!("fixtures/inputs/{STEM}.png")),
+        fixture: &project_root().join(format!("fixtures/a7-oil/{STEM}")),
+        parameters: &manifest.parameters,
+        out: &out,
+    })
+    .unwrap();
+    grade_json("a7", sub.path())
+}
+
+#[test]
+fn normals_with_y_up_lose_the_normals_check() {
+    let report = case_report("normals-y-flipped");
+    let c = check(&report, &format!("{STEM}/normals.from_height"));
+    // 5.45° on chelsea, beyond zero_at = 3.
+    assert_eq!(c["score"].as_f64(), Some(0.0), "{c}");
+    let m = message(&report, &format!("{STEM}/normals.from_height"));
+    assert!(
+        m.contains("your y axis is flipped (y grows downwards)"),
+        "{m}"
+    );
+    let lost = lost_ids(&report);
+    assert!(
+        !lost
+            .iter()
+            .any(|id| id.contains("height.error") || id.contains("unit") || id.contains("shading")),
+        "{lost:?}"
+    );
+}
+
+#[test]
+fn brush_maps_with_u_and_v_swapped_lose_the_height_check() {
+    let report = case_report("texture-uv-swapped");
+    assert_eq!(
+        check(&report, &format!("{STEM}/height.error"))["score"].as_f64(),
+        Some(0.0)
+    );
+    let m = message(&report, &format!("{STEM}/height.error"));
+    assert!(
+        m.contains("u along the stroke reading the maps' columns")
+            && m.contains("v across it their rows"),
+        "{m}"
+    );
+    let lost = lost_ids(&report);
+    assert!(
+        !lost
+            .iter()
+            .any(|id| id.contains("normals") || id.contains("shading")),
+        "{lost:?}"
+    );
+}
+
+#[test]
+fn legitimate_variants_keep_full_marks() {
+    for case in npar_ref::calibration::oil::cases() {
+        if case.kind == npar_ref::calibration::Kind::Variant {
+            let report = case_report(case.id);
+            assert_eq!(
+                report["score"],
+                report["max_score"],
+                "{}: {:?}",
+                case.id,
+                lost(&report)
+            );
+        }
+    }
+}
+
 #[test]
 fn missing_and_malformed_files_are_errors_of_their_checks_only() {
     let sub = canonical_submission();

@@ -142,19 +142,39 @@ fn normals_from_height(
     }
     let expected = normals(h);
     let unit = normalised(n);
-    let angle = ndarray::Zip::from(unit.lanes(Axis(2)))
-        .and(expected.lanes(Axis(2)))
-        .map_collect(|a, b| a.dot(&b).clamp(-1.0, 1.0).acos().to_degrees());
+    let angles = |sign: [f64; 3]| {
+        ndarray::Zip::from(unit.lanes(Axis(2)))
+            .and(expected.lanes(Axis(2)))
+            .map_collect(|a, b| {
+                let dot: f64 = (0..3).map(|k| sign[k] * a[k] * b[k]).sum();
+                dot.clamp(-1.0, 1.0).acos().to_degrees()
+            })
+    };
+    let angle = angles([1.0; 3]);
     let mean = angle.mean().unwrap_or(0.0);
     let (r, c) = worst_of(&angle);
+    // A flipped axis: the normals agree once that component is negated.
+    let flipped = [(0, "x"), (1, "y")].into_iter().find_map(|(k, axis)| {
+        let mut sign = [1.0; 3];
+        sign[k] = -1.0;
+        let m = angles(sign).mean().unwrap_or(0.0);
+        (mean > 0.5 && m < 0.25 * mean).then(|| {
+            format!(
+                " With the {axis} component of your normals negated the mean angle is {}°: your {axis} axis is flipped ({}).",
+                fmt_num(m),
+                if axis == "y" { "y grows downwards" } else { "x grows to the right" }
+            )
+        })
+    });
     Ok(Measurement {
         value: mean,
         summary: format!(
-            "Mean angle {}° between your normals and the normals of your own {HEIGHT} ({range}); worst at (x {c}, y {r}): {}°. \
+            "Mean angle {}° between your normals and the normals of your own {HEIGHT} ({range}); worst at (x {c}, y {r}): {}°.{} \
              The normal of a pixel sums the normals of its four adjacent quads, which is normalize(−Gx/8, −Gy/8, 1) with the Sobel Gx, Gy of H \
              (replicated border), x right, y down, z towards the viewer.",
             fmt_num(mean),
-            fmt_num(angle[(r, c)])
+            fmt_num(angle[(r, c)]),
+            flipped.unwrap_or_default()
         ),
         images: Some(images(
             expected.index_axis(Axis(2), 2).view(),
@@ -186,7 +206,8 @@ fn height_error(
         value,
         summary: format!(
             "Mean |H − canonical H| is {} of the canonical mean height ({range}); largest difference {} at (x {c}, y {r}). \
-             Paint the strokes in their order, each compositing H = a·h + (1 − a)·H with the opacity a and height h sampled bilinearly from the brush maps.",
+             Paint the strokes in their order, each compositing H = a·h + (1 − a)·H with the opacity a and height h sampled bilinearly from the brush maps, \
+             u along the stroke reading the maps' columns (0 at the stroke's start) and v across it their rows.",
             fmt_num(value),
             fmt_num(diff.max_abs)
         ),
