@@ -1,15 +1,13 @@
-//! Assignment 4 end to end: the reference's own output scores 100 %, each typical bug (a
-//! mutant of the canonical submission, made here from the library's pieces with the rule
-//! altered) loses the points of the check meant to catch it, and a missing or malformed file
-//! is an error on its checks only.
+//! Assignment 4 end to end on the fixture photos: the reference's own output scores 100 %,
+//! each typical bug (a calibration case of `npar_ref::calibration::tessellation`) loses the
+//! checks meant to catch it with the message naming its cause and no other check beyond those
+//! it necessarily changes, every legitimate variant keeps full marks off the checks it lists,
+//! and a missing or malformed file is an error on its checks only.
 
 use std::path::Path;
 
-use ndarray::{Array2, Array3, Axis};
-use npar_ref::formats::{npy, png};
-use npar_ref::tessellation::{
-    label_regions, mosaic, region_means, trace_seed, Field, TessellationParams,
-};
+use ndarray::Array2;
+use npar_ref::formats::npy;
 use npar_tests::grading::{self, check, lost};
 use npar_tests::{copy_tree, project_root};
 use serde_json::Value;
@@ -26,71 +24,6 @@ fn grade_json(dir: &Path) -> Value {
     grading::grade_json("a4", dir)
 }
 
-fn photo(stem: &str) -> Array3<f64> {
-    png::read_rgb(&project_root().join(format!("fixtures/inputs/{stem}.png"))).unwrap()
-}
-
-fn etf(dir: &Path) -> Array3<f64> {
-    npy::read_f64_3d(&dir.join("etf.npy")).unwrap()
-}
-
-fn seeds(dir: &Path) -> Vec<[f64; 2]> {
-    npy::read_f64_2d(&dir.join("seeds.npy"))
-        .unwrap()
-        .axis_iter(Axis(0))
-        .map(|r| [r[0], r[1]])
-        .collect()
-}
-
-/// Writes the ETF files of one input: curves, labels, the mosaic of `colours` over them.
-fn write_etf_files(dir: &Path, curves: &Array2<bool>, labels: &Array2<i32>, colours: &Array3<f64>) {
-    let means = region_means(labels.view(), colours.view());
-    png::write_gray(
-        &dir.join("curves_etf.png"),
-        &curves.mapv(|b| f64::from(u8::from(b))),
-    )
-    .unwrap();
-    npy::write_i32(&dir.join("labels_etf.npy"), labels).unwrap();
-    png::write_rgb(
-        &dir.join("mosaic_etf.png"),
-        &mosaic(labels.view(), means.view()),
-    )
-    .unwrap();
-}
-
-fn curves_of(dir: &Path) -> Array2<bool> {
-    png::read_gray(&dir.join("curves_etf.png"))
-        .unwrap()
-        .mapv(|v| v > 0.5)
-}
-
-/// 8-connected components of the non-curve pixels (the bug), numbered like `label_regions`.
-fn label_8_connected(curves: &Array2<bool>) -> Array2<i32> {
-    let (h, w) = curves.dim();
-    let mut labels = Array2::from_elem((h, w), -1);
-    let mut next = 0;
-    for start in 0..h * w {
-        let (r0, c0) = (start / w, start % w);
-        if curves[[r0, c0]] || labels[[r0, c0]] >= 0 {
-            continue;
-        }
-        labels[[r0, c0]] = next;
-        let mut stack = vec![(r0, c0)];
-        while let Some((r, c)) = stack.pop() {
-            for nr in r.saturating_sub(1)..(r + 2).min(h) {
-                for nc in c.saturating_sub(1)..(c + 2).min(w) {
-                    if !curves[[nr, nc]] && labels[[nr, nc]] < 0 {
-                        labels[[nr, nc]] = next;
-                        stack.push((nr, nc));
-                    }
-                }
-            }
-        }
-        next += 1;
-    }
-    labels
-}
-
 #[test]
 fn reference_output_scores_full_marks() {
     let out = grading::reference_submission("tessellation", &INPUTS, &[]);
@@ -103,98 +36,150 @@ fn reference_output_scores_full_marks() {
     );
 }
 
-#[test]
-fn particles_that_do_not_stop_at_curves_lose_the_curves_check() {
-    let sub = canonical_submission();
-    let params = TessellationParams::default().trace();
+/// The submission of the calibration case `id` for both fixture photos.
+fn case_submission(id: &str) -> tempfile::TempDir {
+    let root = npar_ref::assignment::ProjectRoot::new(project_root());
+    let manifest =
+        npar_ref::assignment::Manifest::load(&root, npar_ref::assignment::Assignment::Tessellation)
+            .unwrap();
+    let case = npar_ref::calibration::tessellation::cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap();
+    let sub = tempfile::tempdir().unwrap();
     for stem in INPUTS {
-        let dir = sub.path().join(stem);
-        let (flow, points) = (etf(&dir), seeds(&dir));
-        let (h, w, _) = flow.dim();
-        // Every seed grows on an empty image, as if no other curve were there.
-        let mut curves = Array2::from_elem((h, w), false);
-        for (i, &s) in points.iter().enumerate() {
-            let mut own = Array2::from_elem((h, w), false);
-            trace_seed(&mut own, flow.view(), s, i, Field::Etf, &params);
-            curves.zip_mut_with(&own, |a, &b| *a |= b);
-        }
-        let labels = label_regions(curves.view());
-        write_etf_files(&dir, &curves, &labels, &photo(stem));
+        let out = sub.path().join(stem);
+        std::fs::create_dir_all(&out).unwrap();
+        (case.make)(&npar_ref::calibration::CaseInput {
+            photo: &project_root().join(format!("fixtures/inputs/{stem}.png")),
+            fixture: &project_root().join(format!("fixtures/a4-tessellation/{stem}")),
+            parameters: &manifest.parameters,
+            out: &out,
+        })
+        .unwrap();
     }
+    sub
+}
+
+/// Grades case `id`; every check it lists loses at least half its points on both photos and
+/// its message holds `says`; checks outside `may_lose` keep full marks.
+fn assert_bug(id: &str, says: &str, may_lose: &[&str]) -> Value {
+    let sub = case_submission(id);
     let report = grade_json(sub.path());
-    let lost = lost(&report);
+    let case = npar_ref::calibration::tessellation::cases()
+        .into_iter()
+        .find(|c| c.id == id)
+        .unwrap();
     for stem in INPUTS {
-        let c = check(&report, &format!("{stem}/curves_etf"));
-        assert_eq!(c["status"], "failed", "{c}");
-        assert!(c["message"].as_str().unwrap().contains("precision"), "{c}");
+        for check_id in case.checks {
+            let c = check(&report, &format!("{stem}/{check_id}"));
+            let (score, max) = (
+                c["score"].as_f64().unwrap(),
+                c["max_score"].as_f64().unwrap(),
+            );
+            assert!(score <= 0.5 * max, "{id}: {c}");
+            assert!(c["message"].as_str().unwrap().contains(says), "{id}: {c}");
+        }
     }
-    // Labels and mosaic follow the student's own curves, so they still pass.
-    assert!(
-        lost.iter()
-            .all(|(id, _)| id.ends_with("curves_etf") || id.ends_with("mosaic_ssim_etf")),
-        "{lost:?}"
+    for (lost_id, _) in lost(&report) {
+        let check_id = lost_id.split('/').nth(1).unwrap();
+        assert!(
+            case.checks.contains(&check_id) || may_lose.contains(&check_id),
+            "{id} also loses {lost_id}"
+        );
+    }
+    report
+}
+
+#[test]
+fn seeds_read_as_row_col_lose_the_seeds_checks_only() {
+    // The other curve checks re-trace from the seeds in the reading the curves pass through.
+    assert_bug(
+        "seeds-row-col",
+        "Read as (row, col)",
+        &["curves_etf", "curves_lorentz", "stops_etf", "stops_lorentz"],
+    );
+}
+
+#[test]
+fn inverted_curves_lose_the_seeds_checks_and_are_read_inverted_elsewhere() {
+    let report = assert_bug(
+        "inverted-polarity",
+        "More than half the pixels are curves",
+        &["curves_etf", "curves_lorentz"],
+    );
+    let m = check(&report, "astronaut/labels_etf")["message"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(m.contains("read here as black curves on white"), "{m}");
+}
+
+#[test]
+fn labels_saved_1_based_lose_the_labels_checks_only() {
+    let report = assert_bug("labels-1-based", "1-based", &[]);
+    for stem in INPUTS {
+        let c = check(&report, &format!("{stem}/mosaic_average_etf"));
+        assert_eq!(c["score"], c["max_score"], "{c}");
+    }
+}
+
+#[test]
+fn particles_that_do_not_stop_at_curves_lose_the_stops_checks() {
+    assert_bug(
+        "no-stop-at-curves",
+        "does each particle stop on entering a pixel",
+        &[
+            "curves_etf",
+            "curves_lorentz",
+            "follows_etf",
+            "follows_lorentz",
+        ],
+    );
+}
+
+#[test]
+fn curves_against_the_field_lose_the_follows_checks() {
+    let flow = ["seeds_etf", "stops_etf", "curves_etf", "stops_lorentz"];
+    let may_lose = [&flow[..], &["follows_lorentz", "curves_lorentz"]].concat();
+    assert_bug("etf-xy-swapped", "your curves leave the paths", &may_lose);
+    assert_bug(
+        "lorentz-b-flipped",
+        "your curves leave the paths",
+        &["curves_lorentz", "stops_lorentz"],
     );
 }
 
 #[test]
 fn a_mosaic_from_the_gray_image_loses_the_average_check() {
-    let sub = canonical_submission();
-    for stem in INPUTS {
-        let dir = sub.path().join(stem);
-        let gray = png::rgb_to_gray(&photo(stem));
-        let gray3 =
-            Array3::from_shape_fn((gray.nrows(), gray.ncols(), 3), |(r, c, _)| gray[[r, c]]);
-        let curves = curves_of(&dir);
-        let labels = label_regions(curves.view());
-        write_etf_files(&dir, &curves, &labels, &gray3);
-    }
-    let report = grade_json(sub.path());
-    for stem in INPUTS {
-        let c = check(&report, &format!("{stem}/mosaic_average_etf"));
-        assert_eq!(c["status"], "failed", "{c}");
-        assert!(
-            c["message"]
-                .as_str()
-                .unwrap()
-                .contains("average the RGB photo"),
-            "{c}"
-        );
-    }
-    let lost = lost(&report);
-    assert!(
-        lost.iter()
-            .all(|(id, _)| id.ends_with("mosaic_average_etf") || id.ends_with("mosaic_ssim_etf")),
-        "{lost:?}"
-    );
+    assert_bug("mosaic-from-gray", "average the RGB photo", &[]);
 }
 
 #[test]
 fn an_8_connected_fill_loses_the_labels_check() {
-    let sub = canonical_submission();
-    for stem in INPUTS {
-        let dir = sub.path().join(stem);
-        let curves = curves_of(&dir);
-        let labels = label_8_connected(&curves);
-        write_etf_files(&dir, &curves, &labels, &photo(stem));
+    assert_bug("fill-8-connected", "your fill is 8-connected", &[]);
+}
+
+#[test]
+fn legitimate_variants_keep_full_marks_off_the_diagnostic() {
+    for case in npar_ref::calibration::tessellation::cases() {
+        if case.kind != npar_ref::calibration::Kind::Variant {
+            continue;
+        }
+        let sub = case_submission(case.id);
+        let report = grade_json(sub.path());
+        let percent =
+            100.0 * report["score"].as_f64().unwrap() / report["max_score"].as_f64().unwrap();
+        assert!(percent >= 99.0, "{}: {percent} %", case.id);
+        for (lost_id, _) in lost(&report) {
+            let check_id = lost_id.split('/').nth(1).unwrap();
+            assert!(
+                case.checks.contains(&check_id),
+                "{} loses {lost_id}",
+                case.id
+            );
+        }
     }
-    let report = grade_json(sub.path());
-    for stem in INPUTS {
-        let c = check(&report, &format!("{stem}/labels_etf"));
-        assert_eq!(c["status"], "failed", "{c}");
-        assert!(
-            c["message"]
-                .as_str()
-                .unwrap()
-                .contains("your fill is 8-connected"),
-            "{c}"
-        );
-    }
-    let lost = lost(&report);
-    assert!(
-        lost.iter()
-            .all(|(id, _)| id.ends_with("labels_etf") || id.ends_with("mosaic_ssim_etf")),
-        "{lost:?}"
-    );
 }
 
 #[test]
@@ -218,11 +203,13 @@ fn missing_and_malformed_files_are_errors_on_their_checks_only() {
             "astronaut/labels_etf",
             "astronaut/mosaic_average_etf",
             "astronaut/mosaic_average_lorentz",
-            "astronaut/mosaic_ssim_lorentz",
             "astronaut/mosaic_uniform_etf",
             "astronaut/mosaic_uniform_lorentz",
             "chelsea/curves_lorentz",
+            "chelsea/follows_lorentz",
             "chelsea/labels_lorentz",
+            "chelsea/seeds_lorentz",
+            "chelsea/stops_lorentz",
         ])
     );
     let m = check(&report, "astronaut/labels_etf")["message"]
@@ -233,7 +220,7 @@ fn missing_and_malformed_files_are_errors_on_their_checks_only() {
         m.contains("labels_etf.npy") && m.contains("expected shape (256, 256)"),
         "{m}"
     );
-    let m = check(&report, "astronaut/mosaic_ssim_lorentz")["message"]
+    let m = check(&report, "astronaut/mosaic_average_lorentz")["message"]
         .as_str()
         .unwrap()
         .to_string();

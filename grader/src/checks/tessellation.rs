@@ -1,17 +1,31 @@
-//! Assignment 4 checks (Li & Mould, "Artistic tessellations by growing curves", NPAR 2011):
-//! the student's labels are exactly the 4-connected components of the student's own non-curve
-//! pixels, and every region of the student's mosaic is one colour, the input photo's average
-//! over that region (computed here from the student's labels); the mosaic's SSIM against the
-//! canonical one. Curves are compared with the generic `fmeasure`.
+//! Assignment 4 checks (Li & Mould, "Artistic tessellations by growing curves", NPAR 2011),
+//! all computed from the student's own files and the handed-out seeds and field, so that one
+//! mistake costs one check:
+//! - the curves pass through the handed-out seeds (`seeds_on_curves`);
+//! - they follow the field: each seed's path, re-traced by the grader with the handout's
+//!   stepping rules ([`npar_ref::tessellation::half_curve`]), runs on the student's curves
+//!   (`follows_field`);
+//! - they stop by the rules: they cover as many pixels as the canonical curves
+//!   (`curve_density`: particles that run on across other curves draw 1.3–3.5 times more);
+//! - the labels are exactly the 4-connected components of the student's own non-curve pixels
+//!   (`region_labels`), and every region of the student's mosaic is one colour, the input
+//!   photo's average over that region of the student's labels (`mosaic_uniform`,
+//!   `mosaic_average`; curve pixels excluded whatever their label).
+//!
+//! Pixel overlap with the canonical curves (the generic `fmeasure`) is a low-weight
+//! diagnostic only: curves are chaotic (a 0.16 % change of the charge moves most Lorentz
+//! curves). A curve map with more than half of its pixels on is read as inverted (black
+//! curves on white) by every check but `seeds_on_curves`, which loses its points and says so.
 //!
 //! Which files go together is set per check in the rubric: `options = { curves =
-//! "curves_etf.png" }` for `region_labels`, `options = { labels = "labels_etf.npy" }` for the
-//! mosaic checks.
+//! "curves_etf.png" }` for `region_labels` and the mosaic checks, `options = { labels =
+//! "labels_etf.npy" }` for the mosaic checks, `options = { field = "etf" }` for
+//! `follows_field`.
 
 use std::collections::BTreeMap;
 
 use ndarray::{Array2, ArrayView2, ArrayView3, Axis};
-use npar_ref::tessellation::label_regions;
+use npar_ref::tessellation::{half_curve, label_regions, Field, TessellationParams};
 
 use super::{describe_range, fmt_num, image, images, rgb, same_shape, Files, Measurement};
 use crate::rubric::CheckSpec;
@@ -30,6 +44,18 @@ super::metric_family! {
         /// Fraction of region pixels whose mosaic colour is within `tolerance` 8-bit levels
         /// (default 1) of the input photo's mean colour over their region.
         MosaicAverage = "mosaic_average", higher;
+        /// Fraction of the handed-out seeds (`seeds.npy`, `(x, y)`) whose pixel is a curve
+        /// pixel of the check's file, read as written.
+        SeedsOnCurves = "seeds_on_curves", higher;
+        /// How far the path of each seed on the curves, re-traced with the handout's rules
+        /// along `field` (`etf` or `lorentz`) for at most `steps` pixels (default 16) each
+        /// way, runs on the curves: the mean over seeds and both directions of the run's
+        /// length over `steps` (a path that ends at the border within the run counts whole).
+        FollowsField = "follows_field", higher;
+        /// |ln(d / d_canonical)|, d the fraction of curve pixels of the check's file and
+        /// d_canonical that of the canonical one: particles that run on across other curves
+        /// draw far more, particles that stop early far fewer (lower is better).
+        CurveDensity = "curve_density", lower;
     }
 }
 
@@ -44,22 +70,39 @@ pub fn measure(
         Metric::RegionLabels => {
             let curves_name = option_file(spec, "curves")?;
             let labels = files.submitted(&spec.file)?;
-            let curves = files.submitted(&curves_name)?;
             let labels = region_ids(&labels, &spec.file)?;
-            let curves = image(&curves)?.mapv(|v| v > 0.5);
+            let (curves, note) = curve_map(files, &curves_name)?;
             same_shape(labels.shape(), curves.shape())
                 .map_err(|e| format!("{e} (of {curves_name})"))?;
-            region_labels(labels.view(), curves.view(), &curves_name, &range)
+            let mut m = region_labels(labels.view(), curves.view(), &curves_name, &range)?;
+            m.summary.push_str(&note);
+            Ok(m)
         }
+        Metric::SeedsOnCurves => seeds_on_curves(spec, files, &range),
+        Metric::FollowsField => follows_field(spec, files, &range),
+        Metric::CurveDensity => curve_density(spec, files, &range),
         Metric::MosaicUniform | Metric::MosaicAverage => {
             let labels_name = option_file(spec, "labels")?;
             let tolerance = spec.option_f64("tolerance", 1.0)?;
             let mosaic = files.submitted(&spec.file)?;
             let labels = files.submitted(&labels_name)?;
             let mosaic = rgb(&mosaic)?;
-            let labels = region_ids(&labels, &labels_name)?;
+            let mut labels = region_ids(&labels, &labels_name)?;
             same_shape(&mosaic.shape()[..2], labels.shape())
                 .map_err(|e| format!("{e} (of {labels_name})"))?;
+            // Curve pixels are no region whatever their label (labels 1-based with 0 on the
+            // curves cost the labels check only); without readable curves, label < 0.
+            if let Some(name) = spec.options.get("curves").and_then(|v| v.as_str()) {
+                if let Ok((curves, _)) = curve_map(files, name) {
+                    if curves.dim() == labels.dim() {
+                        labels.zip_mut_with(&curves, |l, &on| {
+                            if on {
+                                *l = -1;
+                            }
+                        });
+                    }
+                }
+            }
             let regions = Regions::new(labels.view());
             if metric == Metric::MosaicUniform {
                 mosaic_uniform(&regions, mosaic, tolerance, &labels_name, &range)
@@ -83,6 +126,258 @@ fn option_file(spec: &CheckSpec, name: &str) -> Result<String, String> {
             spec.id
         )),
     }
+}
+
+/// Fraction of `true` pixels above which a curve map may be inverted.
+const INVERTED_ABOVE: f64 = 0.5;
+
+/// Whether a curve map `on` reads as inverted: more than half of its pixels on (a dense but
+/// correct map on a small photo can be, too) and fewer of the seeds on it than off it (every
+/// seed of a correct map is on a curve).
+fn inverted(on: &Array2<bool>, seeds: &[[f64; 2]]) -> bool {
+    on_fraction(on) > INVERTED_ABOVE && 2 * seeds_hit(on, seeds, false) < seeds.len()
+}
+
+/// The curve map of the student's file `name` (true on curves), and a note for messages:
+/// an inverted map (black curves on white, see [`inverted`]) is read inverted.
+fn curve_map(files: &mut dyn Files, name: &str) -> Result<(Array2<bool>, String), String> {
+    let loaded = files.submitted(name)?;
+    let on = image(&loaded)
+        .map_err(|e| format!("{name}: {e}"))?
+        .mapv(|v| v > 0.5);
+    let seeds = seeds(files).unwrap_or_default();
+    if inverted(&on, &seeds) {
+        let note = format!(
+            " ({name} has {} % of its pixels on and most seeds off them, read here as black curves on white; curves are 255 on 0)",
+            fmt_num(100.0 * on_fraction(&on))
+        );
+        Ok((on.mapv(|b| !b), note))
+    } else {
+        Ok((on, String::new()))
+    }
+}
+
+fn on_fraction(on: &Array2<bool>) -> f64 {
+    on.iter().filter(|&&b| b).count() as f64 / on.len().max(1) as f64
+}
+
+/// The handed-out seeds `(x, y)` (the fixture's `seeds.npy`, `(N, 2)`).
+fn seeds(files: &mut dyn Files) -> Result<Vec<[f64; 2]>, String> {
+    let loaded = files.expected("seeds.npy")?;
+    match &*loaded {
+        Loaded::Array { data, .. } if data.ndim() == 2 && data.shape()[1] == 2 => Ok(data
+            .outer_iter()
+            .map(|r| [r[0], r[1]])
+            .filter(|p| p.iter().all(|v| v.is_finite()))
+            .collect()),
+        _ => Err("fixture problem, tell your instructor: seeds.npy is not an (N, 2) array".into()),
+    }
+}
+
+/// The pixel `(row, col)` holding `(x, y)` in an `h × w` image.
+fn seed_pixel(p: [f64; 2], h: usize, w: usize) -> Option<(usize, usize)> {
+    let inside = p[0] >= 0.0 && p[1] >= 0.0 && p[0] < w as f64 && p[1] < h as f64;
+    inside.then(|| (p[1] as usize, p[0] as usize))
+}
+
+/// How many of `seeds` (read as `(x, y)`, or `(y, x)` when `swapped`) lie on `curves`.
+fn seeds_hit(curves: &Array2<bool>, seeds: &[[f64; 2]], swapped: bool) -> usize {
+    let (h, w) = curves.dim();
+    seeds
+        .iter()
+        .map(|&[x, y]| if swapped { [y, x] } else { [x, y] })
+        .filter_map(|p| seed_pixel(p, h, w))
+        .filter(|&at| curves[at])
+        .count()
+}
+
+fn seeds_on_curves(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let loaded = files.submitted(&spec.file)?;
+    let on = image(&loaded)?.mapv(|v| v > 0.5);
+    let seeds = seeds(files)?;
+    let n = seeds.len();
+    let hit = seeds_hit(&on, &seeds, false);
+    let value = hit as f64 / n.max(1) as f64;
+    let mut summary = format!(
+        "{hit} of the {n} seeds of seeds.npy lie on a curve pixel of {}, fraction {} ({range}): every seed's pixel is a curve pixel, its own curve's or one grown before it",
+        spec.file,
+        fmt_num(value)
+    );
+    let fraction = on_fraction(&on);
+    let swapped = seeds_hit(&on, &seeds, true) as f64 / n.max(1) as f64;
+    if inverted(&on, &seeds) {
+        summary.push_str(&format!(
+            ". More than half the pixels are curves ({} %): inverted? Write curves 255 on a black 0 background (not black on white like A3's lines.png)",
+            fmt_num(100.0 * fraction)
+        ));
+    } else if swapped > value + 0.1 {
+        summary.push_str(&format!(
+            ". Read as (row, col), {} of the seeds lie on your curves: seeds.npy holds (x, y) = (column, row)",
+            fmt_num(swapped)
+        ));
+    } else if value < 1.0 {
+        summary.push_str(
+            ". Do your curves pass through the seeds? A seed's pixel is (floor(y), floor(x)) with seeds.npy holding (x, y); mark it before growing",
+        );
+    }
+    summary.push('.');
+    Ok(Measurement::new(value, summary))
+}
+
+/// The field a `follows_field` check re-traces, from its `field` option and the fixture's
+/// `params.json`.
+fn traced_field(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+) -> Result<(Field, TessellationParams), String> {
+    let loaded = files.expected("params.json")?;
+    let params: TessellationParams = match &*loaded {
+        Loaded::Json(v) => serde_json::from_value(v["parameters"].clone())
+            .map_err(|e| format!("fixture problem, tell your instructor: params.json: {e}"))?,
+        _ => return Err("fixture problem, tell your instructor: params.json is not JSON".into()),
+    };
+    let wanted = match spec.options.get("field") {
+        Some(toml::Value::String(s)) => s.clone(),
+        _ => {
+            return Err(format!(
+                "rubric problem, tell your instructor: check '{}' needs options = {{ field = \"etf\" }} or \"lorentz\"",
+                spec.id
+            ))
+        }
+    };
+    let field = match wanted.as_str() {
+        "etf" => Field::Etf,
+        "lorentz" => Field::Lorentz {
+            charge_scale: params.charge_scale,
+        },
+        other => {
+            return Err(format!(
+                "rubric problem, tell your instructor: check '{}' has field = \"{other}\", not etf or lorentz",
+                spec.id
+            ))
+        }
+    };
+    Ok((field, params))
+}
+
+/// The handed-out flow `(H, W, 2)` (the fixture's `etf.npy`).
+fn flow(files: &mut dyn Files, h: usize, w: usize) -> Result<ndarray::Array3<f64>, String> {
+    let loaded = files.expected("etf.npy")?;
+    match &*loaded {
+        Loaded::Array { data, .. } if data.shape() == [h, w, 2] => data
+            .clone()
+            .into_dimensionality()
+            .map_err(|e| e.to_string()),
+        _ => Err(format!(
+            "fixture problem, tell your instructor: etf.npy is not a ({h}, {w}, 2) array"
+        )),
+    }
+}
+
+fn follows_field(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let steps = spec.option_f64("steps", 16.0)?;
+    if !(1.0..=500.0).contains(&steps) {
+        return Err(format!(
+            "rubric problem, tell your instructor: check '{}' has steps = {steps}, not in 1..=500",
+            spec.id
+        ));
+    }
+    let steps = steps as usize;
+    let (curves, note) = curve_map(files, &spec.file)?;
+    let (h, w) = curves.dim();
+    let (field, params) = traced_field(spec, files)?;
+    let etf = flow(files, h, w)?;
+    let seeds = seeds(files)?;
+    // The reading of the seeds the curves pass through: a (row, col) mistake costs the
+    // seeds check only.
+    let swapped = seeds_hit(&curves, &seeds, true) > seeds_hit(&curves, &seeds, false);
+    let trace = params.trace();
+    let (mut total, mut used) = (0usize, 0usize);
+    let mut along = Array2::<f64>::zeros((h, w));
+    for (i, &[x, y]) in seeds.iter().enumerate() {
+        let s = if swapped { [y, x] } else { [x, y] };
+        if !seed_pixel(s, h, w).is_some_and(|at| curves[at]) {
+            continue;
+        }
+        used += 1;
+        for backward in [false, true] {
+            let path = half_curve(etf.view(), s, i, field, &trace, backward, steps);
+            let run = path.iter().take_while(|&&p| curves[p]).count();
+            // A path shorter than `steps` ended at the border, on itself or at max_steps.
+            total += if run == path.len() { steps } else { run };
+            for &p in &path[..run] {
+                along[p] = 1.0;
+            }
+        }
+    }
+    let value = total as f64 / (2 * steps * used).max(1) as f64;
+    let reading = if swapped {
+        " (seeds read as (row, col), the reading your curves pass through)"
+    } else {
+        ""
+    };
+    let name = match field {
+        Field::Etf => "the edge tangent flow of etf.npy",
+        Field::Lorentz { .. } => "the Lorentz force (charge q(t) = σ_i·s·(500 − t)^0.8, σ_i = +1 for even seed indices i, −1 for odd, B = (0, 0, −1))",
+    };
+    let mut summary = format!(
+        "The paths of the {used} seeds on your curves{reading}, re-traced along {name} for {steps} pixels each way, run on {} for {} of their length on average ({range}){note}",
+        spec.file,
+        fmt_num(value)
+    );
+    if used == 0 {
+        summary.push_str(": no seed lies on your curves, see the seeds check");
+    } else if value < 0.9 {
+        summary.push_str(
+            ": your curves leave the paths the handout's rules trace from the seeds; check the field's (x, y) order, the start direction and the sign conventions",
+        );
+    }
+    summary.push('.');
+    let curves_img = curves.mapv(|b| f64::from(u8::from(b)));
+    Ok(Measurement {
+        value,
+        summary,
+        images: Some(images(curves_img.view(), curves_img.view(), along.view())),
+    })
+}
+
+fn curve_density(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let (curves, note) = curve_map(files, &spec.file)?;
+    let canonical = files.expected(spec.fixture_or(&spec.file))?;
+    let canonical = image(&canonical)?.mapv(|v| v > 0.5);
+    same_shape(curves.shape(), canonical.shape())?;
+    let (d, reference) = (on_fraction(&curves), on_fraction(&canonical));
+    let floor = 1.0 / curves.len().max(1) as f64;
+    let value = (d.max(floor) / reference.max(floor)).ln().abs();
+    let mut summary = format!(
+        "Your curves cover {} % of the pixels, the canonical curves {} %: |ln(ratio)| = {} ({range}){note}",
+        fmt_num(100.0 * d),
+        fmt_num(100.0 * reference),
+        fmt_num(value)
+    );
+    if d > reference && value > 0.1 {
+        summary.push_str(
+            ": more curve pixels than the rules draw; does each particle stop on entering a pixel that is already a curve pixel (another curve's or its own)?",
+        );
+    } else if value > 0.1 {
+        summary.push_str(
+            ": fewer curve pixels than the rules draw; do your particles grow every seed, forward and backward, for up to 500 steps, stopping only at the border or on entering a curve pixel?",
+        );
+    }
+    summary.push('.');
+    Ok(Measurement::new(value, summary))
 }
 
 /// Region ids: int32, −1 on the curves.
@@ -170,7 +465,16 @@ fn region_labels(
     let region_wrong = (0..n).find(|&p| comp[p] >= 0 && lab[p] < 0);
     let merged = (0..k).find(|&c| dominant[c] >= 0 && !keeps(c));
     let split = (0..k).find(|&c| counts[c].len() > 1);
-    if let Some(p) = curve_wrong {
+    let curve_ids: std::collections::BTreeSet<i64> =
+        (0..n).filter(|&p| comp[p] < 0).map(|p| lab[p]).collect();
+    let one_id_on_curves = curve_ids.len() == 1 && curve_ids.first().is_some_and(|&l| l >= 0);
+    if let (Some(p), true) = (curve_wrong, one_id_on_curves && !lab.contains(&-1)) {
+        summary.push_str(&format!(
+            ". Every curve pixel of {curves_name} carries the label {} and no pixel −1 (labels saved 1-based, e.g. scipy.ndimage.label's output as is?): curve pixels are −1; first at {}",
+            lab[p],
+            at(p, w)
+        ));
+    } else if let Some(p) = curve_wrong {
         summary.push_str(&format!(
             ". Pixel at {} is a curve pixel of {curves_name} but its label is {}, not −1",
             at(p, w),
