@@ -142,10 +142,19 @@ fn particles_that_do_not_stop_at_curves_lose_the_stops_checks() {
 fn curves_against_the_field_lose_the_follows_checks() {
     let flow = ["seeds_etf", "stops_etf", "curves_etf", "stops_lorentz"];
     let may_lose = [&flow[..], &["follows_lorentz", "curves_lorentz"]].concat();
-    assert_bug("etf-xy-swapped", "your curves leave the paths", &may_lose);
+    assert_bug(
+        "etf-xy-swapped",
+        "your curves follow the flow read as (y, x) at least as well as the field",
+        &may_lose,
+    );
     assert_bug(
         "lorentz-b-flipped",
-        "your curves leave the paths",
+        "your curves follow the force turning the other way at least as well as the field",
+        &["curves_lorentz", "stops_lorentz"],
+    );
+    assert_bug(
+        "charge-sign-constant",
+        "σ_i alternates from seed to seed",
         &["curves_lorentz", "stops_lorentz"],
     );
 }
@@ -203,6 +212,8 @@ fn missing_and_malformed_files_are_errors_on_their_checks_only() {
             "astronaut/labels_etf",
             "astronaut/mosaic_average_etf",
             "astronaut/mosaic_average_lorentz",
+            "astronaut/mosaic_colour_etf",
+            "astronaut/mosaic_colour_lorentz",
             "astronaut/mosaic_uniform_etf",
             "astronaut/mosaic_uniform_lorentz",
             "chelsea/curves_lorentz",

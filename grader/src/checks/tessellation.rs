@@ -24,8 +24,11 @@
 
 use std::collections::BTreeMap;
 
-use ndarray::{Array2, ArrayView2, ArrayView3, Axis};
-use npar_ref::tessellation::{half_curve, label_regions, Field, TessellationParams};
+use ndarray::{Array2, Array3, ArrayView2, ArrayView3, Axis};
+use npar_ref::formats::png::GRAY_WEIGHTS;
+use npar_ref::tessellation::{
+    half_curve, label_regions, trace_curves_unstopped, Field, TessellationParams,
+};
 
 use super::{describe_range, fmt_num, image, images, rgb, same_shape, Files, Measurement};
 use crate::rubric::CheckSpec;
@@ -41,9 +44,15 @@ super::metric_family! {
         /// Fraction of region pixels (label ≥ 0) whose mosaic colour is within `tolerance`
         /// 8-bit levels (default 1) of their region's most frequent colour.
         MosaicUniform = "mosaic_uniform", higher;
-        /// Fraction of region pixels whose mosaic colour is within `tolerance` 8-bit levels
-        /// (default 1) of the input photo's mean colour over their region.
+        /// Fraction of region pixels whose mosaic gray level (MATLAB's rgb2gray weights) is
+        /// within `tolerance` 8-bit levels (default 1) of the input photo's mean gray level
+        /// over their region.
         MosaicAverage = "mosaic_average", higher;
+        /// Fraction of region pixels whose mosaic colour less its gray level is within
+        /// `tolerance` 8-bit levels (each channel) of the photo's mean colour less its gray
+        /// level over their region; an error on a gray photo (neutral where the rubric
+        /// allows): a tile filled from the gray image has no colour.
+        MosaicColour = "tile_colour", higher;
         /// Fraction of the handed-out seeds (`seeds.npy`, `(x, y)`) whose pixel is a curve
         /// pixel of the check's file, read as written.
         SeedsOnCurves = "seeds_on_curves", higher;
@@ -81,7 +90,7 @@ pub fn measure(
         Metric::SeedsOnCurves => seeds_on_curves(spec, files, &range),
         Metric::FollowsField => follows_field(spec, files, &range),
         Metric::CurveDensity => curve_density(spec, files, &range),
-        Metric::MosaicUniform | Metric::MosaicAverage => {
+        Metric::MosaicUniform | Metric::MosaicAverage | Metric::MosaicColour => {
             let labels_name = option_file(spec, "labels")?;
             let tolerance = spec.option_f64("tolerance", 1.0)?;
             let mosaic = files.submitted(&spec.file)?;
@@ -105,14 +114,33 @@ pub fn measure(
             }
             let regions = Regions::new(labels.view());
             if metric == Metric::MosaicUniform {
-                mosaic_uniform(&regions, mosaic, tolerance, &labels_name, &range)
-            } else {
-                let input = files.input_rgb()?;
-                let input = rgb(&input)?;
-                same_shape(input.shape(), mosaic.shape())
-                    .map_err(|e| format!("{e} (of the input photo)"))?;
-                mosaic_average(&regions, mosaic, input, tolerance, &labels_name, &range)
+                return mosaic_uniform(&regions, mosaic, tolerance, &labels_name, &range);
             }
+            let input = files.input_rgb()?;
+            let input = rgb(&input)?;
+            same_shape(input.shape(), mosaic.shape())
+                .map_err(|e| format!("{e} (of the input photo)"))?;
+            let part = if metric == Metric::MosaicAverage {
+                Part::Gray
+            } else {
+                Part::Colour
+            };
+            if part == Part::Colour && !has_colour(&input, tolerance) {
+                return Err(format!(
+                    "the input photo is gray (R, G and B within {} levels everywhere): a tile's colour cannot be told from its gray here",
+                    fmt_num(tolerance)
+                ));
+            }
+            let (mosaic, input) = (part.of(&mosaic), part.of(&input));
+            mosaic_average(
+                &regions,
+                mosaic.view(),
+                input.view(),
+                tolerance,
+                part,
+                &labels_name,
+                &range,
+            )
         }
     }
 }
@@ -300,8 +328,28 @@ fn follows_field(
     // seeds check only.
     let swapped = seeds_hit(&curves, &seeds, true) > seeds_hit(&curves, &seeds, false);
     let trace = params.trace();
-    let (mut total, mut used) = (0usize, 0usize);
+    // The field's most common misreading: the flow read as (y, x), the force turning the
+    // other way (B or the charge's sign flipped).
+    let (misread_etf, misread_field, misread_name) = match field {
+        Field::Etf => {
+            let mut e = etf.clone();
+            e.lanes_mut(Axis(2))
+                .into_iter()
+                .for_each(|mut v| v.swap(0, 1));
+            (e, field, "the flow read as (y, x)")
+        }
+        Field::Lorentz { charge_scale } => (
+            etf.clone(),
+            Field::Lorentz {
+                charge_scale: -charge_scale,
+            },
+            "the force turning the other way",
+        ),
+    };
     let mut along = Array2::<f64>::zeros((h, w));
+    let mut used = 0usize;
+    // Summed run lengths along the field and along its misreading.
+    let (mut total, mut misread) = (0usize, 0usize);
     for (i, &[x, y]) in seeds.iter().enumerate() {
         let s = if swapped { [y, x] } else { [x, y] };
         if !seed_pixel(s, h, w).is_some_and(|at| curves[at]) {
@@ -310,15 +358,26 @@ fn follows_field(
         used += 1;
         for backward in [false, true] {
             let path = half_curve(etf.view(), s, i, field, &trace, backward, steps);
-            let run = path.iter().take_while(|&&p| curves[p]).count();
-            // A path shorter than `steps` ended at the border, on itself or at max_steps.
-            total += if run == path.len() { steps } else { run };
-            for &p in &path[..run] {
+            let run = run_on(&curves, &path, steps);
+            total += run;
+            for &p in path.iter().take(run.min(path.len())) {
                 along[p] = 1.0;
             }
+            let path = half_curve(
+                misread_etf.view(),
+                s,
+                i,
+                misread_field,
+                &trace,
+                backward,
+                steps,
+            );
+            misread += run_on(&curves, &path, steps);
         }
     }
-    let value = total as f64 / (2 * steps * used).max(1) as f64;
+    let scale = (2 * steps * used).max(1) as f64;
+    let (on_field, on_misread) = (total as f64 / scale, misread as f64 / scale);
+    let value = on_field - on_misread;
     let reading = if swapped {
         " (seeds read as (row, col), the reading your curves pass through)"
     } else {
@@ -329,15 +388,30 @@ fn follows_field(
         Field::Lorentz { .. } => "the Lorentz force (charge q(t) = σ_i·s·(500 − t)^0.8, σ_i = +1 for even seed indices i, −1 for odd, B = (0, 0, −1))",
     };
     let mut summary = format!(
-        "The paths of the {used} seeds on your curves{reading}, re-traced along {name} for {steps} pixels each way, run on {} for {} of their length on average ({range}){note}",
+        "The paths of the {used} seeds on your curves{reading}, re-traced for {steps} pixels each way, run on {} for {} of their length on average along {name} and for {} along {misread_name}: difference {} ({range}){note}",
         spec.file,
+        fmt_num(on_field),
+        fmt_num(on_misread),
         fmt_num(value)
     );
     if used == 0 {
         summary.push_str(": no seed lies on your curves, see the seeds check");
-    } else if value < 0.9 {
+    } else if on_misread >= 0.5 * on_field {
+        summary.push_str(&format!(
+            ": your curves follow {misread_name} {} the field; {}",
+            if on_misread >= on_field {
+                "at least as well as"
+            } else {
+                "more than half as well as"
+            },
+            match field {
+                Field::Etf => "etf.npy holds [..., 0] = x (column), [..., 1] = y (row)",
+                Field::Lorentz { .. } => "check the sign of v × B with B = (0, 0, −1) (v ← normalise(v + q·(−v_y, v_x))) and that σ_i alternates from seed to seed, +1 for the first",
+            }
+        ));
+    } else if on_field < 0.8 {
         summary.push_str(
-            ": your curves leave the paths the handout's rules trace from the seeds; check the field's (x, y) order, the start direction and the sign conventions",
+            ": your curves leave the paths the handout's rules trace from the seeds; check the start direction and the step rules",
         );
     }
     summary.push('.');
@@ -347,6 +421,18 @@ fn follows_field(
         summary,
         images: Some(images(curves_img.view(), curves_img.view(), along.view())),
     })
+}
+
+/// How far `path` runs on `curves` from its start, in pixels; a path shorter than `steps`
+/// that runs on the curves to its end (it ended at the border, on itself or at max_steps)
+/// counts `steps`.
+fn run_on(curves: &Array2<bool>, path: &[(usize, usize)], steps: usize) -> usize {
+    let run = path.iter().take_while(|&&p| curves[p]).count();
+    if run == path.len() {
+        steps
+    } else {
+        run
+    }
 }
 
 fn curve_density(
@@ -360,6 +446,31 @@ fn curve_density(
     same_shape(curves.shape(), canonical.shape())?;
     let (d, reference) = (on_fraction(&curves), on_fraction(&canonical));
     let floor = 1.0 / curves.len().max(1) as f64;
+    // What particles that do not stop at other curves would draw from the same seeds: where
+    // that is close to the canonical density, the photo cannot tell the two apart.
+    let (h, w) = curves.dim();
+    let (field, params) = traced_field(spec, files)?;
+    let etf = flow(files, h, w)?;
+    let seeds = seeds(files)?;
+    let unstopped = on_fraction(&trace_curves_unstopped(
+        etf.view(),
+        &seeds,
+        field,
+        &params.trace(),
+    ));
+    // Unstopped particles that cannot reach zero_at cannot be told apart (the check is an
+    // error on the canonical files too, hence neutral where the rubric allows).
+    let apart = (unstopped.max(floor) / reference.max(floor)).ln();
+    let needed = spec.threshold.zero_at;
+    if apart < needed {
+        return Err(format!(
+            "particles that do not stop at other curves would cover {} % of the pixels here, the canonical curves {} % (|ln(ratio)| {} < zero_at {}): the density cannot tell them apart on this photo",
+            fmt_num(100.0 * unstopped),
+            fmt_num(100.0 * reference),
+            fmt_num(apart),
+            fmt_num(needed)
+        ));
+    }
     let value = (d.max(floor) / reference.max(floor)).ln().abs();
     let mut summary = format!(
         "Your curves cover {} % of the pixels, the canonical curves {} %: |ln(ratio)| = {} ({range}){note}",
@@ -690,11 +801,46 @@ fn mosaic_uniform(
     Ok(measurement(value, summary, &mosaic, &good))
 }
 
+/// Which part of a colour `mosaic_average` compares.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Part {
+    /// The gray level, in all three channels.
+    Gray,
+    /// Each channel less the gray level.
+    Colour,
+}
+
+impl Part {
+    /// The part of every pixel of `img` `(H, W, 3)`.
+    fn of(self, img: &ArrayView3<'_, f64>) -> Array3<f64> {
+        let mut out = img.to_owned();
+        for mut v in out.lanes_mut(Axis(2)) {
+            let y: f64 = (0..3).map(|k| GRAY_WEIGHTS[k] * v[k]).sum();
+            match self {
+                Part::Gray => v.fill(y),
+                Part::Colour => v.mapv_inplace(|c| c - y),
+            }
+        }
+        out
+    }
+}
+
+/// Whether some pixel of `img` has channels more than `tolerance` 8-bit levels apart.
+fn has_colour(img: &ArrayView3<'_, f64>, tolerance: f64) -> bool {
+    img.lanes(Axis(2)).into_iter().any(|v| {
+        let (lo, hi) = v
+            .iter()
+            .fold((f64::MAX, f64::MIN), |(l, h), &c| (l.min(c), h.max(c)));
+        255.0 * (hi - lo) > tolerance
+    })
+}
+
 fn mosaic_average(
     regions: &Regions,
     mosaic: ArrayView3<'_, f64>,
     input: ArrayView3<'_, f64>,
     tolerance: f64,
+    part: Part,
     labels_name: &str,
     range: &str,
 ) -> Result<Measurement, String> {
@@ -715,19 +861,31 @@ fn mosaic_average(
     let n = regions.count();
     let value = correct as f64 / n.max(1) as f64;
     let cause = worst.map_or("", |(_, _, _, e, f)| {
-        let gray_found = (f[0] - f[1]).abs() < 0.5 && (f[1] - f[2]).abs() < 0.5;
-        let colour_expected = max_diff(e, [e[1], e[2], e[0]]) > 2.0 * tolerance;
-        if gray_found && colour_expected {
-            ": the colour is gray where the photo is coloured; average the RGB photo, not the gray image"
-        } else {
-            ": use the mean of the input photo's RGB values over the region's pixels"
+        let gray_found = f.iter().all(|c| c.abs() < 0.5);
+        let colour_expected = e.iter().any(|c| c.abs() > 2.0 * tolerance);
+        match part {
+            Part::Colour if gray_found && colour_expected => {
+                ": the tile is gray where the photo is coloured; average the RGB photo, not the gray image"
+            }
+            Part::Colour => ": use the mean of the input photo's R, G and B over the region's pixels, each channel separately",
+            Part::Gray => ": use the mean of the input photo's colour over the region's pixels (your labels, curve pixels excluded)",
         }
     });
+    let (what, expected) = match part {
+        Part::Gray => (
+            "gray level",
+            "the mean gray level (R, G, B weighted 0.299, 0.587, 0.114)",
+        ),
+        Part::Colour => (
+            "colour less its gray level",
+            "the mean colour less its gray level (R − Y, G − Y, B − Y)",
+        ),
+    };
     let summary = format!(
-        "{correct} of {n} region pixels are within {} levels of the input photo's mean colour over their region (regions from {labels_name}), fraction {} ({range}){}.",
+        "{correct} of {n} region pixels have a {what} within {} levels of the input photo's over their region (regions from {labels_name}), fraction {} ({range}){}.",
         fmt_num(tolerance),
         fmt_num(value),
-        region_message(regions, worst, "the mean", labels_name, cause)
+        region_message(regions, worst, expected, labels_name, cause)
     );
     Ok(measurement(value, summary, &mosaic, &good))
 }
@@ -820,17 +978,28 @@ mod tests {
             (1, _, 2) => 1.0,
             _ => 0.0,
         });
-        let m = mosaic_average(&regions, mosaic.view(), input.view(), 1.0, "l.npy", "r").unwrap();
-        assert_eq!(m.value, 1.0, "{}", m.summary);
+        let average = |mosaic: &Array3<f64>, part: Part| {
+            let (m, i) = (part.of(&mosaic.view()), part.of(&input.view()));
+            mosaic_average(&regions, m.view(), i.view(), 1.0, part, "l.npy", "r").unwrap()
+        };
+        for part in [Part::Gray, Part::Colour] {
+            let m = average(&mosaic, part);
+            assert_eq!(m.value, 1.0, "{}", m.summary);
+        }
         // The gray of the blue region (29/255 in every channel) instead of its colour.
         for c in 0..3 {
             for ch in 0..3 {
                 mosaic[[1, c, ch]] = 29.0 / 255.0;
             }
         }
-        let m = mosaic_average(&regions, mosaic.view(), input.view(), 1.0, "l.npy", "r").unwrap();
+        // Its gray level is right (0.114 · 255 = 29.07), its colour is not.
+        let m = average(&mosaic, Part::Gray);
+        assert_eq!(m.value, 1.0, "{}", m.summary);
+        let m = average(&mosaic, Part::Colour);
         assert!((m.value - 2.0 / 5.0).abs() < 1e-12);
         assert!(m.summary.contains("average the RGB photo"), "{}", m.summary);
+        assert!(has_colour(&input.view(), 1.0));
+        assert!(!has_colour(&Array3::from_elem((2, 2, 3), 0.4).view(), 1.0));
         let u = mosaic_uniform(&regions, mosaic.view(), 1.0, "l.npy", "r").unwrap();
         assert_eq!(u.value, 1.0);
         // One pixel of region 1 differs: it is not uniform any more.

@@ -106,7 +106,7 @@ pub fn cases() -> Vec<Case> {
             id: "mosaic-from-gray",
             kind: Kind::Bug,
             about: "Tiles filled with the mean of the gray image instead of the RGB photo.",
-            checks: &["mosaic_average_etf", "mosaic_average_lorentz"],
+            checks: &["mosaic_colour_etf", "mosaic_colour_lorentz"],
             make: mosaic_from_gray,
         },
     ]
@@ -499,7 +499,7 @@ fn mosaic_from_gray(input: &CaseInput<'_>) -> Result<(), FileError> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::tessellation::trace_curves;
+    use crate::tessellation::{trace_curves, trace_curves_unstopped};
 
     #[test]
     fn the_unchanged_rules_are_the_reference() {
@@ -530,6 +530,17 @@ mod tests {
             };
             let changed = trace(&etf, &seeds, field, &params.trace(), t1);
             assert_eq!(changed == ours, field == Field::Etf);
+            // The bug of particles that do not stop at curves is what the grader predicts.
+            let unstopped = Rules {
+                stop_at_curves: false,
+                ..RULES
+            };
+            let through = trace(&etf, &seeds, field, &params.trace(), unstopped);
+            assert_ne!(through, ours);
+            assert_eq!(
+                through,
+                trace_curves_unstopped(etf.view(), &seeds, field, &params.trace())
+            );
         }
     }
 }

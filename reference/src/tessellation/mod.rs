@@ -36,7 +36,9 @@ use crate::halftone::MAX_DEPTH;
 use crate::line_drawing::{edge_tangent_flow, EtfParams};
 pub use regions::{label_regions, mosaic, region_means};
 pub use seeds::{grid_seeds, halftone_seeds, shuffled};
-pub use trace::{half_curve, trace_curves, trace_seed, Field, TraceParams, MAX_STEPS};
+pub use trace::{
+    half_curve, trace_curves, trace_curves_unstopped, trace_seed, Field, TraceParams, MAX_STEPS,
+};
 
 /// Which fields the canonical set is made with.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]

@@ -227,6 +227,49 @@ pub fn trace_curves(
     curves
 }
 
+/// The curves [`trace_curves`] would grow if particles did not stop at other curves, only at
+/// the border, their own curve and `params.max_steps` (a seed already on a curve still grows
+/// nothing). The grader compares the canonical curves' density with this one: where the two
+/// are close, a photo cannot tell particles that stop at curves from particles that do not.
+///
+/// References: Li & Mould 2011, §3.
+pub fn trace_curves_unstopped(
+    etf: ArrayView3<'_, f64>,
+    seeds: &[[f64; 2]],
+    field: Field,
+    params: &TraceParams,
+) -> Array2<bool> {
+    let (h, w, _) = etf.dim();
+    let mut curves = Array2::from_elem((h, w), false);
+    let mut own = Array2::from_elem((h, w), false);
+    for (i, &s) in seeds.iter().enumerate() {
+        let Some(at) = pixel(s, h, w) else {
+            continue;
+        };
+        if curves[at] {
+            continue;
+        }
+        let (dir, sign) = start(&etf, at, i);
+        let mut entered = vec![at];
+        own[at] = true;
+        for d in [dir, [-dir[0], -dir[1]]] {
+            walk(&etf, s, d, field, sign, params, |next| {
+                if own[next] {
+                    return false;
+                }
+                own[next] = true;
+                entered.push(next);
+                true
+            });
+        }
+        for p in entered {
+            own[p] = false;
+            curves[p] = true;
+        }
+    }
+    curves
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -347,7 +390,12 @@ mod tests {
         // The backward half stops on meeting the forward one, which half_curve ignores.
         let meet = back.iter().position(|p| fwd.contains(p) || *p == (32, 32));
         let back = &back[..meet.unwrap_or(back.len())];
-        assert!(fwd.len() > 100 && !back.is_empty(), "{} {}", fwd.len(), back.len());
+        assert!(
+            fwd.len() > 100 && !back.is_empty(),
+            "{} {}",
+            fwd.len(),
+            back.len()
+        );
         assert!(fwd.iter().chain(back).all(|&p| m[p]));
         assert_eq!(m.iter().filter(|&&b| b).count(), 1 + fwd.len() + back.len());
     }
