@@ -231,12 +231,21 @@ fn missing_and_malformed_files_are_errors_on_their_checks_only() {
         m.contains("labels_etf.npy") && m.contains("expected shape (256, 256)"),
         "{m}"
     );
-    let m = check(&report, "astronaut/mosaic_average_lorentz")["message"]
+    let m = check(&report, "astronaut/mosaic_uniform_lorentz")["message"]
         .as_str()
         .unwrap()
         .to_string();
     assert!(
         m.contains("mosaic_lorentz.png") && m.contains("missing"),
+        "{m}"
+    );
+    // One cause, one error message: the other checks of the missing file point to it.
+    let m = check(&report, "astronaut/mosaic_colour_lorentz")["message"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        m.contains("blocked by the same problem as astronaut/mosaic_uniform_lorentz"),
         "{m}"
     );
 }
