@@ -4,23 +4,28 @@
 //! - the curves pass through the handed-out seeds (`seeds_on_curves`);
 //! - they follow the field: each seed's path, re-traced by the grader with the handout's
 //!   stepping rules ([`npar_ref::tessellation::half_curve`]), runs on the student's curves
-//!   (`follows_field`);
+//!   further than the path of the field's common misreading (the flow read as `(y, x)`, the
+//!   Lorentz force turning the other way) does (`follows_field`);
 //! - they stop by the rules: they cover as many pixels as the canonical curves
-//!   (`curve_density`: particles that run on across other curves draw 1.3–3.5 times more);
+//!   (`curve_density`: particles that run on across other curves draw more; on a photo where
+//!   such particles, [`npar_ref::tessellation::trace_curves_unstopped`], would not reach the
+//!   check's `zero_at`, the check is an error, neutral where the rubric allows);
 //! - the labels are exactly the 4-connected components of the student's own non-curve pixels
-//!   (`region_labels`), and every region of the student's mosaic is one colour, the input
-//!   photo's average over that region of the student's labels (`mosaic_uniform`,
-//!   `mosaic_average`; curve pixels excluded whatever their label).
+//!   (`region_labels`), and every region of the student's mosaic is one colour
+//!   (`mosaic_uniform`) whose gray level (`mosaic_average`) and colour less its gray level
+//!   (`tile_colour`, an error on a gray photo) are the input photo's mean over that region of
+//!   the student's labels (curve pixels excluded whatever their label).
 //!
 //! Pixel overlap with the canonical curves (the generic `fmeasure`) is a low-weight
 //! diagnostic only: curves are chaotic (a 0.16 % change of the charge moves most Lorentz
-//! curves). A curve map with more than half of its pixels on is read as inverted (black
-//! curves on white) by every check but `seeds_on_curves`, which loses its points and says so.
+//! curves by a pixel or more). A curve map with more than half of its pixels on and most
+//! seeds off them is read as inverted (black curves on white) by every check but
+//! `seeds_on_curves`, which loses its points and says so.
 //!
 //! Which files go together is set per check in the rubric: `options = { curves =
 //! "curves_etf.png" }` for `region_labels` and the mosaic checks, `options = { labels =
 //! "labels_etf.npy" }` for the mosaic checks, `options = { field = "etf" }` for
-//! `follows_field`.
+//! `follows_field` and `curve_density`.
 
 use std::collections::BTreeMap;
 
