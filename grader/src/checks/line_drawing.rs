@@ -86,10 +86,24 @@ pub fn measure(
         Metric::LineFmeasure => {
             let (s, e) = (image(&submitted)?, image(&expected)?);
             same_shape(s.shape(), e.shape())?;
+            // A photo without lines (a uniform or smooth one) has nothing to recall: the
+            // rubric makes the check neutral there (neutral_unless_reference).
+            let lines = e.iter().filter(|&&v| v < 0.5).count();
+            if (lines as f64) < MIN_LINE_SHARE * e.len() as f64 {
+                return Err(format!(
+                    "the canonical {} has {lines} black pixels (under {} % of the photo): this photo has almost no lines to compare",
+                    spec.file,
+                    fmt_num(100.0 * MIN_LINE_SHARE)
+                ));
+            }
             line_fmeasure(s, e, spec.tolerance, &range)
         }
     }
 }
+
+/// Share of line pixels below which a canonical drawing has too few lines for the
+/// F-measure to tell right from wrong.
+const MIN_LINE_SHARE: f64 = 0.001;
 
 fn line_fmeasure(
     s: ArrayView2<'_, f64>,
