@@ -357,6 +357,28 @@ fn gradescope_results_match_the_documented_schema() {
 }
 
 #[test]
+fn gradescope_names_each_photo_once_and_small_numbers_are_not_zero() {
+    // A name as the grader writes it ("<check name> (<photo>)") and an A1 relative error.
+    let mut conv = check("camera/conv2_full", Status::Passed, 5.0, 5.0, "");
+    conv.name = "conv2(A, B, 'full') (camera)".to_owned();
+    conv.value = Some(3.1e-16);
+    conv.threshold = Some(Threshold {
+        zero_at: 1e-3,
+        full_at: 1e-6,
+    });
+    let report = Report::new("a1".to_owned(), vec![conv]);
+    let rendered = render(&report, Format::Gradescope, &PLAIN).unwrap();
+    let results: serde_json::Value = serde_json::from_slice(&rendered.main).unwrap();
+    let test = &results["tests"][0];
+    assert_eq!(test["name"], "conv2(A, B, 'full') (camera/conv2_full)");
+    let output = test["output"].as_str().unwrap();
+    assert!(
+        output.contains("Measured 3.10e-16; full marks at 1.00e-6, none at 0.001."),
+        "{output}"
+    );
+}
+
+#[test]
 fn junit_round_trips_with_counts_and_attachments() {
     let rendered = render(&sample(), Format::Junit, &PLAIN).unwrap();
     assert_eq!(rendered.artifacts.len(), 6);

@@ -80,10 +80,17 @@ pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
         .checks
         .iter()
         .map(|check| {
+            // Check names already end with their photo ("… (camera)"): the id replaces it
+            // rather than repeating it ("… (camera) (camera/conv2_full)").
+            let photo = check.id.rsplit_once('/').map_or("", |(p, _)| p);
             let name = if check.name.is_empty() || check.name == check.id {
                 check.id.clone()
             } else {
-                format!("{} ({})", check.name, check.id)
+                let base = check
+                    .name
+                    .strip_suffix(&format!(" ({photo})"))
+                    .unwrap_or(&check.name);
+                format!("{base} ({})", check.id)
             };
             let mut output = format!(
                 "**{}**: {} / {} points.",

@@ -450,9 +450,15 @@ pub fn format_score(value: f64) -> String {
 }
 
 /// Formats a measured value for people: rounded to at most 4 decimals, trailing zeros
-/// dropped, never `-0` (`0.912`, `12`, `0.0001`).
+/// dropped, never `-0` (`0.912`, `12`); below 1e-3 in scientific notation (`1.00e-6`).
 fn format_value(value: f64) -> String {
-    format_decimals(value, 4)
+    // Thresholds such as 1e-6 and the relative errors of a correct float64 solution (1e-16)
+    // must not print as 0: below 1e-3, three significant digits in scientific notation.
+    if value != 0.0 && value.abs() < 1e-3 {
+        format!("{value:.2e}")
+    } else {
+        format_decimals(value, 4)
+    }
 }
 
 /// `value` rounded to `decimals` places with trailing zeros (and a bare point) dropped and
