@@ -18,8 +18,11 @@ use std::rc::Rc;
 
 use ndarray::{Array2, ArrayView2, ArrayViewD};
 use npar_ref::assignment::filters::IMFILTER_VARIANTS;
+use npar_ref::calibration::filters::imfilter_reflect;
 use npar_ref::edge::{edge, EdgeMethod, EdgeOptions, Threshold};
-use npar_ref::filters::{conv2, imfilter, imgradient, GradientMethod, ImfilterOptions, Shape};
+use npar_ref::filters::{
+    conv2, imfilter, imgradient, Boundary, FilterMode, GradientMethod, ImfilterOptions, Shape,
+};
 
 use super::compare::{angle_error, relative_error};
 use super::{describe_range, fmt_num, image, numeric, same_shape, Files, Measurement};
@@ -84,6 +87,11 @@ pub fn measure(
             let (s, e) = (numeric(&submitted)?, numeric(&canonical)?);
             same_shape(s.shape(), e.shape())?;
             let full_at = spec.threshold.full_at;
+            if let (Operation::Imfilter(stem, opts), Some(k)) = (&op, &kernel) {
+                if opts.boundary == Boundary::Symmetric {
+                    reflect_discriminates(stem, opts, canonical_gray.view(), k.view(), &e, spec)?;
+                }
+            }
             let against_canonical = relative_error(&s, &e, &range, full_at)?;
             if against_canonical.value <= full_at {
                 return Ok(against_canonical);
@@ -267,6 +275,33 @@ fn edge_method(spec: &CheckSpec) -> Result<EdgeMethod, String> {
             spec.id
         )
     })
+}
+
+/// Whether the photo can tell MATLAB's 'symmetric' padding (the border pixel repeated) from
+/// numpy's 'reflect' (not repeated): an error (which makes the check neutral) when filtering
+/// the canonical gray with 'reflect' already falls below the check's halfway point against the
+/// canonical file, as on a photo whose border is flat (the saturated photo: 0).
+fn reflect_discriminates(
+    stem: &str,
+    opts: &ImfilterOptions,
+    gray: ArrayView2<'_, f64>,
+    kernel: ArrayView2<'_, f64>,
+    canonical: &ArrayViewD<'_, f64>,
+    spec: &CheckSpec,
+) -> Result<(), String> {
+    let reflected = imfilter_reflect(gray, kernel, opts.mode == FilterMode::Conv);
+    let reflected = reflected.view().into_dyn();
+    same_shape(reflected.shape(), canonical.shape())?;
+    let halfway = 0.5 * (spec.threshold.full_at + spec.threshold.zero_at);
+    let value = relative_error(&reflected, canonical, "", spec.threshold.full_at)?.value;
+    if value < halfway {
+        return Err(format!(
+            "{stem} with numpy's 'reflect' padding (the border pixel not repeated) differs from the canonical file by a relative error of only {} here, below the check's halfway point {}: this photo's border cannot tell 'symmetric' from 'reflect'",
+            fmt_num(value),
+            fmt_num(halfway)
+        ));
+    }
+    Ok(())
 }
 
 /// What a `from_gray_relative_error` check recomputes.

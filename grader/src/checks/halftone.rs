@@ -123,16 +123,19 @@ pub fn measure(
         Metric::DensityCv => {
             let depth = fixture_depth(files)?;
             let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
-            Ok(density_cv(&regions, gray, &range))
+            let scale = tone_scale(gray, depth, spec.threshold.zero_at, spec.threshold.full_at);
+            Ok(density_cv(&regions, gray, scale, &range))
         }
         Metric::PointsAtCentres => {
             let depth = fixture_depth(files)?;
+            centres_discriminate(files)?;
             let regions = rows::<4>(&sized(files, "regions.npy", depth)?, "regions.npy")?;
             let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
             points_at_centres(&points, &regions, &range)
         }
         Metric::DotsAtPoints => {
             let depth = fixture_depth(files)?;
+            supra_pixel(depth, w, h)?;
             let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
             let dots = files.submitted(&spec.file)?;
             let dots = same_size(image(&dots)?, &spec.file, w, h)?;
@@ -232,12 +235,49 @@ pub fn measure(
             Ok(Measurement::new(value, summary))
         }
         Metric::Tone => {
+            supra_pixel(fixture_depth(files)?, w, h)?;
             let style = files.submitted(&spec.file)?;
             let style = same_size(image(&style)?, &spec.file, w, h)?;
             tone(style, gray, &spec.file, &range)
         }
         Metric::OwnDrawing => own_drawing(spec, files, (w, h), &range),
     }
+}
+
+/// `Ok` when the photo has at least as many pixels as the 2^depth regions; else the error
+/// that makes a drawn style's check neutral (the rubric's `neutral_unless_reference`): with
+/// regions smaller than a pixel, outlines, tiles and loops of `line_width` ink every pixel
+/// and pixel-rounded points pile up, so no drawing shows the regions or the tone.
+fn supra_pixel(depth: u32, w: usize, h: usize) -> Result<(), String> {
+    let regions = 2f64.powi(depth as i32);
+    let pixels = (w * h) as f64;
+    if regions > pixels {
+        return Err(format!(
+            "the 2^{depth} = {regions} regions are more than the photo's {w}×{h} = {pixels} pixels (mean region area {} px² < 1), so a drawing cannot show them",
+            fmt_num(pixels / regions)
+        ));
+    }
+    Ok(())
+}
+
+/// `Ok` when some canonical region's centre is more than [`PIXEL_ROUNDING`] from one of its
+/// corners; else the error that makes `centres` neutral: every point inside its region is then
+/// within the pixel-rounding tolerance of the centre, so no misplaced point can be told from a
+/// pixel-rounded one.
+fn centres_discriminate(files: &mut dyn Files) -> Result<(), String> {
+    let canonical = rows::<4>(&files.expected("regions.npy")?, "regions.npy")?;
+    let largest = canonical
+        .iter()
+        .map(|r| 0.5 * (r[2] - r[0]).hypot(r[3] - r[1]))
+        .fold(0.0f64, f64::max);
+    if largest <= PIXEL_ROUNDING {
+        return Err(format!(
+            "the canonical regions' half-diagonals are at most {} px, within the {} px accepted for pixel-rounded centres, so any point inside its region passes",
+            fmt_num(largest),
+            fmt_num(PIXEL_ROUNDING)
+        ));
+    }
+    Ok(())
 }
 
 /// The submitted file `name` once its first dimension is at most [`COUNT_LIMIT`] × 2^depth.
@@ -356,6 +396,9 @@ fn own_drawing(
         )
     })?;
     let depth = fixture_depth(files)?;
+    if style != Style::Path {
+        supra_pixel(depth, w, h)?;
+    }
     let inset = fixture_parameter(files, "inset")?;
     let width = fixture_parameter(files, "line_width")?;
     let (regions, path) = match style {
@@ -701,7 +744,69 @@ fn longer_side(regions: &[[f64; 4]], range: &str) -> Measurement {
 }
 
 /// Coefficient of variation of the regions' ink, with a diagnosis of the usual mistakes.
-fn density_cv(regions: &[[f64; 4]], gray: ArrayView2<'_, f64>, range: &str) -> Measurement {
+/// How far this photo's tone lets ink tell regions apart, in `(0, 1]`: the coefficient of
+/// variation of the ink of 2^depth equal-area regions (midpoint cuts across the longer side)
+/// over `zero_at`, at most 1 and at least `full_at / zero_at`. Below 1 (a nearly uniform
+/// photo, where even equal areas hold nearly equal ink) `density_cv` divides by it, so that
+/// midpoint cuts score as they do on a photo with tone.
+fn tone_scale(gray: ArrayView2<'_, f64>, depth: u32, zero_at: f64, full_at: f64) -> Scale {
+    let (h, w) = gray.dim();
+    let mut regions = vec![[0.0, 0.0, w as f64, h as f64]];
+    for _ in 0..depth.min(24) {
+        regions = regions
+            .iter()
+            .flat_map(|r| {
+                if r[2] - r[0] >= r[3] - r[1] {
+                    let x = 0.5 * (r[0] + r[2]);
+                    [[r[0], r[1], x, r[3]], [x, r[1], r[2], r[3]]]
+                } else {
+                    let y = 0.5 * (r[1] + r[3]);
+                    [[r[0], r[1], r[2], y], [r[0], y, r[2], r[3]]]
+                }
+            })
+            .collect();
+    }
+    let ink = PrefixSums::new(gray.mapv(|v| 1.0 - v).view());
+    let masses: Vec<f64> = regions
+        .iter()
+        .map(|r| ink.mass(r[0], r[1], r[2], r[3]))
+        .collect();
+    let equal_areas = metrics::coefficient_of_variation(&masses);
+    let factor = if equal_areas.is_finite() {
+        (equal_areas / zero_at).clamp(full_at / zero_at, 1.0)
+    } else {
+        1.0
+    };
+    Scale {
+        equal_areas,
+        factor,
+    }
+}
+
+/// The photo's scale for `density_cv` (see [`tone_scale`]).
+#[derive(Debug, Clone, Copy)]
+struct Scale {
+    /// The coefficient of variation of the ink of equal-area regions on the photo.
+    equal_areas: f64,
+    /// The value is the regions' coefficient of variation divided by this.
+    factor: f64,
+}
+
+impl Scale {
+    /// The scale of a photo with tone: the coefficient of variation as it is.
+    #[cfg(test)]
+    const ONE: Scale = Scale {
+        equal_areas: 1.0,
+        factor: 1.0,
+    };
+}
+
+fn density_cv(
+    regions: &[[f64; 4]],
+    gray: ArrayView2<'_, f64>,
+    scale: Scale,
+    range: &str,
+) -> Measurement {
     let (h, w) = gray.dim();
     let ink = PrefixSums::new(gray.mapv(|v| 1.0 - v).view());
     let light = PrefixSums::new(gray);
@@ -730,11 +835,21 @@ fn density_cv(regions: &[[f64; 4]], gray: ArrayView2<'_, f64>, range: &str) -> M
         .enumerate()
         .map(|(i, m)| (i, (m - mean).abs() / mean.max(EPS)))
         .fold((0, 0.0), |best, x| if x.1 > best.1 { x } else { best });
+    let value = cv / scale.factor;
     let mut summary = format!(
-        "the ink ∫∫(1 − I) of the {} regions varies by a coefficient of variation of {} ({range})",
+        "the ink ∫∫(1 − I) of the {} regions varies by a coefficient of variation of {}",
         masses.len(),
         fmt_num(cv)
     );
+    if scale.factor < 1.0 {
+        summary.push_str(&format!(
+            "; this photo is nearly uniform (equal-area regions already vary by only {}), so the value is that coefficient divided by {}: {}",
+            fmt_num(scale.equal_areas),
+            fmt_num(scale.factor),
+            fmt_num(value)
+        ));
+    }
+    summary.push_str(&format!(" ({range})"));
     if cv > 1e-3 {
         summary.push_str(&format!(
             "; region {worst} {} holds {} px² of ink, {}% off the mean {}",
@@ -754,7 +869,7 @@ fn density_cv(regions: &[[f64; 4]], gray: ArrayView2<'_, f64>, range: &str) -> M
         }
     }
     summary.push('.');
-    Measurement::new(cv, summary)
+    Measurement::new(value, summary)
 }
 
 fn points_at_centres(
@@ -1027,11 +1142,50 @@ mod tests {
         // at depth 1 is at x = 0.5; the midpoint split x = 1 puts all the ink on one side.
         let gray = array![[0.0, 1.0]];
         let equal = [[0.0, 0.0, 0.5, 1.0], [0.5, 0.0, 2.0, 1.0]];
-        assert_eq!(density_cv(&equal, gray.view(), "r").value, 0.0);
+        assert_eq!(density_cv(&equal, gray.view(), Scale::ONE, "r").value, 0.0);
         let midpoint = [[0.0, 0.0, 1.0, 1.0], [1.0, 0.0, 2.0, 1.0]];
-        let m = density_cv(&midpoint, gray.view(), "r");
+        let m = density_cv(&midpoint, gray.view(), Scale::ONE, "r");
         assert_eq!(m.value, 1.0, "{}", m.summary);
         assert!(m.summary.contains("equal areas"), "{}", m.summary);
+    }
+
+    #[test]
+    fn a_nearly_uniform_photo_scales_the_density_cv_by_what_equal_areas_give() {
+        // A horizontal ramp of intensity 0.9 to 1.0 (ink 0.1 to 0): the 8 equal-area strips
+        // of the 64×4 image at depth 3 hold ink in proportion to about 7.5 − k, a CV above
+        // zero_at. Around 0.5 (ink 0.55 to 0.45) the same ramp leaves a CV near 0.05.
+        let ramp = Array2::from_shape_fn((4, 64), |(_, c)| 0.9 + 0.1 * c as f64 / 63.0);
+        let toned = tone_scale(ramp.view(), 3, 0.25, 0.01);
+        assert!(toned.equal_areas > 0.25, "{toned:?}");
+        assert_eq!(toned.factor, 1.0);
+        let shallow = ramp.mapv(|v| v - 0.45);
+        let scale = tone_scale(shallow.view(), 3, 0.25, 0.01);
+        assert!(
+            (scale.factor - scale.equal_areas / 0.25).abs() < 1e-12,
+            "{scale:?}"
+        );
+        assert!(scale.factor < 0.5 && scale.factor > 0.04, "{scale:?}");
+        // Equal areas on the shallow ramp: the value is their CV over the factor, zero_at.
+        let strips: Vec<[f64; 4]> = (0..8)
+            .map(|k| [8.0 * k as f64, 0.0, 8.0 * (k + 1) as f64, 4.0])
+            .collect();
+        let m = density_cv(&strips, shallow.view(), scale, "r");
+        assert!((m.value - 0.25).abs() < 1e-9, "{}", m.summary);
+        assert!(m.summary.contains("nearly uniform"), "{}", m.summary);
+        // A uniform photo: the factor stops at full_at / zero_at.
+        let flat = Array2::from_elem((4, 64), 0.5);
+        assert_eq!(tone_scale(flat.view(), 3, 0.25, 0.01).factor, 0.04);
+    }
+
+    #[test]
+    fn drawings_and_centres_cannot_be_measured_where_regions_are_sub_pixel() {
+        // 37×23 = 851 pixels: depth 9 (512 regions) is measured, depth 12 (4,096) is not.
+        assert!(supra_pixel(9, 37, 23).is_ok());
+        let e = supra_pixel(12, 37, 23).unwrap_err();
+        assert!(
+            e.contains("4096 regions are more than the photo's 37×23 = 851 pixels"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -7,11 +7,14 @@
 //! line.
 
 use ndarray::{Array2, ArrayView2, ArrayViewD, Ix3};
-use npar_ref::line_drawing::initial_etf;
+use npar_ref::line_drawing::{
+    initial_etf, isotropic_dog, refine_etf, threshold, EtfParams, FdogParams,
+};
 
 use super::{describe_range, fmt_num, image, images, numeric, same_shape, Files, Measurement};
 use crate::metrics;
 use crate::rubric::CheckSpec;
+use crate::submission::Loaded;
 
 super::metric_family! {
     /// Metrics of the coherent line drawing assignment.
@@ -57,15 +60,43 @@ pub fn measure(
                 unit_length(s, e, tolerance, &range)
             } else {
                 let strong = spec.option_f64("strong", 0.0)?;
-                let magnitude = if strong > 0.0 {
-                    let photo = files.input()?;
-                    let gray = image(&photo)?.to_owned();
-                    same_shape(gray.shape(), &e.shape()[..2])?;
-                    Some(initial_etf(&gray).1)
-                } else {
-                    None
-                };
-                let strong = magnitude.as_ref().map(|m| (m, strong));
+                let photo = files.input()?;
+                let gray = image(&photo)?.to_owned();
+                same_shape(gray.shape(), &e.shape()[..2])?;
+                let (unrefined, magnitude) = initial_etf(&gray);
+                let strong = (strong > 0.0).then_some((&magnitude, strong));
+                // Where the refinement hardly turns the canonical tangents, no refinement bug
+                // can show: the rubric makes the check neutral there (neutral_unless_reference).
+                let plain = orientation(unrefined.view(), e, strong, &range)?.value;
+                let half = halfway(spec);
+                if plain > half {
+                    return Err(format!(
+                        "the unrefined field (the rotated gradient t⁰, no pass of Eq. 1) already measures {} against the canonical ETF here, above the check's halfway point {}: the refinement hardly turns the tangents on this photo, so refinement bugs cannot show",
+                        fmt_num(plain),
+                        fmt_num(half)
+                    ));
+                }
+                // Where the gradient magnitude is too even for w_m to matter, the refinement's
+                // rules cannot show either (the smooth gradient photo: weaker neighbours
+                // winning, φ left out and in-place passes all give the canonical field).
+                // Measured with w_m's sign flipped (η → −η in the reference's refinement).
+                let etf = etf_params(files)?;
+                let flipped = refine_etf(
+                    &unrefined,
+                    &magnitude,
+                    &EtfParams {
+                        eta: -etf.eta,
+                        ..etf
+                    },
+                );
+                let flipped = orientation(flipped.view(), e, strong, &range)?.value;
+                if flipped > half {
+                    return Err(format!(
+                        "the field refined with w_m's sign flipped (weaker neighbours win) measures {} against the canonical ETF here, above the check's halfway point {}: the gradient magnitude of this photo is too even for the refinement's rules to show",
+                        fmt_num(flipped),
+                        fmt_num(half)
+                    ));
+                }
                 orientation(s, e, strong, &range)
             }
         }
@@ -81,6 +112,25 @@ pub fn measure(
             let etf = numeric(&etf)?;
             let etf = field(&etf).map_err(|e| format!("fixture {mask_name}: {e}"))?;
             same_shape(&etf.shape()[..2], e.shape())?;
+            // A photo whose isotropic DoG (no flow) already correlates with the canonical H
+            // cannot tell the FDoG from no flow: the rubric makes the check neutral there
+            // (neutral_unless_reference).
+            let p = fdog_params(files)?;
+            let photo = files.input()?;
+            let gray = image(&photo)?.to_owned();
+            same_shape(gray.shape(), e.shape())?;
+            let plain = isotropic_dog(&gray, p.sigma_c, p.rho);
+            // A constant isotropic DoG (undefined r) tells nothing about the photo: it counts
+            // as uncorrelated.
+            let plain = fdog_correlation(plain.view(), e, etf, &range).map_or(0.0, |m| m.value);
+            let half = halfway(spec);
+            if plain > half {
+                return Err(format!(
+                    "the isotropic DoG of this photo (2-D Gaussians, no flow) already correlates {} with the canonical H where the canonical ETF is defined, above the check's halfway point {}: this photo cannot tell the FDoG from no flow",
+                    fmt_num(plain),
+                    fmt_num(half)
+                ));
+            }
             fdog_correlation(s, e, etf, &range)
         }
         Metric::LineFmeasure => {
@@ -96,8 +146,58 @@ pub fn measure(
                     fmt_num(100.0 * MIN_LINE_SHARE)
                 ));
             }
+            // Where the lines are so close together that Eq. 10 on −H (lines on the bright side
+            // of every edge) falls within the tolerance of the canonical lines, the photo
+            // cannot tell the threshold's sign: neutral too.
+            let tau = fdog_params(files)?.tau;
+            let h = files.expected("fdog.npy")?;
+            let h = image(&h)
+                .map_err(|e| format!("fixture fdog.npy: {e}"))?
+                .to_owned();
+            same_shape(h.shape(), e.shape())?;
+            let mirrored = threshold(&h.mapv(|v| -v), tau);
+            let plain = line_fmeasure(mirrored.view(), e, spec.tolerance, &range)?.value;
+            let half = halfway(spec);
+            if plain > half {
+                return Err(format!(
+                    "the canonical drawing thresholded on −H (lines on the bright side of every edge) already measures {} here, above the check's halfway point {}: the lines of this photo are too close together to tell the threshold's sign",
+                    fmt_num(plain),
+                    fmt_num(half)
+                ));
+            }
             line_fmeasure(s, e, spec.tolerance, &range)
         }
+    }
+}
+
+/// The value halfway between the check's thresholds: a field or drawing made without the
+/// rule under test that measures above it would keep more than half the points, so the photo
+/// cannot tell that rule.
+fn halfway(spec: &CheckSpec) -> f64 {
+    0.5 * (spec.threshold.full_at + spec.threshold.zero_at)
+}
+
+/// The FDoG parameters the fixtures were made with (`parameters.fdog` of `params.json`).
+fn fdog_params(files: &mut dyn Files) -> Result<FdogParams, String> {
+    fixture_parameters(files, "fdog")
+}
+
+/// The ETF parameters the fixtures were made with (`parameters.etf` of `params.json`).
+fn etf_params(files: &mut dyn Files) -> Result<EtfParams, String> {
+    fixture_parameters(files, "etf")
+}
+
+/// `parameters.<key>` of the fixture's `params.json`.
+fn fixture_parameters<T: serde::de::DeserializeOwned>(
+    files: &mut dyn Files,
+    key: &str,
+) -> Result<T, String> {
+    let fixture = |e: String| format!("fixture problem, tell your instructor: params.json: {e}");
+    match &*files.expected("params.json")? {
+        Loaded::Json(v) => {
+            serde_json::from_value(v["parameters"][key].clone()).map_err(|e| fixture(e.to_string()))
+        }
+        _ => Err(fixture("not JSON".into())),
     }
 }
 

@@ -25,6 +25,7 @@ use std::collections::BTreeMap;
 use ndarray::{Array2, Array3, ArrayView3, ArrayViewD};
 use npar_ref::pixelart::{
     box_downsample, cell_of, delta_e, image_to_lab, srgb_to_lab, Color, PixelartParams, Setting,
+    SlicOptions, Superpixels,
 };
 
 use super::{describe_range, fmt_num, numeric, rgb, Files, Measurement};
@@ -174,6 +175,12 @@ pub fn measure(
             let expected_name = spec.fixture_or(&spec.file);
             let e = files.expected(expected_name)?;
             let e = palette_rows(&numeric(&e)?, expected_name)?;
+            palette_splits(
+                &e,
+                expected_name,
+                "RGB and CIELAB means of one colour differ little",
+            )?;
+            colours_discriminate(files, k)?;
             palette_delta_e(&s, &e, &range)
         }
         Metric::DownsampleDeltaE => {
@@ -201,6 +208,15 @@ pub fn measure(
             let labels_name = sibling(&spec.file, "pixelart", "superpixels", ".png", ".npy")?;
             let labels = label_image(&*files.submitted(&labels_name)?, &labels_name)?;
             let photo = photo_lab(files)?;
+            drawing_discriminates(
+                files,
+                spec,
+                &photo,
+                &setting,
+                saturation,
+                &palette_name,
+                &labels_name,
+            )?;
             output_excess(
                 s,
                 &palette,
@@ -217,11 +233,16 @@ pub fn measure(
             if metric == Metric::Moved {
                 return Ok(moved(&labels, &setting, spec, &range));
             }
+            if metric == Metric::Connected {
+                connectivity_discriminates(files, spec, &labels, &setting, &spec.file)?;
+            }
             let stats = region_stats(&labels);
             if metric == Metric::Connected {
-                let total: usize = stats.values().map(|r| r.area).sum();
-                let kept: usize = stats.values().map(|r| r.largest_piece).sum();
-                let value = kept as f64 / total.max(1) as f64;
+                let value = connected_share(&stats);
+                let (total, kept) = (
+                    stats.values().map(|r| r.area).sum::<usize>(),
+                    stats.values().map(|r| r.largest_piece).sum::<usize>(),
+                );
                 let worst = stats
                     .iter()
                     .max_by_key(|(_, r)| (r.pieces, r.area - r.largest_piece));
@@ -302,16 +323,20 @@ fn short_of(spec: &CheckSpec, value: f64) -> bool {
     crate::rubric::credit(value, &spec.threshold) < 1.0
 }
 
-/// The setting (size and K) of `file` and the saturation β, from the fixture's `params.json`:
-/// the `also` setting whose `_<w>x<h>` the name carries, else the primary one.
-fn setting_of(files: &mut dyn Files, file: &str) -> Result<(Setting, f64), String> {
+/// The parameters the fixtures were made with (`parameters` of `params.json`).
+fn params_of(files: &mut dyn Files) -> Result<PixelartParams, String> {
     let fixture = |e: String| format!("fixture problem, tell your instructor: params.json: {e}");
     let loaded = files.expected("params.json").map_err(fixture)?;
     let Loaded::Json(json) = &*loaded else {
         return Err(fixture("not a JSON document".into()));
     };
-    let params: PixelartParams =
-        serde_json::from_value(json["parameters"].clone()).map_err(|e| fixture(e.to_string()))?;
+    serde_json::from_value(json["parameters"].clone()).map_err(|e| fixture(e.to_string()))
+}
+
+/// The setting (size and K) of `file` and the saturation β, from the fixture's `params.json`:
+/// the `also` setting whose `_<w>x<h>` the name carries, else the primary one.
+fn setting_of(files: &mut dyn Files, file: &str) -> Result<(Setting, f64), String> {
+    let params = params_of(files)?;
     let stem = file.rsplit_once('.').map_or(file, |(s, _)| s);
     let stem = stem.strip_suffix("_x8").unwrap_or(stem);
     let settings = params.settings();
@@ -394,27 +419,12 @@ fn output_excess(
 ) -> Result<Measurement, String> {
     let (oh, ow, _) = art.dim();
     let n = oh * ow;
-    let mut sums = vec![[0.0f64; 4]; n];
-    for ((y, x), &l) in labels.indexed_iter() {
-        if let Some(acc) = sums.get_mut(l as usize) {
-            for k in 0..3 {
-                acc[k] += photo[[y, x, k]];
-            }
-            acc[3] += 1.0;
-        }
-    }
+    let means = superpixel_means(labels, photo, n, saturation);
     let lab: Vec<Color> = palette.iter().map(|&c| lab8(c)).collect();
     let (mut total, mut count) = (0.0, 0usize);
     let mut worst = (0, 0, -1.0, 0.0);
-    for (s, acc) in sums.iter().enumerate() {
-        if acc[3] == 0.0 {
-            continue;
-        }
-        let m = [
-            acc[0] / acc[3],
-            saturation * acc[1] / acc[3],
-            saturation * acc[2] / acc[3],
-        ];
+    for (s, m) in means.iter().enumerate() {
+        let Some(m) = *m else { continue };
         let (gy, gx) = (s / ow, s % ow);
         let drawn = delta_e(m, lab8(pixel8(art, gy, gx)));
         let best = nearest(&lab, m).1;
@@ -448,6 +458,266 @@ fn output_excess(
     }
     summary.push_str(": draw each output pixel with the palette colour its superpixel is associated with most (§4.3), the superpixel holding the input pixels labelled with its index.");
     Ok(Measurement::new(mean, summary))
+}
+
+/// The mean colour of each of the `n` superpixels (labels 0..n) in Lab with a*, b* ×
+/// `saturation`, `None` for a superpixel without pixels.
+fn superpixel_means(
+    labels: &Array2<u32>,
+    photo: &Array3<f64>,
+    n: usize,
+    saturation: f64,
+) -> Vec<Option<Color>> {
+    let mut sums = vec![[0.0f64; 4]; n];
+    for ((y, x), &l) in labels.indexed_iter() {
+        if let Some(acc) = sums.get_mut(l as usize) {
+            for k in 0..3 {
+                acc[k] += photo[[y, x, k]];
+            }
+            acc[3] += 1.0;
+        }
+    }
+    sums.iter()
+        .map(|acc| {
+            (acc[3] > 0.0).then(|| {
+                [
+                    acc[0] / acc[3],
+                    saturation * acc[1] / acc[3],
+                    saturation * acc[2] / acc[3],
+                ]
+            })
+        })
+        .collect()
+}
+
+/// Refuses (as a measurement error, which makes a check that may be neutral neutral on this
+/// photo) a canonical palette of a single colour: the annealing never split it, so every
+/// superpixel has the same colour and `why` the photo cannot tell right from wrong.
+fn palette_splits(palette: &[[u8; 3]], name: &str, why: &str) -> Result<(), String> {
+    let distinct: std::collections::BTreeSet<[u8; 3]> = palette.iter().copied().collect();
+    if distinct.len() < 2 {
+        return Err(format!(
+            "the reference's {name} is the single colour RGB {:?} on this photo (its palette never split): {why}",
+            palette[0]
+        ));
+    }
+    Ok(())
+}
+
+/// Whether the photo can tell a palette found in CIELAB from one found in RGB, the mistake
+/// the match with the canonical palette is there to catch: an error (neutral) on a gray photo
+/// (L* grows with the gray level, so both spaces order and cluster the grays alike: RGB
+/// palettes measure 0.6–2.1 from the canonical one on the gray fixture photos, halfway is
+/// 4.5) and on a photo of at most K colours (every palette is those colours).
+fn colours_discriminate(files: &mut dyn Files, k: usize) -> Result<(), String> {
+    let input = files.input_rgb()?;
+    let photo = rgb(&input)?;
+    let gray = photo
+        .outer_iter()
+        .all(|row| row.outer_iter().all(|c| c[0] == c[1] && c[1] == c[2]));
+    if gray {
+        return Err("the photo is gray: palettes found in RGB and in CIELAB hold nearly the same grays, so the match with the canonical palette cannot tell the colour space".to_owned());
+    }
+    let own = distinct_colors(photo);
+    if own.len() <= k {
+        return Err(format!(
+            "the photo has only {} colours, at most K = {k}: any clustering finds those colours, so the match with the canonical palette cannot tell the colour space",
+            own.len()
+        ));
+    }
+    Ok(())
+}
+
+/// Whether the photo can tell drawing each output pixel by its superpixel's mean from the
+/// two shortcuts, drawing by the cell's area average or by the photo's pixel at the cell's
+/// centre. Measured with the reference's superpixels and palette, and with the photo's own
+/// colours as the palette when it has at most K of them (what k-means finds there), each
+/// shortcut's mean excess ΔE must reach the check's option `contrast` (default 1, zero_at's
+/// offset); else a submission taking that shortcut would keep full marks, the photo cannot
+/// tell, and the measurement is an error (neutral).
+#[allow(clippy::too_many_arguments)]
+fn drawing_discriminates(
+    files: &mut dyn Files,
+    spec: &CheckSpec,
+    photo: &Array3<f64>,
+    setting: &Setting,
+    saturation: f64,
+    palette_name: &str,
+    labels_name: &str,
+) -> Result<(), String> {
+    let contrast = spec.option_f64("contrast", 1.0)?;
+    let palette = palette_rows(&numeric(&*files.expected(palette_name)?)?, palette_name)?;
+    palette_splits(&palette, palette_name, "every drawing rule draws it")?;
+    let labels = label_image(&*files.expected(labels_name)?, labels_name)?;
+    let (oh, ow) = (setting.height, setting.width);
+    let means = superpixel_means(&labels, photo, oh * ow, saturation);
+    let (h, w, _) = photo.dim();
+    let cells = box_downsample(photo.view(), ow, oh);
+    let input = files.input_rgb()?;
+    let own = distinct_colors(rgb(&input)?);
+    let mut palettes = vec![(format!("the reference's {palette_name}"), palette)];
+    if own.len() <= setting.colors {
+        palettes.push((
+            format!("the photo's own {} colours", own.len()),
+            own.into_iter().collect(),
+        ));
+    }
+    let saturated = |c: Color| [c[0], saturation * c[1], saturation * c[2]];
+    for (which, palette) in &palettes {
+        let lab: Vec<Color> = palette.iter().map(|&c| lab8(c)).collect();
+        let excess = |shortcut: &dyn Fn(usize, usize) -> Color| {
+            let (mut total, mut count) = (0.0, 0usize);
+            for (s, m) in means.iter().enumerate() {
+                let Some(m) = *m else { continue };
+                let drawn = lab[nearest(&lab, saturated(shortcut(s / ow, s % ow))).0];
+                total += (delta_e(m, drawn) - nearest(&lab, m).1).max(0.0);
+                count += 1;
+            }
+            total / count.max(1) as f64
+        };
+        let area = excess(&|y, x| [0, 1, 2].map(|k| cells[[y, x, k]]));
+        let centre = excess(&|y, x| {
+            let (py, px) = ((2 * y + 1) * h / (2 * oh), (2 * x + 1) * w / (2 * ow));
+            [0, 1, 2].map(|k| photo[[py.min(h - 1), px.min(w - 1), k]])
+        });
+        if area.min(centre) < contrast {
+            return Err(format!(
+                "with {which} and the reference's {labels_name}, drawing by the cells' area averages measures {} and by their centre pixels {}, one below {}: on this photo a shortcut draws nearly the colours of the superpixel means",
+                fmt_num(area),
+                fmt_num(centre),
+                fmt_num(contrast)
+            ));
+        }
+    }
+    Ok(())
+}
+
+/// Superpixels of fewer pixels than this on average (a 2 × 2 block) cannot break into pieces
+/// that tell a spatial term from none.
+const MIN_CONNECTED_AREA: f64 = 4.0;
+
+/// Whether the photo can tell connected superpixels from broken ones: an error (neutral)
+/// when the superpixels average fewer than [`MIN_CONNECTED_AREA`] pixels (a photo hardly
+/// larger than the pixel art), when the reference's palette is a single colour (then the
+/// colour term of Eq. 1 is the same for every superpixel, whatever m), or when the colour term
+/// alone keeps the superpixels connected: one assignment step with m = 0 (each pixel to the
+/// superpixel of nearest palette colour in its window, [`Superpixels::step`]) from the
+/// reference's superpixels must lose the check's whole span (down to zero_at, resolved at the
+/// reference's own value); on a smooth gradient or a photo of a few flat colours it does not,
+/// and a submission without the spatial term would keep full marks.
+fn connectivity_discriminates(
+    files: &mut dyn Files,
+    spec: &CheckSpec,
+    labels: &Array2<u32>,
+    setting: &Setting,
+    name: &str,
+) -> Result<(), String> {
+    let (h, w) = labels.dim();
+    let area = (h * w) as f64 / (setting.width * setting.height).max(1) as f64;
+    if area < MIN_CONNECTED_AREA {
+        return Err(format!(
+            "the photo's {w}×{h} pixels make superpixels of {} pixels on average for {}×{}, fewer than {}: too small to break into pieces",
+            fmt_num(area),
+            setting.width,
+            setting.height,
+            fmt_num(MIN_CONNECTED_AREA)
+        ));
+    }
+    let palette_name = sibling(name, "superpixels", "palette", ".npy", ".npy")?;
+    let palette = palette_rows(&numeric(&*files.expected(&palette_name)?)?, &palette_name)?;
+    palette_splits(
+        &palette,
+        &palette_name,
+        "the colour term of Eq. 1 is the same for every superpixel, whatever m",
+    )?;
+    let canonical = label_image(&*files.expected(name)?, name)?;
+    let photo = photo_lab(files)?;
+    if photo.dim().0 != canonical.dim().0 || photo.dim().1 != canonical.dim().1 {
+        return Err(format!(
+            "fixture problem, tell your instructor: the canonical {name} is not the photo's size"
+        ));
+    }
+    let params = params_of(files)?;
+    let opts = SlicOptions {
+        m: 0.0,
+        smooth_position: params.smooth_position,
+        sigma_color: params.sigma_color,
+        sigma_position: params.sigma_position,
+    };
+    // Each superpixel drawn with its canonical palette colour, as Eq. 1 compares (the
+    // canonical pixel art's colour with the saturation post-process undone).
+    let art_name = sibling(name, "superpixels", "pixelart", ".npy", ".png")?;
+    let art = files.expected(&art_name)?;
+    let art = pixel_art(&art, &art_name, setting)?;
+    let drawn: Vec<Color> = (0..setting.height * setting.width)
+        .map(|s| {
+            let c = lab8(pixel8(art, s / setting.width, s % setting.width));
+            [c[0], c[1] / params.saturation, c[2] / params.saturation]
+        })
+        .collect();
+    let reference = connected_share(&region_stats(&canonical));
+    let colour_only = connected_share(&region_stats(&colour_only_step(
+        &photo, &canonical, &drawn, setting, &opts,
+    )));
+    // One step from the reference overstates what a whole run with m = 0 loses (on the
+    // rocket crop one step keeps 0.978, the converged run 0.999): the photo must let one step
+    // lose the check's whole span, down to zero_at resolved at the reference's value.
+    let zero = spec.bounds.zero_at.resolve(reference);
+    if colour_only > zero {
+        return Err(format!(
+            "one assignment step without the spatial term (m = 0) from the reference's {name} keeps {} of the pixels in the largest piece of their superpixel (the reference {}), above the check's zero point {}: on this photo the colour term alone keeps superpixels nearly connected",
+            fmt_num(colour_only),
+            fmt_num(reference),
+            fmt_num(zero)
+        ));
+    }
+    Ok(())
+}
+
+/// The labels after one assignment step of Eq. 1 with m = 0 from the superpixels `labels`
+/// (positions their centroids), superpixel s drawn with `drawn[s]` (Lab): what the colour
+/// term alone does to them.
+fn colour_only_step(
+    photo: &Array3<f64>,
+    labels: &Array2<u32>,
+    drawn: &[Color],
+    setting: &Setting,
+    opts: &SlicOptions,
+) -> Array2<u32> {
+    let (h, w, _) = photo.dim();
+    let (out_w, out_h) = (setting.width, setting.height);
+    let n = out_w * out_h;
+    let image: Vec<Color> = photo
+        .outer_iter()
+        .flat_map(|row| {
+            row.outer_iter()
+                .map(|c| [c[0], c[1], c[2]])
+                .collect::<Vec<_>>()
+        })
+        .collect();
+    let mut sp = Superpixels::new(&image, (w, h), (out_w, out_h), opts);
+    let mut sums = vec![[0.0f64; 3]; n];
+    for ((y, x), &l) in labels.indexed_iter() {
+        if let Some(acc) = sums.get_mut(l as usize) {
+            acc[0] += x as f64 + 0.5;
+            acc[1] += y as f64 + 0.5;
+            acc[2] += 1.0;
+        }
+    }
+    for (s, acc) in sums.iter().enumerate() {
+        if acc[2] > 0.0 {
+            sp.position[s] = [acc[0] / acc[2], acc[1] / acc[2]];
+        }
+    }
+    sp.step(drawn, opts);
+    Array2::from_shape_vec((h, w), sp.labels).expect("one label per input pixel")
+}
+
+/// The fraction of pixels in the largest 4-connected piece of their superpixel.
+fn connected_share(stats: &BTreeMap<u32, Region>) -> f64 {
+    let total: usize = stats.values().map(|r| r.area).sum();
+    let kept: usize = stats.values().map(|r| r.largest_piece).sum();
+    kept as f64 / total.max(1) as f64
 }
 
 /// The moved check: the fraction of input pixels whose label is not the superpixel of their

@@ -265,24 +265,46 @@ fn pad_reflect(a: ArrayView2<'_, f64>, (pr, pc): (usize, usize)) -> Array2<f64> 
     })
 }
 
-fn symmetric_as_reflect(input: &CaseInput<'_>) -> Result<(), FileError> {
-    let gray = canonical(input)?;
-    let k = kernel(input)?;
-    let (kh, kw) = k.dim();
+/// `imfilter(gray, kernel, 'symmetric')` (same size, correlation) with numpy's 'reflect'
+/// padding instead ([`pad_reflect`]: the border pixel not repeated), the mistake of the
+/// `symmetric-as-reflect` case; `convolution` flips the kernel (`imfilter(..., 'conv')`). The
+/// grader also uses it to tell whether a photo can show that mistake.
+pub fn imfilter_reflect(
+    gray: ArrayView2<'_, f64>,
+    kernel: ArrayView2<'_, f64>,
+    convolution: bool,
+) -> Array2<f64> {
+    let kernel = if convolution {
+        rot180(kernel)
+    } else {
+        kernel.to_owned()
+    };
+    let (kh, kw) = kernel.dim();
     // Correlation with the centre (p − 1) // 2: pad by the larger side on all sides, then
     // crop the valid correlation to the 'same' window.
     let (pr, pc) = (kh, kw);
-    let padded = pad_reflect(gray.view(), (pr, pc));
-    let same = |kernel: ArrayView2<'_, f64>| {
-        // conv2 'valid' with the flipped kernel is the valid correlation.
-        let valid = conv2(padded.view(), rot180(kernel).view(), Shape::Valid);
-        let (r0, c0) = (pr - (kh - 1) / 2, pc - (kw - 1) / 2);
-        valid
-            .slice(s![r0..r0 + gray.nrows(), c0..c0 + gray.ncols()])
-            .to_owned()
-    };
-    write(input, "imfilter_symmetric", &same(k.view()))?;
-    write(input, "imfilter_conv", &same(rot180(k.view()).view()))
+    let padded = pad_reflect(gray, (pr, pc));
+    // conv2 'valid' with the flipped kernel is the valid correlation.
+    let valid = conv2(padded.view(), rot180(kernel.view()).view(), Shape::Valid);
+    let (r0, c0) = (pr - (kh - 1) / 2, pc - (kw - 1) / 2);
+    valid
+        .slice(s![r0..r0 + gray.nrows(), c0..c0 + gray.ncols()])
+        .to_owned()
+}
+
+fn symmetric_as_reflect(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let gray = canonical(input)?;
+    let k = kernel(input)?;
+    write(
+        input,
+        "imfilter_symmetric",
+        &imfilter_reflect(gray.view(), k.view(), false),
+    )?;
+    write(
+        input,
+        "imfilter_conv",
+        &imfilter_reflect(gray.view(), k.view(), true),
+    )
 }
 
 fn direction_radians(input: &CaseInput<'_>) -> Result<(), FileError> {

@@ -10,11 +10,9 @@
 use ndarray::{Array2, Array3};
 
 use super::{Case, CaseInput, Kind};
-use crate::filters::{fspecial, imfilter, Boundary, ImfilterOptions, Kernel};
 use crate::formats::{npy, png, FileError};
 use crate::line_drawing::{
-    edge_tangent_flow, fdog, initial_etf, threshold, EtfParams, FdogParams, LinesParams,
-    SIGMA_RATIO,
+    self, edge_tangent_flow, fdog, initial_etf, threshold, EtfParams, FdogParams, LinesParams,
 };
 
 /// Every case, variants first.
@@ -306,22 +304,8 @@ fn isotropic_dog(input: &CaseInput<'_>) -> Result<(), FileError> {
     let p = params(input)?;
     let gray = png::read_gray(input.photo)?;
     let etf = edge_tangent_flow(&gray, &p.etf);
-    let f = &p.fdog;
-    let blur = |sigma: f64| -> Result<Array2<f64>, FileError> {
-        let size = 2 * (3.0 * sigma).ceil() as usize + 1;
-        let k = fspecial(&Kernel::Gaussian {
-            hsize: (size, size),
-            sigma,
-        })
-        .map_err(|e| FileError::new(input.out, e.to_string()))?;
-        let opts = ImfilterOptions {
-            boundary: Boundary::Replicate,
-            ..Default::default()
-        };
-        Ok(imfilter(gray.view(), k.view(), &opts))
-    };
-    let h = &blur(f.sigma_c)? - &(blur(SIGMA_RATIO * f.sigma_c)? * f.rho);
-    write(input, &etf, &h, &threshold(&h, f.tau))
+    let h = line_drawing::isotropic_dog(&gray, p.fdog.sigma_c, p.fdog.rho);
+    write(input, &etf, &h, &threshold(&h, p.fdog.tau))
 }
 
 fn threshold_sign(input: &CaseInput<'_>) -> Result<(), FileError> {

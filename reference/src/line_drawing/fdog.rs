@@ -29,6 +29,7 @@ use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use super::flow::{bilinear, flat, half_gaussian, Flow};
+use crate::filters::{fspecial, imfilter, Boundary, ImfilterOptions, Kernel};
 
 /// σ_s / σ_c (Eq. 8: "we set σ_s = 1.6 σ_c", which makes the DoG approximate the Laplacian of
 /// Gaussian).
@@ -215,6 +216,35 @@ pub fn flow_smooth(across: &Array2<f64>, etf: &Array3<f64>, sigma_m: f64) -> Arr
             *out = sum / weight;
         }
     })
+}
+
+/// The DoG of Eq. 8 applied isotropically, with 2-D Gaussians neither across nor along the
+/// flow: `G_σc ∗ I − ρ G_σs ∗ I`, σ_s = 1.6 σ_c, each kernel `fspecial('gaussian')` of side
+/// 2⌈3σ⌉ + 1, replicate borders. Not the paper's filter: what a photo shows without the flow
+/// (the grader uses it to tell whether a photo can distinguish the FDoG from no flow at all).
+///
+/// Returns the response, `(H, W)`.
+///
+/// # Panics
+/// If `sigma_c` is not positive.
+///
+/// # References
+/// Kang et al. 2007, Eq. 8 (the isotropic DoG the FDoG replaces).
+pub fn isotropic_dog(gray: &Array2<f64>, sigma_c: f64, rho: f64) -> Array2<f64> {
+    let blur = |sigma: f64| {
+        let size = 2 * (3.0 * sigma).ceil() as usize + 1;
+        let k = fspecial(&Kernel::Gaussian {
+            hsize: (size, size),
+            sigma,
+        })
+        .expect("isotropic_dog: sigma_c must be positive");
+        let opts = ImfilterOptions {
+            boundary: Boundary::Replicate,
+            ..Default::default()
+        };
+        imfilter(gray.view(), k.view(), &opts)
+    };
+    &blur(sigma_c) - &(blur(SIGMA_RATIO * sigma_c) * rho)
 }
 
 /// Eq. 10: H̃(x) = 0 if H(x) < 0 and 1 + tanh(H(x)) < τ, else 1.
