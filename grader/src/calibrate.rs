@@ -560,18 +560,25 @@ fn value_text(v: Option<f64>) -> String {
     v.map_or("error".into(), fmt_num)
 }
 
-/// The smallest margin of a column over rows (neutral rows left out for bugs).
+/// The smallest margin of a column over the rows where the check is not neutral (a neutral
+/// photo gives full marks and holds no case to the thresholds). A file that could not be
+/// graded is the worst margin for a variant (`-inf`) and a catch for a bug (`+inf`, it
+/// scores 0).
 fn min_margin<'a>(
     rows: impl Iterator<Item = (&'a Row, &'a Option<Extreme>)>,
+    bug: bool,
 ) -> Option<(f64, String)> {
-    rows.filter_map(|(r, e)| {
-        let e = e.as_ref()?;
-        Some((
-            e.margin.unwrap_or(f64::NEG_INFINITY),
-            format!("{}, {}", e.case, r.photo),
-        ))
-    })
-    .min_by(|a, b| a.0.total_cmp(&b.0))
+    let error = if bug {
+        f64::INFINITY
+    } else {
+        f64::NEG_INFINITY
+    };
+    rows.filter(|(r, _)| !r.neutral)
+        .filter_map(|(r, e)| {
+            let e = e.as_ref()?;
+            Some((e.margin.unwrap_or(error), format!("{}, {}", e.case, r.photo)))
+        })
+        .min_by(|a, b| a.0.total_cmp(&b.0))
 }
 
 fn markdown(results: &[AssignmentCalibration], command: &str) -> String {
@@ -585,8 +592,10 @@ fn markdown(results: &[AssignmentCalibration], command: &str) -> String {
          far beyond full_at its worst value lies, a bug's how far short of the band's middle its \
          best value stays (it must lose at least half the points). Both must be ≥ 0; `error` for \
          a bug means its file could not be graded, which scores 0. A neutral photo is one where \
-         the reference itself cannot reach `neutral_unless_reference`: the check gives full marks \
-         there and bugs are not held to it. Each strip plot (plots/) shows one check: a row per \
+         the reference itself cannot reach `neutral_unless_reference`, or where the check's own \
+         measurement of the reference's files finds that the photo cannot tell right from wrong: \
+         the check gives full marks there, no case is held to it, and the minimum margins leave \
+         it out. Each strip plot (plots/) shows one check: a row per \
          photo, the value scaled so that zero_at is at 0 and full_at at 1 (the dashed line is the \
          middle), the reference black, variants blue, bugs red.\n"
     );
@@ -596,13 +605,8 @@ fn markdown(results: &[AssignmentCalibration], command: &str) -> String {
     for a in results {
         let variants = a.cases.iter().filter(|c| c.kind == "variant").count();
         let bugs = a.cases.len() - variants;
-        let mv = min_margin(a.rows.iter().map(|r| (r, &r.worst_variant)));
-        let mb = min_margin(
-            a.rows
-                .iter()
-                .filter(|r| !r.neutral)
-                .map(|r| (r, &r.best_bug)),
-        );
+        let mv = min_margin(a.rows.iter().map(|r| (r, &r.worst_variant)), false);
+        let mb = min_margin(a.rows.iter().map(|r| (r, &r.best_bug)), true);
         let show =
             |m: Option<(f64, String)>| m.map_or("–".into(), |(v, w)| format!("{v:+.2} ({w})"));
         let _ = writeln!(
@@ -649,12 +653,8 @@ fn markdown(results: &[AssignmentCalibration], command: &str) -> String {
                     format!("{} … {}", fmt_num(lo), fmt_num(hi))
                 }
             };
-            let mv = min_margin(rows.iter().map(|r| (*r, &r.worst_variant)));
-            let mb = min_margin(
-                rows.iter()
-                    .filter(|r| !r.neutral)
-                    .map(|r| (*r, &r.best_bug)),
-            );
+            let mv = min_margin(rows.iter().map(|r| (*r, &r.worst_variant)), false);
+            let mb = min_margin(rows.iter().map(|r| (*r, &r.best_bug)), true);
             let show = |m: Option<(f64, String)>| {
                 m.map_or("–".into(), |(v, w)| format!("{v:+.2} ({w})"))
             };
