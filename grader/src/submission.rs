@@ -144,9 +144,17 @@ impl Folder {
             .canonicalize()
             .map_err(|_| FileError::new(shown, "is a symbolic link to nothing"))?;
         if !target.starts_with(&self.root) {
+            // The file itself, or a folder on its way, is the link.
+            let itself = std::fs::symlink_metadata(&path)
+                .map(|m| m.file_type().is_symlink())
+                .unwrap_or(false);
             return Err(FileError::new(
                 shown,
-                "is reached through a symbolic link pointing outside the submission folder; submit the file itself",
+                if itself {
+                    "is a symbolic link pointing outside the submission folder; submit the file itself"
+                } else {
+                    "is reached through a symbolic link pointing outside the submission folder; submit the file itself"
+                },
             ));
         }
         let meta = std::fs::metadata(&target)
@@ -403,7 +411,21 @@ mod tests {
         let err = folder
             .open_file(Path::new("camera/gray.npy"), Path::new("camera/gray.npy"))
             .unwrap_err();
-        assert!(err.problem.contains("pointing outside"), "{err}");
+        assert!(
+            err.problem
+                .starts_with("is reached through a symbolic link pointing outside"),
+            "{err}"
+        );
+        // A file that is itself such a link is named as one.
+        std::os::unix::fs::symlink("../../answers/camera/gray.npy", sub.join("gray.npy")).unwrap();
+        let err = folder
+            .open_file(Path::new("gray.npy"), Path::new("gray.npy"))
+            .unwrap_err();
+        assert!(
+            err.problem
+                .starts_with("is a symbolic link pointing outside"),
+            "{err}"
+        );
         // A link inside the submission is followed.
         std::fs::create_dir_all(sub.join("real")).unwrap();
         std::fs::write(sub.join("real/gray.npy"), b"x").unwrap();

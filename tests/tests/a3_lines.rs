@@ -6,10 +6,9 @@
 use std::path::Path;
 
 use ndarray::{Array2, Array3};
-use npar_ref::filters::{fspecial, imfilter, Boundary, ImfilterOptions, Kernel};
 use npar_ref::formats::{npy, png};
-use npar_ref::line_drawing::{initial_etf, threshold, EtfParams, FdogParams, SIGMA_RATIO};
-use npar_tests::grading::{check, grade_json, lost, message, reference_submission};
+use npar_ref::line_drawing::{initial_etf, isotropic_dog, threshold, EtfParams, FdogParams};
+use npar_tests::grading::{cause, check, grade_json, lost, message, reference_submission};
 use npar_tests::{copy_tree, project_root};
 use serde_json::Value;
 
@@ -181,29 +180,11 @@ fn mutant_phi_omitted() {
     assert!(m.contains("the worst 16×16 block"), "{m}");
 }
 
-/// The DoG of Eq. 8 applied isotropically (2-D Gaussians, no flow): what FDoG replaces.
-fn isotropic_dog(gray: &Array2<f64>, p: &FdogParams) -> Array2<f64> {
-    let blur = |sigma: f64| {
-        let size = 2 * (3.0 * sigma).ceil() as usize + 1;
-        let k = fspecial(&Kernel::Gaussian {
-            hsize: (size, size),
-            sigma,
-        })
-        .unwrap();
-        let opts = ImfilterOptions {
-            boundary: Boundary::Replicate,
-            ..Default::default()
-        };
-        imfilter(gray.view(), k.view(), &opts)
-    };
-    &blur(p.sigma_c) - &(blur(SIGMA_RATIO * p.sigma_c) * p.rho)
-}
-
 #[test]
 fn mutant_isotropic_dog() {
     let report = mutant(|dir, stem| {
         let p = FdogParams::default();
-        let h = isotropic_dog(&gray(stem), &p);
+        let h = isotropic_dog(&gray(stem), p.sigma_c, p.rho);
         npy::write_f32(&dir.join("fdog.npy"), &h.mapv(|v| v as f32)).unwrap();
         png::write_gray(&dir.join("lines.png"), &threshold(&h, p.tau)).unwrap();
     });
@@ -259,7 +240,7 @@ fn bad_files_are_errors_on_their_checks_only() {
     assert_eq!(lost, expected);
     assert!(message(&report, "camera/etf_unit").contains("etf.npy"));
     assert!(message(&report, "camera/fdog_correlation").contains("fdog.npy"));
-    assert!(message(&report, "camera/lines_ssim").contains("lines.png"));
+    assert!(cause(&report, "camera/lines_ssim").contains("lines.png"));
     assert_eq!(report["score"], 100.0, "astronaut still scores");
 }
 

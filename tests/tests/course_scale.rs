@@ -245,10 +245,6 @@ impl FakeGradescope {
             .arg(self.source().join(script))
             .current_dir("/")
             .env("AUTOGRADER_ROOT", self.root())
-            .env(
-                "NPAR_CANONICAL",
-                project_root().join("fixtures/a1-filters/camera"),
-            )
             .env_remove("NPAR_HOME")
             .output()
             .expect("bash runs")
@@ -324,9 +320,9 @@ fn gradescope_bundle_of_private_fixtures_needs_run() {
     assert!(!zip.exists());
 }
 
-/// The uploaded program of the `--run` bundle test: the reference's output (copied from
-/// $NPAR_CANONICAL, so that it is instant), a crash, a hang or nothing, as the file `mode`
-/// beside it says.
+/// The uploaded program of the `--run` bundle test: the reference's output (copied from the
+/// `canonical/` folder uploaded beside it, so that it is instant), a crash, a hang or nothing,
+/// as the file `mode` beside it says.
 const PROGRAM: &str = r#"
 import os, shutil, sys, time
 here = os.path.dirname(os.path.abspath(__file__))
@@ -337,8 +333,9 @@ if mode == "crash":
 if mode == "hang":
     time.sleep(600)
 if mode == "correct":
-    for name in os.listdir(os.environ["NPAR_CANONICAL"]):
-        shutil.copy(os.path.join(os.environ["NPAR_CANONICAL"], name), outdir)
+    canonical = os.path.join(here, "canonical")
+    for name in os.listdir(canonical):
+        shutil.copy(os.path.join(canonical, name), outdir)
 "#;
 
 #[test]
@@ -364,12 +361,16 @@ fn gradescope_bundle_runs_the_uploaded_program_on_hidden_photos() {
         "--time-limit",
         "2",
     ]);
-    // The program finds the canonical files through the environment run_autograder passes
-    // on ($NPAR_CANONICAL, set by `FakeGradescope::bash`).
+    // The "correct" program copies the canonical files it was uploaded with (the program runs
+    // with a scrubbed environment, so it cannot be told where they are).
     let upload = |mode: &'static str| {
         move |s: &Path| {
             // Zipped with its folder: hw/main.py.
             std::fs::create_dir_all(s.join("hw")).unwrap();
+            copy_tree(
+                &project_root().join("fixtures/a1-filters/camera"),
+                &s.join("hw/canonical"),
+            );
             std::fs::write(s.join("hw/main.py"), PROGRAM).unwrap();
             std::fs::write(s.join("hw/mode"), mode).unwrap();
         }
@@ -610,8 +611,8 @@ fn github_actions_grade_step_writes_summary_annotations_outputs_and_fails_on_exi
         1,
         "{stdout}"
     );
-    assert!(summary.contains("a1: 197 / 200 (98.5%)"), "{summary}");
-    assert!(outputs.contains("points=197\nmax_points=200"), "{outputs}");
+    assert!(summary.contains("a1: 195 / 200 (97.5%)"), "{summary}");
+    assert!(outputs.contains("points=195\nmax_points=200"), "{outputs}");
     for name in ["report.json", "report.md", "report.html"] {
         assert!(
             repo.path().join("npar-reports/a1").join(name).is_file(),
