@@ -200,7 +200,8 @@ impl InputGrader<'_> {
                     if let Some(hint) = &spec.hint {
                         result.message.push_str(&format!(" Hint: {hint}"));
                     }
-                    result.images = images.map(Box::new);
+                    result.images =
+                        images.map(|i| Box::new(i.fitted(crate::report::MAX_PICTURE_SIDE)));
                 }
             }
         }
@@ -351,6 +352,30 @@ impl Files for InputGrader<'_> {
 
     fn input(&mut self) -> Result<Rc<Loaded>, String> {
         Ok(self.input.clone())
+    }
+
+    fn submitted_colour(&mut self, name: &str) -> Option<ndarray::Array3<f64>> {
+        // Only a file that passed the gray read, and so its size limits.
+        let loaded = self.submitted.get(name)?.as_ref().ok()?;
+        let Loaded::Image(_) = &**loaded else {
+            return None;
+        };
+        let shown = PathBuf::from(format!("{}{}/{name}", self.prefix, self.stem));
+        let path = self
+            .submission?
+            .open_file(&Path::new(self.stem).join(name), &shown)
+            .ok()?;
+        png::read_rgb(&path).ok()
+    }
+
+    fn expected_colour(&mut self, name: &str) -> Option<ndarray::Array3<f64>> {
+        let loaded = self.expected.get(name)?.as_ref().ok()?;
+        let Loaded::Image(_) = &**loaded else {
+            return None;
+        };
+        let shown = self.expected_dir.path().join(name);
+        let path = self.expected_dir.open_file(Path::new(name), &shown).ok()?;
+        png::read_rgb(&path).ok()
     }
 
     fn input_rgb(&mut self) -> Result<Rc<Loaded>, String> {

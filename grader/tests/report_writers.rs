@@ -7,8 +7,8 @@ use std::path::Path;
 
 use npar_grade::report::{
     artifact_names, color_from_vars, format_score, heat_color, parse_json, render, write_report,
-    CheckImages, CheckResult, Format, GrayImage, Report, ReportError, Status, Threshold,
-    Visibility, WriteOptions,
+    CheckImages, CheckResult, Format, GrayImage, Look, Picture, Report, ReportError, Status,
+    Threshold, Visibility, WriteOptions,
 };
 
 const PLAIN: WriteOptions = WriteOptions {
@@ -55,9 +55,12 @@ const SIMILARITY: [f64; 5] = [1.0, 0.6, 0.3, 0.0, 0.8];
 
 fn images() -> Box<CheckImages> {
     Box::new(CheckImages {
-        expected: Some(image(|i| i as f64 / 14.0)),
-        submitted: Some(image(|i| 1.0 - i as f64 / 14.0)),
-        difference: Some(image(|i| SIMILARITY[i % 5])),
+        expected: Some(image(|i| i as f64 / 14.0).into()),
+        submitted: Some(image(|i| 1.0 - i as f64 / 14.0).into()),
+        difference: Some(Picture::with_look(
+            image(|i| SIMILARITY[i % 5]),
+            Look::Similarity,
+        )),
     })
 }
 
@@ -342,13 +345,26 @@ fn gradescope_results_match_the_documented_schema() {
         tests[0]["name"],
         "astronaut/lines.ssim check (astronaut/lines.ssim)"
     );
+    // The partial check carries pictures: its output is HTML with them inline; the others,
+    // the passed one with images included, stay Markdown.
     let partial = tests[3]["output"].as_str().unwrap();
+    assert_eq!(tests[3]["output_format"], "html");
     assert!(
-        partial.starts_with("**partial**: 6.25 / 7.5 points."),
+        partial.starts_with("<p><strong>partial</strong>: 6.25 / 7.5 points.</p>"),
         "{partial}"
     );
     assert!(partial.contains("Measured 0.85; full marks at 0.92, none at 0.5."));
-    assert!(tests.iter().all(|t| t["output_format"] == "md"));
+    assert_eq!(
+        partial.matches("<img src=\"data:image/png;base64,").count(),
+        4
+    );
+    assert!(!partial.contains("<style") && !partial.contains("<script"));
+    assert!(partial.contains("edges | thin_lines *missing*"));
+    for (i, t) in tests.iter().enumerate() {
+        if i != 3 {
+            assert_eq!(t["output_format"], "md", "{i}");
+        }
+    }
 
     // The schema bites: Gradescope has no `partial` status.
     let mut bad = results.clone();
@@ -473,7 +489,7 @@ fn artifact_names_follow_the_images_a_check_carries() {
     let mut only_diff = check("in put/a:b", Status::Failed, 0.0, 1.0, "");
     assert!(artifact_names(&only_diff).is_empty());
     only_diff.images = Some(Box::new(CheckImages {
-        difference: Some(image(|_| 1.0)),
+        difference: Some(image(|_| 1.0).into()),
         ..CheckImages::default()
     }));
     assert_eq!(artifact_names(&only_diff), ["in_put_a_b.diff.png"]);
@@ -516,16 +532,19 @@ fn unrepresentable_reports_are_errors_not_panics() {
         other => panic!("{other:?}"),
     }
     let mut bad_size = sample();
-    bad_size.checks[0].images.as_mut().unwrap().submitted = Some(GrayImage {
-        width: 4,
-        height: 4,
-        pixels: vec![0.5; 15],
-    });
+    bad_size.checks[0].images.as_mut().unwrap().submitted = Some(
+        GrayImage {
+            width: 4,
+            height: 4,
+            pixels: vec![0.5; 15],
+        }
+        .into(),
+    );
     let error = render(&bad_size, Format::Markdown, &PLAIN)
         .unwrap_err()
         .to_string();
     assert!(
-        error.contains("submitted image: 15 pixels for a 4 × 4 image"),
+        error.contains("submitted image: 15 values for a 4 × 4 image of 1 value per pixel"),
         "{error}"
     );
     let mut clash = sample();

@@ -2,10 +2,14 @@
 //! value or image by image, with a message that says what was measured and where the
 //! difference is.
 
-use ndarray::{ArrayView2, ArrayView3, ArrayViewD, Axis, CowArray, Dimension, Ix2, Zip};
+use ndarray::{ArrayView2, ArrayViewD, Axis, CowArray, Dimension, Ix2};
 
-use super::{describe_range, fmt_num, image, images, numeric, rgb, same_shape, Files, Measurement};
+use super::{
+    array_images, describe_range, error_picture, fmt_num, image, images, ink_images, numeric,
+    picture, picture3, rgb, same_shape, Files, Measurement,
+};
 use crate::metrics;
+use crate::report::{CheckImages, Look};
 use crate::rubric::{Against, CheckSpec};
 use crate::submission::Loaded;
 
@@ -89,14 +93,10 @@ pub fn measure(
                 pr.recall,
                 pr.truth_count
             );
-            // 1 where the two maps agree, 0 where they differ.
-            let agree = Zip::from(&fs)
-                .and(&fe)
-                .map_collect(|a, b| if a == b { 1.0 } else { 0.0 });
             Ok(Measurement {
                 value: pr.fmeasure,
                 summary,
-                images: Some(images(e, s, agree.view())),
+                images: Some(ink_images(e, s, fe.view(), fs.view())),
             })
         }
         Metric::Ssim | Metric::LowpassSsim => {
@@ -106,7 +106,7 @@ pub fn measure(
             let (s, e) = (image(submitted)?, image(expected)?);
             same_shape(s.shape(), e.shape())?;
             let map = ssim_map(metric, spec, s, e)?;
-            Ok(Measurement {
+            let measured = Measurement {
                 value: map.mean,
                 summary: format!(
                     "{} {:.4} ({range}); the difference image shows where the structure differs.",
@@ -114,7 +114,12 @@ pub fn measure(
                     map.mean
                 ),
                 images: Some(images(e, s, map.map.view())),
-            })
+            };
+            let fixture = match &spec.against {
+                Against::Fixture(name) => Some(name.clone()),
+                Against::Input => None,
+            };
+            Ok(super::in_colour(measured, spec, files, fixture.as_deref()))
         }
         Metric::BlockCorrelation => {
             let (s, e) = (image(submitted)?, image(expected)?);
@@ -241,7 +246,6 @@ fn rgb_ssim(
         .collect::<Result<Vec<_>, _>>()?;
     let value = maps.iter().map(|m| m.mean).sum::<f64>() / 3.0;
     let map = (&maps[0].map + &maps[1].map + &maps[2].map) / 3.0;
-    let gray = |a: ArrayView3<'_, f64>| a.mean_axis(Axis(2)).unwrap_or_else(|| map.clone());
     let per: Vec<String> = maps.iter().map(|m| format!("{:.4}", m.mean)).collect();
     Ok(Measurement {
         value,
@@ -250,7 +254,11 @@ fn rgb_ssim(
             ssim_what(metric, spec),
             per.join(", ")
         ),
-        images: Some(images(gray(e).view(), gray(s).view(), map.view())),
+        images: Some(CheckImages {
+            expected: picture3(e, Look::Rgb),
+            submitted: picture3(s, Look::Rgb),
+            difference: Some(picture(map.view(), Look::Similarity)),
+        }),
     })
 }
 
@@ -298,10 +306,12 @@ pub(crate) fn relative_error(
             }
         }
     }
+    let s2 = s.view().into_dimensionality::<Ix2>().ok();
+    let e2 = e.view().into_dimensionality::<Ix2>().ok();
     Ok(Measurement {
         value,
         summary,
-        images: None,
+        images: s2.zip(e2).map(|(s2, e2)| array_images(e2, s2)),
     })
 }
 
@@ -405,7 +415,38 @@ pub(crate) fn angle_error(
     Ok(Measurement {
         value: max_deg,
         summary,
-        images: None,
+        images: angle_images(s, e, mask),
+    })
+}
+
+/// For 2-D angle arrays in degrees: both on the scale −180° .. 180°, and the angle between
+/// them (0° .. 180°) where they are compared (0 elsewhere) as an error map.
+fn angle_images(
+    s: &ArrayViewD<f64>,
+    e: &ArrayViewD<f64>,
+    mask: Option<&ArrayViewD<bool>>,
+) -> Option<CheckImages> {
+    let s = s.view().into_dimensionality::<Ix2>().ok()?;
+    let e = e.view().into_dimensionality::<Ix2>().ok()?;
+    let mask = match mask {
+        Some(m) => Some(m.view().into_dimensionality::<Ix2>().ok()?),
+        None => None,
+    };
+    let look = Look::Scalar {
+        lo: -180.0,
+        hi: 180.0,
+    };
+    let difference = ndarray::Array2::from_shape_fn(e.dim(), |at| {
+        if mask.as_ref().is_some_and(|m| !m[at]) {
+            return 0.0;
+        }
+        let d = (s[at] - e[at]).rem_euclid(360.0);
+        d.min(360.0 - d)
+    });
+    Some(CheckImages {
+        expected: Some(picture(e, look)),
+        submitted: Some(picture(s, look)),
+        difference: Some(error_picture(difference.view())),
     })
 }
 

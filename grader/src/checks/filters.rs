@@ -369,13 +369,10 @@ fn edge_fmeasure(
         pr.recall,
         pr.truth_count
     );
-    let agree = ndarray::Zip::from(&fs)
-        .and(&fe)
-        .map_collect(|a, b| if a == b { 1.0 } else { 0.0 });
     Ok(Measurement {
         value: pr.fmeasure,
         summary,
-        images: Some(super::images(e, s, agree.view())),
+        images: Some(super::ink_images(e, s, fe.view(), fs.view())),
     })
 }
 

@@ -31,7 +31,7 @@ use ndarray::{ArrayView2, ArrayViewD, Ix2};
 use npar_ref::halftone::{render, PrefixSums};
 use npar_ref::tsp;
 
-use super::{describe_range, fmt_num, image, images, numeric, Files, Measurement};
+use super::{describe_range, fmt_num, image, numeric, Files, Measurement};
 use crate::metrics;
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
@@ -154,7 +154,7 @@ pub fn measure(
                         ""
                     }
                 ),
-                images: Some(images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())),
+                images: Some(super::error_images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())),
             })
         }
         Metric::TourPermutation => {
@@ -410,7 +410,7 @@ fn own_drawing(
     Ok(Measurement {
         value: r,
         summary,
-        images: Some(images(
+        images: Some(super::error_images(
             drawn.view(),
             submitted,
             (&submitted - &drawn).mapv(f64::abs).view(),

@@ -18,8 +18,10 @@ use npar_ref::impressionist::{
 use serde::de::IgnoredAny;
 use serde::Deserialize;
 
-use super::{describe_range, fmt_num, image, images, Files, Measurement};
+use super::overlay::{stroke_overlay, Role, Segment};
+use super::{describe_range, fmt_num, image, images, picture3, Files, Measurement};
 use crate::metrics;
+use crate::report::{CheckImages, Look};
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
@@ -142,7 +144,20 @@ pub fn measure(
             let list = stroke_list(files, "strokes.json")?;
             let painting = files.submitted(&spec.file)?;
             let painting = image(&painting)?;
-            rerender(&list, painting, &range)
+            let mut measured =
+                super::in_colour(rerender(&list, painting, &range)?, spec, files, None);
+            // The renderer's painting of your strokes in colour too.
+            let colour_shown = measured
+                .images
+                .as_ref()
+                .and_then(|i| i.submitted.as_ref())
+                .is_some_and(|p| p.look == Look::Rgb);
+            if colour_shown {
+                if let (Some(images), Ok(ours)) = (&mut measured.images, render(&list)) {
+                    images.expected = picture3(ours.view(), Look::Rgb).or(images.expected.take());
+                }
+            }
+            Ok(measured)
         }
     }
 }
@@ -373,6 +388,8 @@ fn direction(
     }
     let (h, w) = gray.dim();
     let (mut sum, mut n, mut along) = (0.0, 0usize, 0usize);
+    // Strokes more than OFF_BY degrees off the expected direction, for the overlay.
+    let mut off: Vec<(f64, &Stroke, f64)> = Vec::new();
     for s in &list.strokes {
         let Some(angle) = stroke_angle(s) else {
             continue;
@@ -381,11 +398,15 @@ fn direction(
         if field.magnitude[(r, c)] < min_magnitude {
             continue;
         }
-        let e = orientation_difference(angle, field.stroke_angle_deg(r, c));
+        let expected = field.stroke_angle_deg(r, c);
+        let e = orientation_difference(angle, expected);
         sum += e;
         n += 1;
         if e > 60.0 {
             along += 1;
+        }
+        if e > OFF_BY {
+            off.push((e, s, expected));
         }
     }
     if n == 0 {
@@ -403,7 +424,49 @@ fn direction(
     } else {
         summary.push('.');
     }
-    Ok(Measurement::new(mean, summary))
+    // The worst first, so the overlay's cap keeps them.
+    off.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let segments: Vec<Segment> = off
+        .iter()
+        .flat_map(|&(_, s, expected)| {
+            let [p1, p2] = s.endpoints;
+            let half = (0.5 * (p1[0] - p2[0]).hypot(p1[1] - p2[1])).max(2.0);
+            let (dx, dy) = (expected.to_radians().cos(), -expected.to_radians().sin());
+            let [cx, cy] = s.centre;
+            [
+                Segment {
+                    from: [cx - half * dx, cy - half * dy],
+                    to: [cx + half * dx, cy + half * dy],
+                    role: Role::Expected,
+                },
+                Segment {
+                    from: p1,
+                    to: p2,
+                    role: Role::Found,
+                },
+            ]
+        })
+        .collect();
+    Ok(Measurement {
+        images: overlay_images(gray, &segments),
+        ..Measurement::new(mean, summary)
+    })
+}
+
+/// A stroke whose direction is off the expected one by more than this (degrees) is drawn in
+/// the direction check's overlay.
+const OFF_BY: f64 = 30.0;
+
+/// The overlay of `segments` on the photo as a check's only picture (none without segments).
+fn overlay_images(gray: ArrayView2<'_, f64>, segments: &[Segment]) -> Option<CheckImages> {
+    if segments.is_empty() {
+        return None;
+    }
+    Some(CheckImages {
+        expected: None,
+        submitted: stroke_overlay(gray, segments),
+        difference: None,
+    })
 }
 
 /// The photo's colour at the pixel holding `p`.
@@ -544,6 +607,8 @@ fn clipping(
     let mag = field.magnitude.view();
     let cap = 0.5 * length_max;
     let (mut crossing, mut touching, mut worst) = (0usize, 0usize, None::<(f64, f64, usize)>);
+    // Each stroke that runs past an edge: how far past, the kept part and the part past it.
+    let mut past_edges: Vec<(f64, [Segment; 2])> = Vec::new();
     for (i, s) in list.strokes.iter().enumerate() {
         let c = (s.centre[0], s.centre[1]);
         let [p1, p2] = s.endpoints;
@@ -557,6 +622,7 @@ fn clipping(
         let halves = [len - along, along];
         let mut reached = false;
         let mut past = None::<(f64, f64)>;
+        let mut past_dir = d;
         for (k, half) in halves.into_iter().enumerate() {
             let dir = if k == 0 { d } else { (-d.0, -d.1) };
             // Where the rule stops this half at an edge, by the more lenient reading of the
@@ -572,6 +638,7 @@ fn clipping(
                 reached = true;
                 if half > stop + tolerance && past.is_none_or(|(h, e)| half - stop > h - e) {
                     past = Some((half, stop));
+                    past_dir = dir;
                 }
             }
         }
@@ -580,6 +647,22 @@ fn clipping(
         }
         touching += 1;
         if let Some((half, stop)) = past {
+            let at = |t: f64| [c.0 + t * past_dir.0, c.1 + t * past_dir.1];
+            past_edges.push((
+                half - stop,
+                [
+                    Segment {
+                        from: at(0.0),
+                        to: at(stop),
+                        role: Role::Expected,
+                    },
+                    Segment {
+                        from: at(stop),
+                        to: at(half),
+                        role: Role::Found,
+                    },
+                ],
+            ));
             crossing += 1;
             if worst.is_none_or(|(h, e, _)| half - stop > h - e) {
                 worst = Some((half, stop, i));
@@ -616,7 +699,12 @@ fn clipping(
         }
         None => summary.push('.'),
     }
-    Ok(Measurement::new(value, summary))
+    past_edges.sort_by(|a, b| b.0.total_cmp(&a.0));
+    let segments: Vec<Segment> = past_edges.into_iter().flat_map(|(_, s)| s).collect();
+    Ok(Measurement {
+        images: overlay_images(gray, &segments),
+        ..Measurement::new(value, summary)
+    })
 }
 
 /// How the edge magnitude is read at a point of a growing stroke.

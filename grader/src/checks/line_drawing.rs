@@ -9,8 +9,12 @@
 use ndarray::{Array2, ArrayView2, ArrayViewD, Ix3};
 use npar_ref::line_drawing::initial_etf;
 
-use super::{describe_range, fmt_num, image, images, numeric, same_shape, Files, Measurement};
+use super::{
+    array_images, describe_range, error_picture, fmt_num, image, ink_images, numeric, picture3,
+    same_shape, Files, Measurement,
+};
 use crate::metrics;
+use crate::report::{CheckImages, Look};
 use crate::rubric::CheckSpec;
 
 super::metric_family! {
@@ -141,14 +145,10 @@ fn line_fmeasure(
             fmt_num(100.0 * share(soft))
         ));
     }
-    // 1 where the two drawings agree, 0 where they differ.
-    let agree = ndarray::Zip::from(&fs)
-        .and(&fe)
-        .map_collect(|a, b| if a == b { 1.0 } else { 0.0 });
     Ok(Measurement {
         value: pr.fmeasure,
         summary,
-        images: Some(images(e, s, agree.view())),
+        images: Some(ink_images(e, s, fe.view(), fs.view())),
     })
 }
 
@@ -228,7 +228,30 @@ fn unit_length(
             });
         }
     }
-    Ok(Measurement::new(value, summary))
+    let off = ndarray::Array2::from_shape_fn((h, w), |(r, c)| {
+        if length(&e, r, c) == 0.0 {
+            0.0
+        } else {
+            (length(&s, r, c) - 1.0).abs()
+        }
+    });
+    Ok(Measurement {
+        images: Some(field_images(e, s, error_picture(off.view()))),
+        ..Measurement::new(value, summary)
+    })
+}
+
+/// The canonical and submitted tangent fields as orientation wheels beside `difference`.
+fn field_images(
+    e: ndarray::ArrayView3<'_, f64>,
+    s: ndarray::ArrayView3<'_, f64>,
+    difference: crate::report::Picture,
+) -> CheckImages {
+    CheckImages {
+        expected: picture3(e, Look::Orientation),
+        submitted: picture3(s, Look::Orientation),
+        difference: Some(difference),
+    }
 }
 
 /// |cos| of the angle between the vectors at (r, c), the submitted one's components swapped
@@ -336,7 +359,22 @@ fn orientation(
     } else {
         "."
     });
-    Ok(Measurement::new(value, summary))
+    // The angle between the tangents (0° to 90°, sign ignored) where they are compared.
+    let angle = ndarray::Array2::from_shape_fn((h, w), |(r, c)| {
+        if selected(r, c) {
+            degrees(abs_cos(&s, &e, r, c, false))
+        } else {
+            0.0
+        }
+    });
+    Ok(Measurement {
+        images: Some(field_images(
+            e,
+            s,
+            super::picture(angle.view(), Look::Error { hi: 90.0 }),
+        )),
+        ..Measurement::new(value, summary)
+    })
 }
 
 /// Pearson r of `s` and `e` over the pixels where the tangent field `etf` is non-zero.
@@ -401,7 +439,10 @@ fn fdog_correlation(
     } else {
         "."
     });
-    Ok(Measurement::new(r, summary))
+    Ok(Measurement {
+        images: Some(array_images(e, s)),
+        ..Measurement::new(r, summary)
+    })
 }
 
 #[cfg(test)]

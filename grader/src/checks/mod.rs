@@ -13,6 +13,7 @@ pub mod halftone;
 pub mod impressionist;
 pub mod line_drawing;
 pub mod oil;
+pub mod overlay;
 pub mod pixelart;
 pub mod stipple;
 pub mod tessellation;
@@ -24,7 +25,7 @@ use std::str::FromStr;
 
 use ndarray::{Array2, ArrayView2, ArrayView3, ArrayViewD, Ix2, Ix3};
 
-use crate::report::{CheckImages, GrayImage};
+use crate::report::{CheckImages, GrayImage, Look, Picture};
 use crate::rubric::{Against, CheckSpec};
 use crate::submission::Loaded;
 
@@ -205,6 +206,16 @@ pub trait Files {
     fn input(&mut self) -> Result<Rc<Loaded>, String>;
     /// The input photo, RGB in [0, 1] ([`Loaded::Rgb`]).
     fn input_rgb(&mut self) -> Result<Rc<Loaded>, String>;
+    /// The student's PNG file `name`, already read as gray by [`Files::submitted`], read again
+    /// in colour `(H, W, 3)` for the report's pictures; `None` when it is not such a file.
+    fn submitted_colour(&mut self, _name: &str) -> Option<ndarray::Array3<f64>> {
+        None
+    }
+    /// The fixture's PNG file `name` in colour, for the report's pictures, like
+    /// [`Files::submitted_colour`].
+    fn expected_colour(&mut self, _name: &str) -> Option<ndarray::Array3<f64>> {
+        None
+    }
     /// What `spec`'s file is compared with: the gray input photo or a fixture file.
     fn against(&mut self, spec: &CheckSpec) -> Result<Rc<Loaded>, String> {
         match &spec.against {
@@ -365,17 +376,162 @@ fn gray(a: ArrayView2<'_, f64>) -> GrayImage {
     }
 }
 
-/// The expected / submitted / difference images of a report, the difference clamped to
-/// [0, 1].
+/// A one-value-per-pixel picture of `a` drawn as `look`.
+pub fn picture(a: ArrayView2<'_, f64>, look: Look) -> Picture {
+    Picture::with_look(gray(a), look)
+}
+
+/// An `(H, W, C)` array as a picture of `C` values per pixel drawn as `look` (RGB for
+/// [`Look::Rgb`], tangents for [`Look::Orientation`]); `None` unless `C` is the look's
+/// number of channels.
+pub fn picture3(a: ArrayView3<'_, f64>, look: Look) -> Option<Picture> {
+    let (height, width, channels) = a.dim();
+    (channels == look.channels()).then(|| Picture {
+        width,
+        height,
+        look,
+        values: a.iter().copied().collect(),
+    })
+}
+
+/// An `(H, W, 3)` image as an RGB picture if it has colour (some pixel whose channels
+/// differ), `None` for a gray one (its gray picture is smaller and says the same).
+pub fn colour_picture(a: ArrayView3<'_, f64>) -> Option<Picture> {
+    let coloured = a
+        .lanes(ndarray::Axis(2))
+        .into_iter()
+        .any(|p| p.len() == 3 && (p[0] != p[1] || p[1] != p[2]));
+    if coloured {
+        picture3(a, Look::Rgb)
+    } else {
+        None
+    }
+}
+
+/// Replaces the expected and submitted pictures of a measurement that loses points
+/// (`value` short of `spec`'s full marks) by the colour versions of the files they show,
+/// `expected` a fixture file (`None`: keep its picture), when those have colour: colour
+/// images are shown in colour although the check reads them in gray.
+pub fn in_colour(
+    mut measured: Measurement,
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    expected: Option<&str>,
+) -> Measurement {
+    let t = spec.threshold;
+    let full = if spec.metric.higher_is_better() {
+        measured.value >= t.full_at
+    } else {
+        measured.value <= t.full_at
+    };
+    if full {
+        return measured;
+    }
+    if let Some(images) = &mut measured.images {
+        if let Some(p) = files
+            .submitted_colour(&spec.file)
+            .and_then(|a| colour_picture(a.view()))
+        {
+            images.submitted = Some(p);
+        }
+        if let Some(p) = expected
+            .and_then(|name| files.expected_colour(name))
+            .and_then(|a| colour_picture(a.view()))
+        {
+            images.expected = Some(p);
+        }
+    }
+    measured
+}
+
+/// The expected / submitted / difference images of a report, gray, gray and a similarity
+/// heat map (the difference clamped to [0, 1], 1 = identical).
 pub fn images(
     expected: ArrayView2<'_, f64>,
     submitted: ArrayView2<'_, f64>,
     difference: ArrayView2<'_, f64>,
 ) -> CheckImages {
     CheckImages {
-        expected: Some(gray(expected)),
-        submitted: Some(gray(submitted)),
-        difference: Some(gray(difference.mapv(|v| v.clamp(0.0, 1.0)).view())),
+        expected: Some(gray(expected).into()),
+        submitted: Some(gray(submitted).into()),
+        difference: Some(picture(
+            difference.mapv(|v| v.clamp(0.0, 1.0)).view(),
+            Look::Similarity,
+        )),
+    }
+}
+
+/// The expected and submitted images in gray beside their difference `d` ≥ 0 (0 =
+/// identical) as an error map ([`error_picture`]).
+pub fn error_images(
+    expected: ArrayView2<'_, f64>,
+    submitted: ArrayView2<'_, f64>,
+    d: ArrayView2<'_, f64>,
+) -> CheckImages {
+    CheckImages {
+        expected: Some(gray(expected).into()),
+        submitted: Some(gray(submitted).into()),
+        difference: Some(error_picture(d)),
+    }
+}
+
+/// The smallest and largest finite values of `a` (`None` if it has none).
+pub fn finite_range<'a>(a: impl IntoIterator<Item = &'a f64>) -> Option<(f64, f64)> {
+    a.into_iter()
+        .filter(|v| v.is_finite())
+        .fold(None, |range, &v| match range {
+            None => Some((v, v)),
+            Some((lo, hi)) => Some((lo.min(v), hi.max(v))),
+        })
+}
+
+/// A difference map `d` ≥ 0 (0 = identical) as an error picture scaled to its largest finite
+/// value.
+pub fn error_picture(d: ArrayView2<'_, f64>) -> Picture {
+    let hi = finite_range(d.iter()).map_or(0.0, |(_, hi)| hi);
+    picture(d, Look::Error { hi })
+}
+
+/// Two scalar arrays of one shape (a filter response, an FDoG response, a height field):
+/// both colour-mapped on one scale, the expected array's range (so a wrongly scaled
+/// submission shows as saturated), and `|S − E|` as an error map.
+pub fn array_images(expected: ArrayView2<'_, f64>, submitted: ArrayView2<'_, f64>) -> CheckImages {
+    let (lo, hi) = finite_range(expected.iter())
+        .or_else(|| finite_range(submitted.iter()))
+        .unwrap_or((0.0, 1.0));
+    let look = Look::Scalar { lo, hi };
+    let difference = ndarray::Zip::from(&expected)
+        .and(&submitted)
+        .map_collect(|e, s| (s - e).abs());
+    CheckImages {
+        expected: Some(picture(expected, look)),
+        submitted: Some(picture(submitted, look)),
+        difference: Some(error_picture(difference.view())),
+    }
+}
+
+/// Two drawings and where their ink (`true`) differs: the drawings in gray and an ink
+/// difference ([`Look::Ink`]) that tells missing ink from extra ink.
+pub fn ink_images(
+    expected: ArrayView2<'_, f64>,
+    submitted: ArrayView2<'_, f64>,
+    expected_ink: ArrayView2<'_, bool>,
+    submitted_ink: ArrayView2<'_, bool>,
+) -> CheckImages {
+    let values = expected_ink
+        .iter()
+        .zip(submitted_ink.iter())
+        .flat_map(|(&e, &s)| [f64::from(u8::from(e)), f64::from(u8::from(s))])
+        .collect();
+    CheckImages {
+        expected: Some(gray(expected).into()),
+        submitted: Some(gray(submitted).into()),
+        difference: Some(Picture {
+            width: expected_ink.ncols(),
+            height: expected_ink.nrows(),
+            look: Look::Ink,
+            values,
+        }),
     }
 }
 

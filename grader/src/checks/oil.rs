@@ -14,8 +14,11 @@ use ndarray::{Array2, Array3, ArrayView3, Axis};
 use npar_ref::impressionist::{render, StrokeList};
 use npar_ref::oil::{normals, shade, OilParams};
 
-use super::{describe_range, fmt_num, image, images, Files, Measurement};
+use super::{
+    array_images, describe_range, error_picture, fmt_num, image, picture3, Files, Measurement,
+};
 use crate::metrics;
+use crate::report::{CheckImages, Look};
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
@@ -93,7 +96,6 @@ fn normals_unit(
     let deviation = len.mapv(|l| (l - 1.0).abs());
     let (r, c) = worst_of(&deviation);
     let mean = len.mean().unwrap_or(0.0);
-    let scale = deviation[(r, c)].max(f64::MIN_POSITIVE);
     Ok(Measurement {
         value: fraction,
         summary: format!(
@@ -104,12 +106,17 @@ fn normals_unit(
             fmt_num(mean),
             fmt_num(len[(r, c)])
         ),
-        images: Some(images(
-            len.view(),
-            len.view(),
-            deviation.mapv(|d| d / scale).view(),
-        )),
+        images: Some(CheckImages {
+            expected: None,
+            submitted: normal_map(n),
+            difference: Some(error_picture(deviation.view())),
+        }),
     })
+}
+
+/// Normals as the usual normal-map colours: `(n + 1) / 2` as RGB (x red, y green, z blue).
+fn normal_map(n: ArrayView3<'_, f64>) -> Option<crate::report::Picture> {
+    picture3(n.mapv(|v| (v + 1.0) / 2.0).view(), Look::Rgb)
 }
 
 /// The unit vectors of `n` (zero vectors stay zero).
@@ -176,11 +183,11 @@ fn normals_from_height(
             fmt_num(angle[(r, c)]),
             flipped.unwrap_or_default()
         ),
-        images: Some(images(
-            expected.index_axis(Axis(2), 2).view(),
-            unit.index_axis(Axis(2), 2).view(),
-            angle.mapv(|a| a / 90.0).view(),
-        )),
+        images: Some(CheckImages {
+            expected: normal_map(expected.view()),
+            submitted: normal_map(unit.view()),
+            difference: Some(error_picture(angle.view())),
+        }),
     })
 }
 
@@ -200,8 +207,6 @@ fn height_error(
         .max(f64::MIN_POSITIVE);
     let value = diff.mean_abs / scale;
     let (r, c) = diff.worst_index.unwrap_or((0, 0));
-    let abs = (&s - &e).mapv(f64::abs);
-    let peak = diff.max_abs.max(f64::MIN_POSITIVE);
     Ok(Measurement {
         value,
         summary: format!(
@@ -211,7 +216,7 @@ fn height_error(
             fmt_num(value),
             fmt_num(diff.max_abs)
         ),
-        images: Some(images(e, s, abs.mapv(|d| d / peak).view())),
+        images: Some(array_images(e, s)),
     })
 }
 
@@ -280,11 +285,11 @@ fn relief_shading(
             fmt_num(params.specular),
             fmt_num(params.shininess)
         ),
-        images: Some(images(
-            shaded.mean_axis(Axis(2)).unwrap_or_default().view(),
-            relief.mean_axis(Axis(2)).unwrap_or_default().view(),
-            diff.mapv(|d| d / 64.0).view(),
-        )),
+        images: Some(CheckImages {
+            expected: picture3(shaded.view(), Look::Rgb),
+            submitted: picture3(relief, Look::Rgb),
+            difference: Some(error_picture(diff.view())),
+        }),
     })
 }
 

@@ -902,17 +902,20 @@ fn measurement(
     good: &[bool],
 ) -> Measurement {
     let (h, w, _) = mosaic.dim();
-    let gray = mosaic
-        .mean_axis(Axis(2))
-        .unwrap_or_else(|| Array2::zeros((h, w)));
+    // The mosaic in colour; the grader has no canonical mosaic, so "expected" is the
+    // submitted one too, as for the other region checks.
+    let colour = super::picture3(mosaic.view(), crate::report::Look::Rgb);
     Measurement {
         value,
         summary,
-        images: Some(images(
-            gray.view(),
-            gray.view(),
-            agreement(good, h, w).view(),
-        )),
+        images: Some(crate::report::CheckImages {
+            expected: colour.clone(),
+            submitted: colour,
+            difference: Some(super::picture(
+                agreement(good, h, w).view(),
+                crate::report::Look::Similarity,
+            )),
+        }),
     }
 }
 

@@ -1,14 +1,18 @@
 //! The `html` format: one self-contained HTML page (no external files, no scripts): the
 //! summary, a table of every check, and a section for each check that did not pass with its
-//! score, measurement and message and, for an image check, its input photo, expected,
-//! submitted and difference heat-map images side by side as `data:` URLs (RFC 2397). The heat map is the one of `images.rs`.
+//! score, measurement and message and, for a check with pictures, its input photo and its
+//! expected, submitted and difference pictures side by side as `data:` URLs (RFC 2397), with
+//! the legend of their colours right beside them (a colour bar with its end values, the
+//! orientation wheel, or the ink colours). The colours are those of `images.rs`; the same
+//! figures go into Gradescope's `html` output ([`figures`]).
 
 use std::fmt::Write as _;
 
-use super::images::render_artifacts;
+use super::images::{colour_bar_png, render_artifacts, wheel_png, INK_EXTRA, INK_MISSING};
 use super::prairielearn::data_url;
 use super::{
-    format_score, validate, ArtifactKind, Format, Report, ReportError, Status, WriteOptions,
+    format_score, format_value, validate, ArtifactKind, CheckResult, Format, Look, Picture, Report,
+    ReportError, Status, WriteOptions,
 };
 
 /// An input photo to show beside the images of its checks.
@@ -75,20 +79,11 @@ pub(super) fn render(report: &Report, inputs: &[InputPhoto]) -> Result<Vec<u8>, 
     }
     page.push_str("</table>\n");
     for check in report.checks.iter().filter(|c| c.status != Status::Passed) {
-        let mut figures = Vec::new();
         let key = check.id.rsplit_once('/').map_or("", |(k, _)| k);
-        if let Some(photo) = inputs.iter().find(|p| p.key == key) {
-            figures.push(("input".to_string(), data_url(&photo.png)));
-        }
-        let mut has_images = false;
-        for kind in ArtifactKind::ALL {
-            let name = kind.file_name(&check.id);
-            if let Some(at) = pngs.iter().position(|(n, _)| *n == name) {
-                let (_, png) = pngs.swap_remove(at);
-                figures.push((kind.label().to_string(), data_url(&png)));
-                has_images = true;
-            }
-        }
+        let photo = inputs
+            .iter()
+            .find(|p| p.key == key)
+            .map(|p| p.png.as_slice());
         let _ = write!(
             page,
             "<section id=\"{}\" class=\"{}\">\n<h2>{} <span>{}: {} / {} points</span></h2>\n",
@@ -105,32 +100,155 @@ pub(super) fn render(report: &Report, inputs: &[InputPhoto]) -> Result<Vec<u8>, 
         if !check.message.is_empty() {
             let _ = writeln!(page, "<pre>{}</pre>", escape(&check.message));
         }
-        if has_images {
-            page.push_str("<div class=\"images\">\n");
-            for (label, url) in &figures {
-                let _ = writeln!(
-                    page,
-                    "<figure><img src=\"{url}\" alt=\"{label} ({id})\"><figcaption>{label}</figcaption></figure>",
-                    label = escape(label),
-                    id = escape(&check.id)
-                );
-            }
-            page.push_str("</div>\n");
-        }
+        page.push_str(&figures(check, &mut pngs, photo));
         page.push_str("</section>\n");
-    }
-    if report
-        .checks
-        .iter()
-        .any(|c| c.status != Status::Passed && c.images.is_some())
-    {
-        page.push_str(
-            "<p class=\"legend\">Difference heat map: dark blue where the images agree, \
-             red, orange and yellow where they differ more and more.</p>\n",
-        );
     }
     page.push_str("</body>\n</html>\n");
     Ok(page.into_bytes())
+}
+
+/// The pictures of `check` as one row of HTML figures (empty when it has none): the input
+/// photo (when given), then each picture whose PNG is in `pngs` (taken out of it, named by
+/// [`ArtifactKind::file_name`]), then the legend of their colours. Inline styles only, so
+/// the row survives pages that keep no `<style>` (Gradescope's).
+pub(super) fn figures(
+    check: &CheckResult,
+    pngs: &mut Vec<(String, Vec<u8>)>,
+    photo: Option<&[u8]>,
+) -> String {
+    let mut shown: Vec<(String, String)> = Vec::new();
+    let mut looks: Vec<(&'static str, &Picture)> = Vec::new();
+    for kind in ArtifactKind::ALL {
+        let name = kind.file_name(&check.id);
+        if let Some(at) = pngs.iter().position(|(n, _)| *n == name) {
+            let (_, png) = pngs.swap_remove(at);
+            shown.push((kind.label().to_string(), data_url(&png)));
+            if let Some(picture) = kind.image(check) {
+                looks.push((kind.label(), picture));
+            }
+        }
+    }
+    if shown.is_empty() {
+        return String::new();
+    }
+    let mut out = String::from(
+        "<div class=\"images\" style=\"display:flex;flex-wrap:wrap;gap:1em;align-items:flex-start\">\n",
+    );
+    if let Some(png) = photo {
+        shown.insert(0, ("input".to_string(), data_url(png)));
+    }
+    for (label, url) in &shown {
+        let _ = writeln!(
+            out,
+            "<figure style=\"margin:0\"><img src=\"{url}\" alt=\"{label} ({id})\" style=\"width:256px;image-rendering:pixelated;border:1px solid #ccc\"><figcaption>{label}</figcaption></figure>",
+            label = escape(label),
+            id = escape(&check.id)
+        );
+    }
+    out.push_str(&legend(&looks));
+    out.push_str("</div>\n");
+    out
+}
+
+/// The legend of the colours of `pictures` (label, picture), one entry per distinct look, as
+/// a figure to stand beside them; empty when every picture is plain gray or colour.
+fn legend(pictures: &[(&str, &Picture)]) -> String {
+    let mut entries: Vec<String> = Vec::new();
+    let mut seen: Vec<Look> = Vec::new();
+    for (_, picture) in pictures {
+        if seen.contains(&picture.look) {
+            continue;
+        }
+        seen.push(picture.look);
+        let users: Vec<&str> = pictures
+            .iter()
+            .filter(|(_, p)| p.look == picture.look)
+            .map(|(l, _)| *l)
+            .collect();
+        let users = escape(&users.join(" and "));
+        let bar = |png: Option<Vec<u8>>, top: &str, bottom: &str, what: &str| -> String {
+            let Some(png) = png else {
+                return String::new();
+            };
+            format!(
+                "<div class=\"bar\" style=\"display:flex;gap:.4em;align-items:stretch\"><img src=\"{}\" alt=\"colour bar of the {users}\" style=\"width:14px;height:128px;border:1px solid #ccc\"><div style=\"display:flex;flex-direction:column;justify-content:space-between;height:128px\"><span>{}</span><span>{}</span></div></div><p style=\"margin:.2em 0\">{users}: {}</p>",
+                data_url(&png),
+                escape(top),
+                escape(bottom),
+                escape(what)
+            )
+        };
+        let swatch = |[r, g, b]: [u8; 3], text: &str| {
+            format!(
+                "<li><span style=\"display:inline-block;width:1em;height:1em;border:1px solid #999;background:rgb({r},{g},{b})\"></span> {}</li>",
+                escape(text)
+            )
+        };
+        let entry = match picture.look {
+            Look::Gray | Look::Rgb => continue,
+            Look::Similarity => bar(
+                colour_bar_png(picture.look),
+                "differ",
+                "agree",
+                "similarity, dark where the images agree",
+            ),
+            Look::Scalar { lo, hi } => {
+                let range = crate::checks::finite_range(
+                    pictures
+                        .iter()
+                        .filter(|(l, p)| p.look == picture.look && *l == "submitted")
+                        .flat_map(|(_, p)| p.values.iter()),
+                );
+                let yours = range
+                    .map(|(a, b)| {
+                        format!(
+                            "; your values run from {} to {} (clamped to the scale)",
+                            format_value(a),
+                            format_value(b)
+                        )
+                    })
+                    .unwrap_or_default();
+                bar(
+                    colour_bar_png(picture.look),
+                    &format_value(hi),
+                    &format_value(lo),
+                    &format!("values on one scale, the expected range{yours}; gray: not a number"),
+                )
+            }
+            Look::Error { hi } => bar(
+                colour_bar_png(picture.look),
+                &format_value(hi),
+                "0",
+                "the size of the difference, black where there is none",
+            ),
+            Look::Orientation => format!(
+                "<img src=\"{}\" alt=\"orientation wheel\" style=\"width:65px;height:65px\"><p style=\"margin:.2em 0\">{users}: colour = tangent direction (x right, y down; a tangent and its opposite share a colour), dark = short, black = zero</p>",
+                data_url(&wheel_png())
+            ),
+            Look::Strokes => format!(
+                "<ul style=\"list-style:none;padding:0;margin:0\">{}{}</ul><p style=\"margin:.2em 0\">{users}: the photo in light gray</p>",
+                swatch(INK_EXTRA, "your strokes the check blames (or their part past the edge)"),
+                swatch(INK_MISSING, "what the check expected there"),
+            ),
+            Look::Ink => {
+                format!(
+                    "<ul style=\"list-style:none;padding:0;margin:0\">{}{}{}{}</ul><p style=\"margin:.2em 0\">{users}</p>",
+                    swatch(INK_MISSING, "missing: expected ink you do not have"),
+                    swatch(INK_EXTRA, "extra: ink that is not expected"),
+                    swatch([64, 64, 64], "ink in both"),
+                    swatch([255, 255, 255], "ink in neither"),
+                )
+            }
+        };
+        entries.push(entry);
+    }
+    if entries.is_empty() {
+        return String::new();
+    }
+    format!(
+        "<figure class=\"legend\" style=\"margin:0;max-width:16em\">{}<figcaption>legend</figcaption></figure>\n",
+        entries.join("")
+    )
 }
 
 /// An HTML id for a check: the safe file stem of its id.
@@ -139,7 +257,7 @@ fn anchor(id: &str) -> String {
 }
 
 /// Text with `& < > " '` escaped for HTML element content and quoted attributes.
-fn escape(text: &str) -> String {
+pub(super) fn escape(text: &str) -> String {
     let mut out = String::with_capacity(text.len());
     for c in text.chars() {
         match c {
@@ -159,8 +277,7 @@ table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.2em .5em;tex
 tr.passed td:first-child{color:#060}tr.partial td:first-child{color:#a60}\
 tr.failed td:first-child,tr.error td:first-child{color:#b00}\
 section{border-top:1px solid #ccc;margin-top:1.5em}h2 span{font-weight:normal;font-size:.8em}\
-pre{white-space:pre-wrap}.images{display:flex;flex-wrap:wrap;gap:1em}\
-figure{margin:0}img{width:256px;image-rendering:pixelated;border:1px solid #ccc}";
+pre{white-space:pre-wrap}";
 
 #[cfg(test)]
 mod tests {
@@ -197,9 +314,10 @@ mod tests {
         // Messages are escaped, never markup.
         assert!(page.contains("message of camera/edges &lt;b&gt;"));
         assert!(!page.contains("<b>"));
-        // Input, expected, submitted, difference of the one image check.
+        // Input, expected, submitted, difference of the one image check, and the colour bar
+        // of its similarity map.
         let srcs = sources(&page);
-        assert_eq!(srcs.len(), 4, "{srcs:?}");
+        assert_eq!(srcs.len(), 5, "{srcs:?}");
         let sizes: Vec<(u32, u32)> = srcs
             .iter()
             .map(|src| {
@@ -213,7 +331,7 @@ mod tests {
                 (img.width(), img.height())
             })
             .collect();
-        assert_eq!(sizes, [(3, 2), (2, 2), (2, 2), (2, 2)]);
+        assert_eq!(sizes, [(3, 2), (2, 2), (2, 2), (2, 2), (14, 128)]);
         for label in ["input", "expected", "submitted", "difference"] {
             assert!(
                 page.contains(&format!("<figcaption>{label}</figcaption>")),
@@ -221,6 +339,45 @@ mod tests {
             );
         }
         assert_eq!(page.matches("<section").count(), 2);
+        // The legend stands in the row of the images, not at the bottom of the page.
+        let row = page.split("<div class=\"images\"").nth(1).unwrap();
+        let row = row.split("</div>\n</section>").next().unwrap();
+        assert!(row.contains("<figure class=\"legend\""), "{row}");
+        assert!(
+            row.contains("<span>differ</span><span>agree</span>"),
+            "{row}"
+        );
+    }
+
+    #[test]
+    fn the_legend_names_the_scale_the_ink_colours_and_the_wheel() {
+        use crate::report::{CheckImages, Picture};
+        let mut report = sample();
+        let scalar = Look::Scalar { lo: -1.5, hi: 3.0 };
+        let p = |look, values: Vec<f64>| Picture {
+            width: 2,
+            height: 1,
+            look,
+            values,
+        };
+        report.checks[1].images = Some(Box::new(CheckImages {
+            expected: Some(p(scalar, vec![-1.5, 3.0])),
+            submitted: Some(p(scalar, vec![0.25, 7.0])),
+            difference: Some(p(Look::Ink, vec![1.0, 0.0, 0.0, 1.0])),
+        }));
+        report.checks[2].images = Some(Box::new(CheckImages {
+            submitted: Some(p(Look::Orientation, vec![1.0, 0.0, 0.0, 1.0])),
+            ..CheckImages::default()
+        }));
+        let page = String::from_utf8(render_html(&report, &[], &WriteOptions::default()).unwrap())
+            .unwrap();
+        assert!(page.contains("<span>3</span><span>-1.5</span>"), "{page}");
+        assert!(page.contains("your values run from 0.25 to 7"));
+        assert!(page.contains("background:rgb(0,114,178)\"></span> missing"));
+        assert!(page.contains("background:rgb(213,94,0)\"></span> extra"));
+        assert!(page.contains("alt=\"orientation wheel\""));
+        // No legend paragraph at the bottom of the page any more.
+        assert!(!page.contains("class=\"legend\">Difference heat map"));
     }
 
     #[test]

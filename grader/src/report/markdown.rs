@@ -1,10 +1,12 @@
 //! The `markdown` format: a GitHub-flavoured Markdown page (a CI job summary, a PR comment, a
 //! file beside the diff images) with a summary, a table of checks, and for every check that
 //! carries images a row `| expected | submitted | difference |` of the PNGs written beside
-//! the report (GFM tables: <https://github.github.com/gfm/#tables-extension->).
+//! the report (GFM tables: <https://github.github.com/gfm/#tables-extension->), then one line
+//! saying how their colours read (`images.rs`'s `legend_text`).
 
 use std::fmt::Write;
 
+use super::images::legend_text;
 use super::{format_score, format_value, ArtifactKind, Report};
 
 /// Renders `report` as Markdown, ending in a newline. Image links use the names of
@@ -45,6 +47,15 @@ pub(super) fn render(report: &Report) -> Vec<u8> {
             })
             .collect();
         let _ = writeln!(out, "| {} |", cells.join(" | "));
+        let mut legends: Vec<String> = Vec::new();
+        for kind in ArtifactKind::ALL {
+            if let Some(text) = kind.image(check).and_then(|p| legend_text(p.look)) {
+                legends.push(format!("{}: {text}", kind.label()));
+            }
+        }
+        if !legends.is_empty() {
+            let _ = writeln!(out, "\nColours: {}.", escape(&legends.join("; ")));
+        }
     }
     out.into_bytes()
 }

@@ -13,7 +13,8 @@
 //! Each format is one small writer module over this one model, never a code path through the
 //! checks: `text.rs`, `json.rs`, `gradescope.rs`, `junit.rs`, `markdown.rs`, `classroom.rs`,
 //! `prairielearn.rs`, `html.rs`; `images.rs` draws
-//! the PNG artifacts (expected / submitted / difference heat map) and names them.
+//! the PNG artifacts (a check's expected / submitted / difference [`Picture`]s, in the
+//! colours of their [`Look`]) and names them.
 
 mod classroom;
 mod gradescope;
@@ -34,7 +35,9 @@ use npar_ref::formats::FileError;
 use serde::{Deserialize, Serialize};
 
 pub use html::{render_html, InputPhoto};
-pub use images::{artifact_names, heat_color, safe_file_stem, ArtifactKind};
+pub use images::{
+    artifact_names, heat_color, safe_file_stem, ArtifactKind, INK_EXTRA, INK_MISSING,
+};
 pub use json::parse_json;
 pub use text::{color_from_env, color_from_vars};
 
@@ -108,16 +111,41 @@ pub struct Threshold {
     pub full_at: f64,
 }
 
-/// Images a report writer may place beside the report for an image check.
+/// Images a report writer may place beside the report for a check that lost points.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct CheckImages {
-    /// The canonical image, gray in [0, 1], row-major `height × width`.
-    pub expected: Option<GrayImage>,
-    /// The submitted image, gray in [0, 1].
-    pub submitted: Option<GrayImage>,
-    /// The difference map: per-pixel SSIM or absolute error, in [0, 1], 1 = identical.
-    pub difference: Option<GrayImage>,
+    /// The canonical image or array.
+    pub expected: Option<Picture>,
+    /// The submitted image or array.
+    pub submitted: Option<Picture>,
+    /// Where the two differ.
+    pub difference: Option<Picture>,
 }
+
+impl CheckImages {
+    /// Each picture shrunk ([`Picture::downscaled`]) so that its long side is at most
+    /// `max_side` px: what bounds the cost of a report by the photo's size.
+    pub fn fitted(mut self, max_side: usize) -> CheckImages {
+        for picture in [
+            &mut self.expected,
+            &mut self.submitted,
+            &mut self.difference,
+        ]
+        .into_iter()
+        .flatten()
+        {
+            let long = picture.width.max(picture.height);
+            if long > max_side && max_side > 0 {
+                *picture = picture.downscaled(long.div_ceil(max_side));
+            }
+        }
+        self
+    }
+}
+
+/// The long side, in px, above which the engine shrinks a check's pictures
+/// ([`CheckImages::fitted`]).
+pub const MAX_PICTURE_SIDE: usize = 512;
 
 /// A small owned gray image for report artifacts.
 #[derive(Debug, Clone, PartialEq)]
@@ -130,33 +158,155 @@ pub struct GrayImage {
     pub pixels: Vec<f64>,
 }
 
+/// How a [`Picture`]'s values are drawn (`images.rs` has the colours, `html.rs` the legend
+/// shown beside each).
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub enum Look {
+    /// One value per pixel, gray in [0, 1].
+    #[default]
+    Gray,
+    /// Three values per pixel, sRGB in [0, 1]: a colour image in colour.
+    Rgb,
+    /// One value per pixel, a similarity in [0, 1] (1 = identical, e.g. an SSIM map), as the
+    /// heat map of [`heat_color`].
+    Similarity,
+    /// One value per pixel, any number, colour-mapped (viridis) from `lo` to `hi`, clamped
+    /// outside; non-finite values in gray. Shown with a colour bar.
+    Scalar {
+        /// The value drawn darkest.
+        lo: f64,
+        /// The value drawn brightest.
+        hi: f64,
+    },
+    /// One value per pixel, a difference ≥ 0 (0 = identical), colour-mapped (inferno) from 0
+    /// (black) to `hi` (pale yellow). Shown with a colour bar.
+    Error {
+        /// The difference drawn brightest.
+        hi: f64,
+    },
+    /// Two values per pixel, a tangent vector (x right, y down): hue = its angle mod 180°
+    /// (a tangent has no sign), brightness = its length clamped to 1 (zero vectors black).
+    /// Shown with a colour wheel.
+    Orientation,
+    /// Two values per pixel in [0, 1], how much ink the expected and the submitted image have
+    /// there: ink in both dark, in neither white, missing (expected, absent) in one colour,
+    /// extra (not expected) in another. Shown with a legend of the four.
+    Ink,
+    /// Three values per pixel, sRGB in [0, 1]: a stroke overlay (`checks/overlay.rs`), the
+    /// photo faded to light gray with the strokes a check blames in [`INK_EXTRA`] and what it
+    /// expected in [`INK_MISSING`]. Shown with a legend of the two.
+    Strokes,
+}
+
+impl Look {
+    /// Values per pixel.
+    pub fn channels(self) -> usize {
+        match self {
+            Look::Rgb | Look::Strokes => 3,
+            Look::Orientation | Look::Ink => 2,
+            Look::Gray | Look::Similarity | Look::Scalar { .. } | Look::Error { .. } => 1,
+        }
+    }
+}
+
+/// One picture of a check: `width × height` pixels of [`Look::channels`] values each,
+/// row-major, drawn as its [`Look`] says.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Picture {
+    /// Width in pixels.
+    pub width: usize,
+    /// Height in pixels.
+    pub height: usize,
+    /// How the values are drawn.
+    pub look: Look,
+    /// `width · height · look.channels()` values, row-major, channels innermost.
+    pub values: Vec<f64>,
+}
+
+impl From<GrayImage> for Picture {
+    /// A gray picture ([`Look::Gray`]).
+    fn from(image: GrayImage) -> Picture {
+        Picture {
+            width: image.width,
+            height: image.height,
+            look: Look::Gray,
+            values: image.pixels,
+        }
+    }
+}
+
+impl Picture {
+    /// A one-channel picture of `image`'s pixels drawn as `look`.
+    pub fn with_look(image: GrayImage, look: Look) -> Picture {
+        Picture {
+            look,
+            ..Picture::from(image)
+        }
+    }
+
+    /// The picture shrunk by `factor` in each direction (at least 1 × 1), each value the mean
+    /// of the block it covers; tangents ([`Look::Orientation`]) are averaged as doubled
+    /// angles, so opposite signs of one tangent add up instead of cancelling.
+    pub fn downscaled(&self, factor: usize) -> Picture {
+        let factor = factor.max(1);
+        let channels = self.look.channels();
+        if self.width == 0 || self.height == 0 || factor == 1 {
+            return self.clone();
+        }
+        let (width, height) = (self.width.div_ceil(factor), self.height.div_ceil(factor));
+        let mut sums = vec![0.0; width * height * channels];
+        let mut counts = vec![0u32; width * height];
+        let doubled = self.look == Look::Orientation;
+        for y in 0..self.height {
+            for x in 0..self.width {
+                let at = (y / factor) * width + x / factor;
+                let from = (y * self.width + x) * channels;
+                let value = |k: usize| self.values.get(from + k).copied().unwrap_or(0.0);
+                if doubled {
+                    // (r cos θ, r sin θ) ↦ (r cos 2θ, r sin 2θ).
+                    let (vx, vy) = (value(0), value(1));
+                    let r = vx.hypot(vy);
+                    if r > 0.0 {
+                        sums[at * 2] += (vx * vx - vy * vy) / r;
+                        sums[at * 2 + 1] += 2.0 * vx * vy / r;
+                    }
+                } else {
+                    for k in 0..channels {
+                        sums[at * channels + k] += value(k);
+                    }
+                }
+                counts[at] += 1;
+            }
+        }
+        for (at, &n) in counts.iter().enumerate() {
+            for k in 0..channels {
+                sums[at * channels + k] /= f64::from(n.max(1));
+            }
+            if doubled {
+                let (cx, cy) = (sums[at * 2], sums[at * 2 + 1]);
+                let (r, angle) = (cx.hypot(cy), cy.atan2(cx) / 2.0);
+                sums[at * 2] = r * angle.cos();
+                sums[at * 2 + 1] = r * angle.sin();
+            }
+        }
+        Picture {
+            width,
+            height,
+            look: self.look,
+            values: sums,
+        }
+    }
+}
+
 impl GrayImage {
     /// The image shrunk by `factor` in each direction (at least 1 × 1), each pixel the mean of
     /// the block it covers.
     pub fn downscaled(&self, factor: usize) -> GrayImage {
-        let factor = factor.max(1);
-        if self.width == 0 || self.height == 0 {
-            return self.clone();
-        }
-        let (width, height) = (self.width.div_ceil(factor), self.height.div_ceil(factor));
-        let mut sums = vec![0.0; width * height];
-        let mut counts = vec![0u32; width * height];
-        for y in 0..self.height {
-            for x in 0..self.width {
-                let at = (y / factor) * width + x / factor;
-                sums[at] += self.pixels.get(y * self.width + x).copied().unwrap_or(0.0);
-                counts[at] += 1;
-            }
-        }
-        let pixels = sums
-            .iter()
-            .zip(&counts)
-            .map(|(s, &n)| if n > 0 { s / f64::from(n) } else { 0.0 })
-            .collect();
+        let picture = Picture::from(self.clone()).downscaled(factor);
         GrayImage {
-            width,
-            height,
-            pixels,
+            width: picture.width,
+            height: picture.height,
+            pixels: picture.values,
         }
     }
 }
@@ -344,9 +494,9 @@ impl Report {
     }
 
     /// Names the inputs `stems` (in that order) `hidden photo 1`, `hidden photo 2`, ... in
-    /// every check's id, name, file and message (whole words only, so `cameras` stays), and
-    /// gives their checks `visibility` when it is `Some`: how a bundle grading on private
-    /// photos keeps their names from students.
+    /// every check's id, name, file and message (whole words only, so `cameras` stays), gives
+    /// their checks `visibility` when it is `Some` and drops their pictures: how a bundle
+    /// grading on private photos keeps their names and contents from students.
     pub fn hide_inputs(&mut self, stems: &[String], visibility: Option<Visibility>) {
         for check in &mut self.checks {
             let mut touched = false;
@@ -365,6 +515,10 @@ impl Report {
                 if let Some(v) = visibility {
                     check.visibility = v;
                 }
+                // Pictures of a hidden photo (the expected drawing, the photo itself) would
+                // show what its name hides.
+                check.images = None;
+                check.artifacts.clear();
             }
         }
     }
@@ -560,7 +714,7 @@ impl Format {
 
     /// Whether the format refers to image artifacts (and so [`render`] draws them): `json`
     /// (the `artifacts` lists), `junit` (`[[ATTACHMENT|...]]` lines) and `markdown` (embedded
-    /// images). `text`, `gradescope` and `classroom` show none; `prairielearn` and `html` embed
+    /// images). `text` and `classroom` show none; `gradescope`, `prairielearn` and `html` embed
     /// theirs.
     pub fn writes_artifacts(self) -> bool {
         matches!(self, Format::Json | Format::Junit | Format::Markdown)

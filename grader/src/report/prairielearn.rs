@@ -186,9 +186,12 @@ pub(super) fn sample() -> Report {
     };
     let mut partial = check("camera/edges", Status::Partial, 4.5, 10.0);
     partial.images = Some(Box::new(CheckImages {
-        expected: Some(image(0.0)),
-        submitted: Some(image(0.5)),
-        difference: Some(image(0.9)),
+        expected: Some(image(0.0).into()),
+        submitted: Some(image(0.5).into()),
+        difference: Some(super::Picture::with_look(
+            image(0.9),
+            super::Look::Similarity,
+        )),
     }));
     let mut error = check("camera/missing", Status::Error, 0.0, 10.0);
     error.value = None;
@@ -273,9 +276,9 @@ mod size_tests {
                 let mut c = template.clone();
                 c.id = format!("photo/check{i}");
                 c.images = Some(Box::new(CheckImages {
-                    expected: Some(noise()),
-                    submitted: Some(noise()),
-                    difference: Some(noise()),
+                    expected: Some(noise().into()),
+                    submitted: Some(noise().into()),
+                    difference: Some(noise().into()),
                 }));
                 c
             })
