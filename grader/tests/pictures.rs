@@ -145,3 +145,67 @@ fn the_html_page_and_gradescope_show_the_pictures_with_their_legend() {
         results.len()
     );
 }
+
+/// The canonical A6 files with every stroke turned by 90° about its centre and the painting's
+/// red and blue swapped; graded.
+fn broken_a6() -> Report {
+    let root = project();
+    let sub = tempfile::tempdir().unwrap();
+    copy_dir(&root.join("fixtures/a6-impressionist"), sub.path());
+    for stem in ["astronaut", "chelsea"] {
+        let dir = sub.path().join(stem);
+        let path = dir.join("strokes.json");
+        let mut strokes: serde_json::Value =
+            serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+        for s in strokes["strokes"].as_array_mut().unwrap() {
+            let c = [
+                s["centre"][0].as_f64().unwrap(),
+                s["centre"][1].as_f64().unwrap(),
+            ];
+            for end in s["endpoints"].as_array_mut().unwrap() {
+                let (x, y) = (end[0].as_f64().unwrap(), end[1].as_f64().unwrap());
+                *end = serde_json::json!([c[0] - (y - c[1]), c[1] + (x - c[0])]);
+            }
+        }
+        std::fs::write(&path, serde_json::to_vec(&strokes).unwrap()).unwrap();
+        let painting = png::read_rgb(&dir.join("painting.png")).unwrap();
+        let mut swapped = painting.clone();
+        swapped
+            .slice_mut(ndarray::s![.., .., 0])
+            .assign(&painting.slice(ndarray::s![.., .., 2]));
+        swapped
+            .slice_mut(ndarray::s![.., .., 2])
+            .assign(&painting.slice(ndarray::s![.., .., 0]));
+        png::write_rgb(&dir.join("painting.png"), &swapped).unwrap();
+    }
+    let ctx = GradeContext {
+        root: ProjectRoot::new(&root),
+        fixtures: root.join("fixtures"),
+    };
+    grade(&ctx, Assignment::Impressionist, sub.path(), "").unwrap()
+}
+
+#[test]
+fn stroke_checks_draw_the_offending_strokes_and_paintings_are_in_colour() {
+    let report = broken_a6();
+    for stem in ["astronaut", "chelsea"] {
+        let [e, s, d] = looks(&report, &format!("{stem}/strokes.direction"));
+        assert_eq!((e, s, d), (None, Some(Look::Strokes), None));
+        let check = report
+            .checks
+            .iter()
+            .find(|c| c.id == format!("{stem}/strokes.direction"))
+            .unwrap();
+        let overlay = check.images.as_deref().unwrap().submitted.as_ref().unwrap();
+        // Vermillion (the turned strokes) and blue (the expected direction) are both drawn.
+        let pixels: Vec<[f64; 3]> = overlay
+            .values
+            .chunks_exact(3)
+            .map(|p| [p[0], p[1], p[2]])
+            .collect();
+        assert!(pixels.iter().any(|p| p[0] > p[2] + 0.4), "no vermillion");
+        assert!(pixels.iter().any(|p| p[2] > p[0] + 0.4), "no blue");
+        let [e, s, _] = looks(&report, &format!("{stem}/painting.from_strokes"));
+        assert_eq!((e, s), (Some(Look::Rgb), Some(Look::Rgb)), "{stem}");
+    }
+}

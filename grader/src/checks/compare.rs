@@ -419,8 +419,9 @@ pub(crate) fn angle_error(
     })
 }
 
-/// For 2-D angle arrays in degrees: both on the scale −180° .. 180°, and the angle between
-/// them (0° .. 180°) where they are compared (0 elsewhere) as an error map.
+/// For 2-D angle arrays in degrees: both on the scale −180° .. 180°, gray where they are not
+/// compared (NaN: a negligible gradient has no direction), and the angle between them (0° ..
+/// 180°) where they are compared (0 elsewhere) as an error map.
 fn angle_images(
     s: &ArrayViewD<f64>,
     e: &ArrayViewD<f64>,
@@ -443,9 +444,19 @@ fn angle_images(
         let d = (s[at] - e[at]).rem_euclid(360.0);
         d.min(360.0 - d)
     });
+    let shown = |a: ArrayView2<'_, f64>| {
+        let masked = ndarray::Array2::from_shape_fn(a.dim(), |at| {
+            if mask.as_ref().is_some_and(|m| !m[at]) {
+                f64::NAN
+            } else {
+                a[at]
+            }
+        });
+        picture(masked.view(), look)
+    };
     Some(CheckImages {
-        expected: Some(picture(e, look)),
-        submitted: Some(picture(s, look)),
+        expected: Some(shown(e)),
+        submitted: Some(shown(s)),
         difference: Some(error_picture(difference.view())),
     })
 }

@@ -181,8 +181,23 @@ pub fn measure(
             let (h, w, _) = s.dim();
             let photo = photo_lab(files)?;
             let target = box_downsample(photo.view(), w, h);
-            let (mean, worst) = mean_delta_e(image_to_lab(s).view(), target.view());
-            Ok(Measurement::new(
+            let lab = image_to_lab(s);
+            let (mean, worst) = mean_delta_e(lab.view(), target.view());
+            // In colour: the photo area-averaged to the art's size, the art, and ΔE per pixel.
+            let photo_rgb = files.input_rgb()?;
+            let small = box_downsample(rgb(&photo_rgb)?, w, h);
+            let delta = Array2::from_shape_fn((h, w), |(y, x)| {
+                let c = |img: &Array3<f64>| [img[[y, x, 0]], img[[y, x, 1]], img[[y, x, 2]]];
+                delta_e(c(&lab), c(&target))
+            });
+            let images = crate::report::CheckImages {
+                expected: super::picture3(small.view(), crate::report::Look::Rgb),
+                submitted: super::picture3(s, crate::report::Look::Rgb),
+                difference: Some(super::error_picture(delta.view())),
+            };
+            Ok(Measurement {
+                images: Some(images),
+                ..Measurement::new(
                 mean,
                 format!(
                     "mean ΔE*ab {} between {} and the photo area-averaged to {w}×{h} in Lab ({range}); worst at row {}, column {} (ΔE {}): each output pixel should stand for its region's colour.",
@@ -192,7 +207,8 @@ pub fn measure(
                     worst.1,
                     fmt_num(worst.2)
                 ),
-            ))
+            )
+            })
         }
         Metric::OutputExcess => {
             let s = pixel_art(&submitted, &spec.file, &setting)?;

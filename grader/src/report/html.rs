@@ -212,7 +212,7 @@ fn legend(pictures: &[(&str, &Picture)]) -> String {
                     colour_bar_png(picture.look),
                     &format_value(hi),
                     &format_value(lo),
-                    &format!("values on one scale, the expected range{yours}; gray: not a number"),
+                    &format!("values on one scale, the expected range{yours}; gray: not a number, or not compared"),
                 )
             }
             Look::Error { hi } => bar(

@@ -186,6 +186,16 @@ fn on_gradient(gradient: colorous::Gradient, v: f64) -> [u8; 3] {
     [c.r, c.g, c.b]
 }
 
+/// Steps of the colour maps of arrays and differences: `t` is drawn at the nearest of
+/// `LEVELS + 1` evenly spaced colours. The eye tells no more apart, and flat runs of one
+/// colour keep the PNGs small (a continuous map of a noisy array compresses as noise).
+const LEVELS: f64 = 64.0;
+
+/// `t` rounded to the nearest of the map's steps ([`LEVELS`]).
+fn stepped(t: f64) -> f64 {
+    (t * LEVELS).round() / LEVELS
+}
+
 /// The viridis colour of `v` on the scale `lo` (darkest) .. `hi` (brightest); gray for a
 /// value that is not finite. A scale of zero width draws everything at its middle.
 pub fn scalar_color(v: f64, lo: f64, hi: f64) -> [u8; 3] {
@@ -193,7 +203,7 @@ pub fn scalar_color(v: f64, lo: f64, hi: f64) -> [u8; 3] {
         return NOT_A_NUMBER;
     }
     let t = if hi > lo { (v - lo) / (hi - lo) } else { 0.5 };
-    on_gradient(colorous::VIRIDIS, t)
+    on_gradient(colorous::VIRIDIS, stepped(t.clamp(0.0, 1.0)))
 }
 
 /// The inferno colour of a difference `d` ≥ 0 on the scale 0 (black) .. `hi`; NaN counts as
@@ -208,19 +218,20 @@ pub fn error_color(d: f64, hi: f64) -> [u8; 3] {
     } else {
         0.0
     };
-    on_gradient(colorous::INFERNO, t)
+    on_gradient(colorous::INFERNO, stepped(t.clamp(0.0, 1.0)))
 }
 
 /// The orientation-wheel colour of the tangent `(x, y)`: hue from the angle mod 180° (so
-/// `(x, y)` and `(−x, −y)` share it), brightness the length clamped to [0, 1].
+/// `(x, y)` and `(−x, −y)` share it) in steps of 5°, brightness the length clamped to [0, 1]
+/// in steps of 1/8 (steps keep the PNGs small, as [`LEVELS`] does).
 pub fn orientation_color(x: f64, y: f64) -> [u8; 3] {
     let length = x.hypot(y);
     if !length.is_finite() || length == 0.0 {
         return [0, 0, 0];
     }
-    let angle = y.atan2(x).rem_euclid(std::f64::consts::PI);
-    let hue = on_gradient(colorous::SINEBOW, angle / std::f64::consts::PI);
-    let k = length.min(1.0);
+    let turn = y.atan2(x).rem_euclid(std::f64::consts::PI) / std::f64::consts::PI;
+    let hue = on_gradient(colorous::SINEBOW, ((turn * 36.0).round() / 36.0) % 1.0);
+    let k = (length.min(1.0) * 8.0).round() / 8.0;
     hue.map(|c| (f64::from(c) * k).round() as u8)
 }
 

@@ -13,7 +13,7 @@
 use base64::Engine;
 use serde::Serialize;
 
-use super::images::render_artifacts;
+use super::images::{legend_text, render_artifacts};
 use super::{format_score, ArtifactKind, Format, Report, ReportError};
 
 #[derive(Serialize)]
@@ -120,21 +120,35 @@ fn render_with(report: &Report, note: Option<String>) -> Result<Vec<u8>, ReportE
                     })
                 })
                 .collect();
+            let images: Vec<Image> = images;
+            let mut output = format!(
+                "{}: {} / {} points. {}",
+                check.status,
+                format_score(check.score),
+                format_score(check.max_score),
+                check.measurement().unwrap_or_default()
+            )
+            .trim_end()
+            .to_string();
+            if !images.is_empty() {
+                let legends: Vec<String> = ArtifactKind::ALL
+                    .into_iter()
+                    .filter_map(|kind| {
+                        let text = legend_text(kind.image(check)?.look)?;
+                        Some(format!("{}: {text}", kind.label()))
+                    })
+                    .collect();
+                if !legends.is_empty() {
+                    output.push_str(&format!(" Colours: {}.", legends.join("; ")));
+                }
+            }
             Test {
                 name: check.id.clone(),
                 description: check.name.clone(),
                 points: check.score,
                 max_points: check.max_score,
                 message: check.message.clone(),
-                output: format!(
-                    "{}: {} / {} points. {}",
-                    check.status,
-                    format_score(check.score),
-                    format_score(check.max_score),
-                    check.measurement().unwrap_or_default()
-                )
-                .trim_end()
-                .to_string(),
+                output,
                 images,
             }
         })
