@@ -209,3 +209,55 @@ fn stroke_checks_draw_the_offending_strokes_and_paintings_are_in_colour() {
         assert_eq!((e, s), (Some(Look::Rgb), Some(Look::Rgb)), "{stem}");
     }
 }
+
+/// Screenshots the HTML page of the broken A3 submission in headless Chromium and checks that
+/// the browser shows the new pictures: the ink difference's two colours and the orientation
+/// wheels' saturated hues. Needs Chromium (`$NPAR_CHROMIUM`, default `chromium`), so it is
+/// left out of the default run: `cargo test -p npar-grade --test pictures -- --ignored`
+/// (the README's "Reading the HTML report"). It fails, not skips, when Chromium is missing.
+#[test]
+#[ignore = "needs headless Chromium"]
+fn headless_chromium_shows_the_pictures() {
+    let report = broken_a3();
+    let page = render_html(&report, &[], &WriteOptions::default()).unwrap();
+    let dir = tempfile::tempdir().unwrap();
+    let html = dir.path().join("report.html");
+    std::fs::write(&html, page).unwrap();
+    let shot = dir.path().join("shot.png");
+    let chromium = std::env::var("NPAR_CHROMIUM").unwrap_or_else(|_| "chromium".to_string());
+    let status = std::process::Command::new(&chromium)
+        .args([
+            "--headless",
+            "--no-sandbox",
+            "--disable-gpu",
+            "--hide-scrollbars",
+            "--force-color-profile=srgb",
+            "--window-size=1300,6000",
+        ])
+        .arg(format!("--screenshot={}", shot.display()))
+        .arg(format!("file://{}", html.display()))
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::null())
+        .status()
+        .unwrap_or_else(|e| panic!("cannot run {chromium}: {e}"));
+    assert!(status.success(), "{chromium}: {status}");
+    let shot = image::open(&shot).unwrap().to_rgb8();
+    let near = |p: &image::Rgb<u8>, c: [u8; 3]| (0..3).all(|k| p.0[k].abs_diff(c[k]) <= 6);
+    let count = |c: [u8; 3]| shot.pixels().filter(|p| near(p, c)).count();
+    let (missing, extra) = (
+        count(npar_grade::report::INK_MISSING),
+        count(npar_grade::report::INK_EXTRA),
+    );
+    assert!(
+        missing > 500 && extra > 500,
+        "missing {missing}, extra {extra}"
+    );
+    let saturated = shot
+        .pixels()
+        .filter(|p| {
+            let (hi, lo) = (p.0.iter().max().unwrap(), p.0.iter().min().unwrap());
+            hi - lo > 150
+        })
+        .count();
+    assert!(saturated > 20_000, "{saturated} saturated pixels");
+}

@@ -140,7 +140,7 @@ pub(super) fn figures(
     for (label, url) in &shown {
         let _ = writeln!(
             out,
-            "<figure style=\"margin:0\"><img src=\"{url}\" alt=\"{label} ({id})\" style=\"width:256px;image-rendering:pixelated;border:1px solid #ccc\"><figcaption>{label}</figcaption></figure>",
+            "<figure style=\"margin:0\"><img src=\"{url}\" alt=\"{label} ({id})\" style=\"width:220px;image-rendering:pixelated;border:1px solid #ccc\"><figcaption>{label}</figcaption></figure>",
             label = escape(label),
             id = escape(&check.id)
         );
@@ -202,9 +202,14 @@ fn legend(pictures: &[(&str, &Picture)]) -> String {
                 let yours = range
                     .map(|(a, b)| {
                         format!(
-                            "; your values run from {} to {} (clamped to the scale)",
+                            "; your values run from {} to {}{}",
                             format_value(a),
-                            format_value(b)
+                            format_value(b),
+                            if a < lo || b > hi {
+                                ", drawn at the scale's ends outside it"
+                            } else {
+                                ""
+                            }
                         )
                     })
                     .unwrap_or_default();
@@ -246,7 +251,7 @@ fn legend(pictures: &[(&str, &Picture)]) -> String {
         return String::new();
     }
     format!(
-        "<figure class=\"legend\" style=\"margin:0;max-width:16em\">{}<figcaption>legend</figcaption></figure>\n",
+        "<figure class=\"legend\" style=\"margin:0;max-width:14em\">{}<figcaption>legend</figcaption></figure>\n",
         entries.join("")
     )
 }
@@ -272,7 +277,7 @@ pub(super) fn escape(text: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em;max-width:72em}\
+const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em;max-width:80em}\
 table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left}\
 tr.passed td:first-child{color:#060}tr.partial td:first-child{color:#a60}\
 tr.failed td:first-child,tr.error td:first-child{color:#b00}\
