@@ -709,6 +709,7 @@ fn hidden_checks_count_but_show_no_details_in_every_format_but_gradescope() {
 #[test]
 fn hidden_photos_are_renamed_in_ids_names_files_and_messages() {
     let mut report = sample();
+    assert!(report.checks.iter().any(|c| c.images.is_some()));
     report.checks[5].message = "coffee/edges.png: missing; coffees and camera_coffee stay".into();
     report.hide_inputs(
         &["astronaut".to_string(), "coffee".to_string()],
@@ -735,6 +736,11 @@ fn hidden_photos_are_renamed_in_ids_names_files_and_messages() {
         .checks
         .iter()
         .all(|c| c.visibility == Visibility::AfterPublished));
+    // Pictures of a hidden photo would show it: none are left.
+    assert!(report
+        .checks
+        .iter()
+        .all(|c| c.images.is_none() && c.artifacts.is_empty()));
 }
 
 #[test]
