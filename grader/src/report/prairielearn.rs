@@ -256,6 +256,13 @@ mod tests {
             assert_eq!((decoded.width(), decoded.height()), (2, 2));
         }
         assert!(tests[0]["images"].as_array().unwrap().is_empty());
+        // The colours are explained beside the images.
+        let output = tests[1]["output"].as_str().unwrap();
+        assert!(
+            output.contains("Colours: difference: dark blue where the images agree"),
+            "{output}"
+        );
+        assert!(!tests[0]["output"].as_str().unwrap().contains("Colours"));
     }
 }
 
