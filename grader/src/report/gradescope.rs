@@ -8,7 +8,7 @@
 //! points and carries pictures gets `output_format: "html"` instead (the Specifications'
 //! "Output String Formatting" lists `html` beside `text`, `simple_format`, `md` and `ansi`):
 //! its message in a `<pre>`, and its pictures with their legend as PNG `data:` URLs
-//! (`html.rs`'s [`super::html::figures`], inline styles only). The Specifications state no
+//! (`html.rs`'s [`super::html::figures`], inline styles only). The Specifications name no
 //! size limit for `results.json`, so the writer keeps its own: the whole file at most
 //! [`SIZE_BUDGET`] bytes; over it the pictures are shown at 1/2, 1/4, then 1/8 of their
 //! size, and if that is still too much they are left out (those tests fall back to Markdown),
