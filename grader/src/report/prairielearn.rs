@@ -13,7 +13,7 @@
 use base64::Engine;
 use serde::Serialize;
 
-use super::images::render_artifacts;
+use super::images::{legend_text, render_artifacts};
 use super::{format_score, ArtifactKind, Format, Report, ReportError};
 
 #[derive(Serialize)]
@@ -120,21 +120,35 @@ fn render_with(report: &Report, note: Option<String>) -> Result<Vec<u8>, ReportE
                     })
                 })
                 .collect();
+            let images: Vec<Image> = images;
+            let mut output = format!(
+                "{}: {} / {} points. {}",
+                check.status,
+                format_score(check.score),
+                format_score(check.max_score),
+                check.measurement().unwrap_or_default()
+            )
+            .trim_end()
+            .to_string();
+            if !images.is_empty() {
+                let legends: Vec<String> = ArtifactKind::ALL
+                    .into_iter()
+                    .filter_map(|kind| {
+                        let text = legend_text(kind.image(check)?.look)?;
+                        Some(format!("{}: {text}", kind.label()))
+                    })
+                    .collect();
+                if !legends.is_empty() {
+                    output.push_str(&format!(" Colours: {}.", legends.join("; ")));
+                }
+            }
             Test {
                 name: check.id.clone(),
                 description: check.name.clone(),
                 points: check.score,
                 max_points: check.max_score,
                 message: check.message.clone(),
-                output: format!(
-                    "{}: {} / {} points. {}",
-                    check.status,
-                    format_score(check.score),
-                    format_score(check.max_score),
-                    check.measurement().unwrap_or_default()
-                )
-                .trim_end()
-                .to_string(),
+                output,
                 images,
             }
         })
@@ -186,9 +200,12 @@ pub(super) fn sample() -> Report {
     };
     let mut partial = check("camera/edges", Status::Partial, 4.5, 10.0);
     partial.images = Some(Box::new(CheckImages {
-        expected: Some(image(0.0)),
-        submitted: Some(image(0.5)),
-        difference: Some(image(0.9)),
+        expected: Some(image(0.0).into()),
+        submitted: Some(image(0.5).into()),
+        difference: Some(super::Picture::with_look(
+            image(0.9),
+            super::Look::Similarity,
+        )),
     }));
     let mut error = check("camera/missing", Status::Error, 0.0, 10.0);
     error.value = None;
@@ -239,6 +256,13 @@ mod tests {
             assert_eq!((decoded.width(), decoded.height()), (2, 2));
         }
         assert!(tests[0]["images"].as_array().unwrap().is_empty());
+        // The colours are explained beside the images.
+        let output = tests[1]["output"].as_str().unwrap();
+        assert!(
+            output.contains("Colours: difference: dark blue where the images agree"),
+            "{output}"
+        );
+        assert!(!tests[0]["output"].as_str().unwrap().contains("Colours"));
     }
 }
 
@@ -273,9 +297,9 @@ mod size_tests {
                 let mut c = template.clone();
                 c.id = format!("photo/check{i}");
                 c.images = Some(Box::new(CheckImages {
-                    expected: Some(noise()),
-                    submitted: Some(noise()),
-                    difference: Some(noise()),
+                    expected: Some(noise().into()),
+                    submitted: Some(noise().into()),
+                    difference: Some(noise().into()),
                 }));
                 c
             })
