@@ -576,7 +576,10 @@ fn min_margin<'a>(
     rows.filter(|(r, _)| !r.neutral)
         .filter_map(|(r, e)| {
             let e = e.as_ref()?;
-            Some((e.margin.unwrap_or(error), format!("{}, {}", e.case, r.photo)))
+            Some((
+                e.margin.unwrap_or(error),
+                format!("{}, {}", e.case, r.photo),
+            ))
         })
         .min_by(|a, b| a.0.total_cmp(&b.0))
 }
