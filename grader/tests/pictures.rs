@@ -212,19 +212,27 @@ fn stroke_checks_draw_the_offending_strokes_and_paintings_are_in_colour() {
 
 /// Screenshots the HTML page of the broken A3 submission in headless Chromium and checks that
 /// the browser shows the new pictures: the ink difference's two colours and the orientation
-/// wheels' saturated hues. Needs Chromium (`$NPAR_CHROMIUM`, default `chromium`), so it is
-/// left out of the default run: `cargo test -p npar-grade --test pictures -- --ignored`
-/// (the README's "Reading the HTML report"). It fails, not skips, when Chromium is missing.
+/// wheels' saturated hues. Needs Chromium (`$NPAR_CHROMIUM`, default Debian's
+/// `/usr/bin/chromium`, which `.ci/run` installs): on a machine without it the test says so
+/// and passes, except under CI (`$CI` set), where a missing Chromium fails it.
 #[test]
-#[ignore = "needs headless Chromium"]
 fn headless_chromium_shows_the_pictures() {
+    let chromium =
+        std::env::var("NPAR_CHROMIUM").unwrap_or_else(|_| "/usr/bin/chromium".to_string());
+    if !std::path::Path::new(&chromium).exists() {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have chromium (.ci/run installs it)"
+        );
+        eprintln!("{chromium} not installed: headless_chromium_shows_the_pictures not run");
+        return;
+    }
     let report = broken_a3();
     let page = render_html(&report, &[], &WriteOptions::default()).unwrap();
     let dir = tempfile::tempdir().unwrap();
     let html = dir.path().join("report.html");
     std::fs::write(&html, page).unwrap();
     let shot = dir.path().join("shot.png");
-    let chromium = std::env::var("NPAR_CHROMIUM").unwrap_or_else(|_| "chromium".to_string());
     let status = std::process::Command::new(&chromium)
         .args([
             "--headless",
