@@ -114,6 +114,19 @@ pub struct EdgeThresholds {
     pub thresholds: std::collections::BTreeMap<String, Vec<f64>>,
 }
 
+impl EdgeThresholds {
+    /// The `"format"` of the file.
+    pub const FORMAT: &'static str = "npar-edge-thresholds";
+
+    /// The values recorded for `threshold`: `[t]`, or `[low, high]` for canny's pair.
+    pub fn values(threshold: Threshold) -> Vec<f64> {
+        match threshold {
+            Threshold::Single(t) => vec![t],
+            Threshold::Pair(lo, hi) => vec![lo, hi],
+        }
+    }
+}
+
 /// Writes the canonical set for the photo `input` into `out` (created if needed).
 pub fn run(input: &Path, out: &Path, params: &FiltersParams) -> Result<(), FileError> {
     let kernel = params
@@ -190,15 +203,13 @@ pub fn write_set(
             &out.join(format!("edge_{method}.png")),
             &result.map.mapv(|b| f64::from(u8::from(b))),
         )?;
-        let used = match result.threshold {
-            Threshold::Single(t) => vec![t],
-            Threshold::Pair(lo, hi) => vec![lo, hi],
-        };
-        thresholds.thresholds.insert(method.to_string(), used);
+        thresholds
+            .thresholds
+            .insert(method.to_string(), EdgeThresholds::values(result.threshold));
     }
     json::write(
         &out.join("edge_thresholds.json"),
-        "npar-edge-thresholds",
+        EdgeThresholds::FORMAT,
         &thresholds,
     )
 }

@@ -71,15 +71,16 @@ pub(super) fn gradients(a: ArrayView2<'_, f64>, operator: Operator) -> (Array2<f
     )
 }
 
-/// Edge map and threshold of the gradient methods; `threshold` is the user's `t` (already
-/// checked `≥ 0`) or `None` for the automatic one. `a` must not be empty.
+/// Edge map, threshold and the gradients `(bx, by)` of the gradient methods (MATLAB's four
+/// outputs); `threshold` is the user's `t` (already checked `≥ 0`) or `None` for the automatic
+/// one. `a` must not be empty.
 pub(super) fn detect(
     a: ArrayView2<'_, f64>,
     operator: Operator,
     threshold: Option<f64>,
     direction: Direction,
     thinning: Thinning,
-) -> (Array2<bool>, f64) {
+) -> Detected {
     let (bx, by) = gradients(a, operator);
     let (kx, ky) = match direction {
         Direction::Both => (1.0, 1.0),
@@ -110,8 +111,11 @@ pub(super) fn detect(
             thin(b.view(), bx.view(), by.view(), (kx, ky), offsets, cutoff)
         }
     };
-    (map, threshold)
+    (map, threshold, (bx, by))
 }
+
+/// What [`detect`] returns: edge map, threshold used, `(bx, by)`.
+pub(super) type Detected = (Array2<bool>, f64, (Array2<f64>, Array2<f64>));
 
 /// MATLAB's `computeEdgesWithThinning` (see the module documentation, step 4).
 fn thin(
@@ -182,7 +186,7 @@ mod tests {
         // passes `b(2) <= b(3)` and `b(3) > b(4) = 0`: MATLAB's tie rule puts the edge at
         // column 3, every row (replicate padding makes the border rows equal).
         for op in [Operator::Sobel, Operator::Prewitt] {
-            let (map, t) = detect(
+            let (map, t, _) = detect(
                 vertical_step().view(),
                 op,
                 Some(0.1),
@@ -193,7 +197,7 @@ mod tests {
             assert_eq!(columns(&map), vec![3]);
             assert!(map.column(3).iter().all(|&e| e));
             // Without thinning both columns with b = 0.25 > 0.01.
-            let (map, _) = detect(
+            let (map, _, _) = detect(
                 vertical_step().view(),
                 op,
                 Some(0.1),
@@ -208,7 +212,7 @@ mod tests {
     #[test]
     fn automatic_threshold_is_sqrt_of_4_mean_b() {
         // mean(b) = 14 · 0.25 / 49 = 1/14, cutoff = 4/14 > 0.25: no edge survives.
-        let (map, t) = detect(
+        let (map, t, _) = detect(
             vertical_step().view(),
             Operator::Sobel,
             None,
@@ -256,7 +260,7 @@ mod tests {
         // bx = (A(r,c) − A(r+1,c+1)) / 2 = −0.5 and by = (A(r,c+1) − A(r+1,c)) / 2 = 0.5 at
         // column 2 only, so b = 0.5 there. Automatic: cutoff = 6 · (7 · 0.5 / 49) = 6/14 < 0.5.
         // Thinning compares the diagonal neighbours b(r−1,c−1) = 0 and b(r+1,c+1) = 0.
-        let (map, t) = detect(
+        let (map, t, _) = detect(
             vertical_step().view(),
             Operator::Roberts,
             None,
@@ -277,7 +281,7 @@ mod tests {
         // b(1,2) <= b(2,1) > b(3,0) = 0 and (1,2) fails b(1,2) > b(2,1).
         let mut a = Array2::zeros((5, 5));
         a[(2, 2)] = 1.0;
-        let (map, _) = detect(
+        let (map, _, _) = detect(
             a.view(),
             Operator::Roberts,
             Some(0.1),

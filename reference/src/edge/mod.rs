@@ -206,6 +206,13 @@ pub struct EdgeResult {
     /// `Pair(low, high)` for canny. For an empty image without a given threshold its values
     /// are NaN, as MATLAB returns.
     pub threshold: Threshold,
+    /// MATLAB's third and fourth outputs `[BW, threshOut, Gv, Gh]`, for sobel, prewitt and
+    /// roberts (`None` for log, zerocross and canny, which MATLAB gives two outputs): `Gv`
+    /// is `bx = imfilter(I, x_mask, 'replicate')` and `Gh` is `by = imfilter(I, y_mask,
+    /// 'replicate')` with the masks of the [`gradient`] module (sobel `x_mask = [1 0 -1;
+    /// 2 0 -2; 1 0 -1] / 8`, so `Gv` is positive where the image darkens to the right;
+    /// roberts: the 45° and 135° responses), whatever the direction; the input's shape.
+    pub gradients: Option<(Array2<f64>, Array2<f64>)>,
 }
 
 /// What is wrong with the arguments of [`edge`] or with a name being parsed.
@@ -272,7 +279,7 @@ pub enum EdgeError {
 /// Largest accepted `sigma`: keeps the LoG kernel (side `2⌈3σ⌉ + 1`) at most 601² taps.
 const MAX_SIGMA: f64 = 100.0;
 
-/// Finds edges in an intensity image, MATLAB's `[BW, threshOut] = edge(I, method, ...)`.
+/// Finds edges in an intensity image, MATLAB's `[BW, threshOut, Gv, Gh] = edge(I, method, ...)`.
 ///
 /// - `a`: intensity image `(H, W)`, finite values (normally in `[0, 1]`).
 /// - `method`: see [`EdgeMethod`]; the per-method rules are documented in the submodules
@@ -285,7 +292,8 @@ const MAX_SIGMA: f64 = 100.0;
 /// `Single(h)` with `0 ≤ h < 1` (low = 0.4 h) or `Pair(l, h)` with `0 ≤ l < h < 1` (MATLAB's
 /// range checks; the `≥ 0` bound is added here, MATLAB does not check it).
 ///
-/// Returns the `(H, W)` boolean edge map and the threshold used. An empty image gives an empty
+/// Returns the `(H, W)` boolean edge map, the threshold used and, for sobel/prewitt/roberts,
+/// the gradients `Gv`, `Gh` ([`EdgeResult::gradients`]). An empty image gives an empty
 /// map (MATLAB); images narrower than 3 pixels have no interior and give no log/zerocross/canny
 /// edges (MATLAB only scans the interior for those methods).
 ///
@@ -306,6 +314,12 @@ pub fn edge(
     if let Some(((row, col), &value)) = a.indexed_iter().find(|(_, v)| !v.is_finite()) {
         return Err(EdgeError::NotFinite { row, col, value });
     }
+    let operator = match method {
+        EdgeMethod::Sobel => Some(gradient::Operator::Sobel),
+        EdgeMethod::Prewitt => Some(gradient::Operator::Prewitt),
+        EdgeMethod::Roberts => Some(gradient::Operator::Roberts),
+        _ => None,
+    };
     if a.is_empty() {
         // MATLAB: `false(size(I))`, and the threshold given or NaN.
         let threshold = opts.threshold.unwrap_or(match method {
@@ -315,19 +329,18 @@ pub fn edge(
         return Ok(EdgeResult {
             map: Array2::from_elem(a.dim(), false),
             threshold,
+            gradients: operator.map(|_| (Array2::zeros(a.dim()), Array2::zeros(a.dim()))),
         });
     }
     Ok(match method {
         EdgeMethod::Sobel | EdgeMethod::Prewitt | EdgeMethod::Roberts => {
-            let operator = match method {
-                EdgeMethod::Sobel => gradient::Operator::Sobel,
-                EdgeMethod::Prewitt => gradient::Operator::Prewitt,
-                _ => gradient::Operator::Roberts,
-            };
-            let (map, t) = gradient::detect(a, operator, single, opts.direction, opts.thinning);
+            let operator = operator.expect("a gradient method has an operator");
+            let (map, t, gradients) =
+                gradient::detect(a, operator, single, opts.direction, opts.thinning);
             EdgeResult {
                 map,
                 threshold: Threshold::Single(t),
+                gradients: Some(gradients),
             }
         }
         EdgeMethod::Log | EdgeMethod::Zerocross => {
@@ -339,6 +352,7 @@ pub fn edge(
             EdgeResult {
                 map,
                 threshold: Threshold::Single(t),
+                gradients: None,
             }
         }
         EdgeMethod::Canny => {
@@ -347,6 +361,7 @@ pub fn edge(
             EdgeResult {
                 map,
                 threshold: Threshold::Pair(low, high),
+                gradients: None,
             }
         }
     })
@@ -474,6 +489,47 @@ mod tests {
         };
         let r = edge(a.view(), EdgeMethod::Log, &opts).unwrap();
         assert_eq!(r.threshold, Threshold::Single(0.3));
+    }
+
+    #[test]
+    fn gradient_methods_return_gv_and_gh() {
+        // A 5×5 vertical step (columns 0–1 at 0, 2–4 at 1). Sobel x_mask = [1 0 -1; 2 0 -2;
+        // 1 0 -1] / 8 correlated: Gv(c) = (A(c−1) − A(c+1)) · 4 / 8 = −0.5 at columns 1 and 2,
+        // 0 elsewhere ('replicate' keeps the border columns flat); Gh = 0. With threshold 0.1
+        // ('both') column 2 is an edge; 'horizontal' only changes the map: the same Gv and
+        // Gh, and no edges (the step has no vertical derivative).
+        let a = Array2::from_shape_fn((5, 5), |(_, c)| if c >= 2 { 1.0 } else { 0.0 });
+        let expected_gv = Array2::from_shape_fn((5, 5), |(_, c)| match c {
+            1 | 2 => -0.5,
+            _ => 0.0,
+        });
+        for direction in [Direction::Both, Direction::Horizontal] {
+            let opts = EdgeOptions {
+                threshold: Some(Threshold::Single(0.1)),
+                direction,
+                ..Default::default()
+            };
+            let r = edge(a.view(), EdgeMethod::Sobel, &opts).unwrap();
+            let (gv, gh) = r.gradients.expect("sobel returns Gv, Gh");
+            assert_eq!(gv, expected_gv);
+            assert_eq!(gh, Array2::<f64>::zeros((5, 5)));
+            assert_eq!(r.map.iter().any(|&e| e), direction == Direction::Both);
+        }
+        // Roberts: Gv = (A(r,c) − A(r+1,c+1)) / 2 = −0.5 at column 1 (the last row and column
+        // replicate), Gh = (A(r,c+1) − A(r+1,c)) / 2 = 0.5 at column 1.
+        let r = edge(a.view(), EdgeMethod::Roberts, &EdgeOptions::default()).unwrap();
+        let (gv, gh) = r.gradients.unwrap();
+        assert_eq!(gv.row(0).to_vec(), vec![0.0, -0.5, 0.0, 0.0, 0.0]);
+        assert_eq!(gh.row(0).to_vec(), vec![0.0, 0.5, 0.0, 0.0, 0.0]);
+        for m in [EdgeMethod::Log, EdgeMethod::Zerocross, EdgeMethod::Canny] {
+            let r = edge(a.view(), m, &EdgeOptions::default()).unwrap();
+            assert!(r.gradients.is_none(), "{m}");
+        }
+        // An empty image: empty Gv and Gh for sobel.
+        let empty = Array2::<f64>::zeros((0, 4));
+        let r = edge(empty.view(), EdgeMethod::Sobel, &EdgeOptions::default()).unwrap();
+        let (gv, gh) = r.gradients.unwrap();
+        assert_eq!((gv.dim(), gh.dim()), ((0, 4), (0, 4)));
     }
 
     #[test]

@@ -13,7 +13,7 @@
 
 use std::borrow::Cow;
 
-use ndarray::{s, Array2, ArrayView2};
+use ndarray::{s, Array2, ArrayView1, ArrayView2, Axis};
 use rayon::prelude::*;
 
 use super::fft;
@@ -123,6 +123,30 @@ pub fn conv2(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>, shape: Shape) -> Ar
     }
 }
 
+/// Separable two-dimensional convolution, MATLAB's `conv2(u, v, A, shape)`.
+///
+/// MATLAB's documentation: "`C = conv2(u,v,A)` first convolves each column of `A` with the
+/// vector `u`, and then it convolves each row of the result with the vector `v`"; the result
+/// is `conv2(u(:) * v(:).', A, shape)` (up to rounding). Computed so: [`conv2`] of `a` with
+/// `u` as a column, then [`conv2`] of that with `v` as a row, both with `shape` (each axis
+/// crops independently, so two `Same` / `Valid` passes crop as one pass with the outer
+/// product does).
+///
+/// Returns a `f64` array of the size [`Shape`] gives for a `len(u) × len(v)` kernel.
+///
+/// # References
+/// MATLAB documentation, `conv2` (syntax `conv2(u,v,A)`).
+pub fn conv2_separable(
+    u: ArrayView1<'_, f64>,
+    v: ArrayView1<'_, f64>,
+    a: ArrayView2<'_, f64>,
+    shape: Shape,
+) -> Array2<f64> {
+    let column = u.insert_axis(Axis(1));
+    let row = v.insert_axis(Axis(0));
+    conv2(conv2(a, column, shape).view(), row, shape)
+}
+
 /// N-D filtering of a 2-D image, MATLAB's `imfilter(A, h, boundary, size, mode)`.
 ///
 /// Correlation (default) computes `out(i, j) = Σ_k Σ_l h(k, l) · A'(i + k − c_r, j + l − c_c)`
@@ -204,6 +228,45 @@ pub fn pad(
         }
     }
     out
+}
+
+/// Where [`padarray`] adds the padding (MATLAB's `direction` argument).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum PadDirection {
+    /// Before the first and after the last element of each dimension (MATLAB's default
+    /// `'both'`).
+    #[default]
+    Both,
+    /// Before the first element only (`'pre'`).
+    Pre,
+    /// After the last element only (`'post'`).
+    Post,
+}
+
+/// Pads a 2-D array, MATLAB's `padarray(A, padsize, padval, direction)`.
+///
+/// `padsize = (rows, cols)` elements are added before (`Pre`), after (`Post`) or on both
+/// sides (`Both`) of each dimension, so the result is `(m + k · rows) × (n + k · cols)` with
+/// `k = 2` for `Both`, 1 otherwise. `padval` is MATLAB's: a number ([`Boundary::Zero`] is 0,
+/// MATLAB's default; [`Boundary::Constant`] any other), `'symmetric'` (mirror, border element
+/// repeated), `'replicate'` (border element repeated) or `'circular'` (periodic); pads wider
+/// than the array repeat the rule, as MATLAB's index arithmetic does. The rules are those of
+/// [`pad`], which this calls.
+///
+/// # References
+/// MATLAB documentation, `padarray`.
+pub fn padarray(
+    a: ArrayView2<'_, f64>,
+    padsize: (usize, usize),
+    padval: Boundary,
+    direction: PadDirection,
+) -> Array2<f64> {
+    let (before, after) = match direction {
+        PadDirection::Both => (padsize, padsize),
+        PadDirection::Pre => (padsize, (0, 0)),
+        PadDirection::Post => ((0, 0), padsize),
+    };
+    pad(a, before, after, padval)
 }
 
 /// The index of the image pixel that position `i` (possibly outside `0..n`) takes its value
@@ -703,6 +766,84 @@ mod tests {
             Boundary::Circular,
         );
         assert_eq!(p, array![[2.0, 1.0, 2.0, 1.0, 2.0, 1.0, 2.0, 1.0]]);
+    }
+
+    #[test]
+    fn conv2_separable_is_columns_by_u_then_rows_by_v() {
+        // A = [1 2; 3 4], u = [1; 2], v = [1 -1]. Columns by u: [1 3] * [1 2] = [1 5 6],
+        // [2 4] * [1 2] = [2 8 8]; rows of that by v: [1 2] * [1 -1] = [1 1 -2],
+        // [5 8] → [5 3 -8], [6 8] → [6 2 -8]. 'same' starts at (2/2, 2/2) = (1, 1) of full;
+        // 'valid' is the single position (1, 1).
+        let a = array![[1.0, 2.0], [3.0, 4.0]];
+        let (u, v) = (array![1.0, 2.0], array![1.0, -1.0]);
+        let full = array![[1.0, 1.0, -2.0], [5.0, 3.0, -8.0], [6.0, 2.0, -8.0]];
+        assert_eq!(
+            conv2_separable(u.view(), v.view(), a.view(), Shape::Full),
+            full
+        );
+        assert_eq!(
+            conv2_separable(u.view(), v.view(), a.view(), Shape::Same),
+            array![[3.0, -8.0], [2.0, -8.0]]
+        );
+        assert_eq!(
+            conv2_separable(u.view(), v.view(), a.view(), Shape::Valid),
+            array![[3.0]]
+        );
+        // The same as conv2 with the outer product u v'.
+        let outer = array![[1.0, -1.0], [2.0, -2.0]];
+        assert_eq!(conv2(a.view(), outer.view(), Shape::Full), full);
+        // A 3-tap u on 2 rows: 'valid' has no rows left, 'same' keeps the 2×2 shape.
+        let u3 = array![1.0, 1.0, 1.0];
+        assert_eq!(
+            conv2_separable(u3.view(), v.view(), a.view(), Shape::Valid).dim(),
+            (0, 1)
+        );
+        // 'same': rows 1..3 of the column passes [1 4 4 3] and [2 6 6 4] give the rows
+        // [4 6] and [4 6]; each by v is [4 2 -6] in full, 'same' from column 1: [2 -6].
+        assert_eq!(
+            conv2_separable(u3.view(), v.view(), a.view(), Shape::Same),
+            array![[2.0, -6.0], [2.0, -6.0]]
+        );
+    }
+
+    #[test]
+    fn padarray_directions_and_values() {
+        // padarray([1 2; 3 4], [1 2], 'replicate', 'post') repeats the last row and column;
+        // padarray(A, [1 1], 'symmetric', 'pre') mirrors: the first row and column again.
+        let a = array![[1.0, 2.0], [3.0, 4.0]];
+        let post = padarray(a.view(), (1, 2), Boundary::Replicate, PadDirection::Post);
+        assert_eq!(
+            post,
+            array![
+                [1.0, 2.0, 2.0, 2.0],
+                [3.0, 4.0, 4.0, 4.0],
+                [3.0, 4.0, 4.0, 4.0]
+            ]
+        );
+        let pre = padarray(a.view(), (1, 1), Boundary::Symmetric, PadDirection::Pre);
+        assert_eq!(
+            pre,
+            array![[1.0, 1.0, 2.0], [1.0, 1.0, 2.0], [3.0, 3.0, 4.0]]
+        );
+        // 'both' with the scalar 9: one row above and below, nothing on the columns.
+        let both = padarray(
+            a.view(),
+            (1, 0),
+            Boundary::Constant(9.0),
+            PadDirection::Both,
+        );
+        assert_eq!(both, array![[9.0, 9.0], [1.0, 2.0], [3.0, 4.0], [9.0, 9.0]]);
+        // 'circular' on a row, two columns each side: [1 2 3] → [2 3 1 2 3 1 2].
+        let row = array![[1.0, 2.0, 3.0]];
+        assert_eq!(
+            padarray(row.view(), (0, 2), Boundary::Circular, PadDirection::Both),
+            array![[2.0, 3.0, 1.0, 2.0, 3.0, 1.0, 2.0]]
+        );
+        // Default padval 0, 'post': zeros after.
+        assert_eq!(
+            padarray(row.view(), (1, 1), Boundary::Zero, PadDirection::Post),
+            array![[1.0, 2.0, 3.0, 0.0], [0.0, 0.0, 0.0, 0.0]]
+        );
     }
 
     #[test]

@@ -78,6 +78,26 @@ pub fn imgradientxy(a: ArrayView2<'_, f64>, method: GradientMethod) -> (Array2<f
 /// MATLAB documentation, `imgradient`.
 pub fn imgradient(a: ArrayView2<'_, f64>, method: GradientMethod) -> (Array2<f64>, Array2<f64>) {
     let (gx, gy) = imgradientxy(a, method);
+    imgradient_from_xy(gx.view(), gy.view())
+}
+
+/// Gradient magnitude and direction from given directional gradients, MATLAB's
+/// `[Gmag, Gdir] = imgradient(Gx, Gy)`.
+///
+/// MATLAB's documentation: `Gmag = sqrt(Gx.^2 + Gy.^2)` and `Gdir = atan2(-Gy, Gx) * 180 / pi`,
+/// "assuming that `Gx` and `Gy` were computed with `imgradientxy`" (x to the right, y
+/// downwards). Computed as `hypot(Gx, Gy)` and in (−180, 180] as [`imgradient`] explains; a
+/// zero gradient has direction 0.
+///
+/// # Panics
+/// If `gx` and `gy` differ in shape (MATLAB refuses them too).
+///
+/// # References
+/// MATLAB documentation, `imgradient` (syntax `imgradient(Gx,Gy)`).
+pub fn imgradient_from_xy(
+    gx: ArrayView2<'_, f64>,
+    gy: ArrayView2<'_, f64>,
+) -> (Array2<f64>, Array2<f64>) {
     let magnitude = ndarray::Zip::from(&gx)
         .and(&gy)
         .map_collect(|x, y| x.hypot(*y));
@@ -184,6 +204,26 @@ mod tests {
         let (gx, gy) = imgradientxy(col.view(), GradientMethod::Intermediate);
         assert_eq!(gy, array![[3.0], [5.0], [7.0], [0.0]]);
         assert_eq!(gx, Array2::<f64>::zeros((4, 1)));
+    }
+
+    #[test]
+    fn imgradient_of_given_gx_gy() {
+        // Gx = [3 0 -1 0], Gy = [4 -2 0 0]: magnitudes hypot = [5 2 1 0]; directions
+        // atan2(-Gy, Gx) = atan2(-4, 3) = -53.13°, atan2(2, 0) = 90°, atan2(0, -1) = 180°,
+        // and 0 for the zero gradient.
+        let gx = array![[3.0, 0.0, -1.0, 0.0]];
+        let gy = array![[4.0, -2.0, 0.0, 0.0]];
+        let (mag, dir) = imgradient_from_xy(gx.view(), gy.view());
+        assert_eq!(mag, array![[5.0, 2.0, 1.0, 0.0]]);
+        assert!((dir[(0, 0)] + 53.130_102_354_155_98).abs() < 1e-9);
+        assert_eq!(dir.slice(s![.., 1..]), array![[90.0, 180.0, 0.0]]);
+        // The same as imgradient on the image the gradients came from.
+        let a = array![[1.0, 2.0, 4.0], [0.0, 3.0, 9.0], [5.0, 1.0, 2.0]];
+        let (gx, gy) = imgradientxy(a.view(), GradientMethod::Sobel);
+        assert_eq!(
+            imgradient_from_xy(gx.view(), gy.view()),
+            imgradient(a.view(), GradientMethod::Sobel)
+        );
     }
 
     #[test]
