@@ -406,7 +406,8 @@ fn summarise(
                 let (zero, full) = (m.zero_at.unwrap_or(zero_at), m.full_at.unwrap_or(full_at));
                 match case.kind {
                     Kind::Variant if !listed => {
-                        let margin = m.value.map(|v| sign * (v - full) / band);
+                        // `+ 0.0`: a value exactly at full_at has margin 0, not −0.
+                        let margin = m.value.map(|v| sign * (v - full) / band + 0.0);
                         if m.credit < 1.0 {
                             violations.push(format!(
                                 "variant {} loses {:.0} % of {photo}/{} (value {}, full marks at {})",
@@ -427,7 +428,7 @@ fn summarise(
                     }
                     Kind::Bug if listed => {
                         let middle = 0.5 * (zero + full);
-                        let margin = m.value.map(|v| sign * (middle - v) / band);
+                        let margin = m.value.map(|v| sign * (middle - v) / band + 0.0);
                         if !neutral && m.credit > 0.5 {
                             violations.push(format!(
                                 "bug {} keeps {:.0} % of {photo}/{} (value {}, at most half the points at {})",
