@@ -223,7 +223,8 @@ impl InputGrader<'_> {
             // (a photo without edges for a check of strokes at edges) is neutral there.
             Err(e) if spec.bounds.neutral_unless_reference.is_some() => {
                 let why = format!(
-                    "Neutral on this photo (full marks): the reference's own files cannot be measured for this check here ({}), so this photo cannot tell right from wrong.",
+                    "{} the reference's own files cannot be measured for this check here ({}), so this photo cannot tell right from wrong.",
+                    crate::report::NEUTRAL,
                     e.trim_end_matches('.')
                 );
                 return Ok((spec, Some(why)));
@@ -236,7 +237,8 @@ impl InputGrader<'_> {
         };
         let neutral = (!spec.bounds.discriminates(reference, higher)).then(|| {
             format!(
-                "Neutral on this photo (full marks): the reference itself measures {} here, {} {}, so this photo cannot tell right from wrong for this check.",
+                "{} the reference itself measures {} here, {} {}, so this photo cannot tell right from wrong for this check.",
+                crate::report::NEUTRAL,
                 checks::fmt_num(reference),
                 if higher { "below" } else { "above" },
                 checks::fmt_num(spec.bounds.neutral_unless_reference.unwrap_or(reference)),

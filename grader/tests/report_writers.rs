@@ -8,7 +8,7 @@ use std::path::Path;
 use npar_grade::report::{
     artifact_names, color_from_vars, format_score, heat_color, parse_json, render, write_report,
     CheckImages, CheckResult, Format, GrayImage, Look, Picture, Report, ReportError, Status,
-    Threshold, Visibility, WriteOptions,
+    Threshold, Visibility, WriteOptions, NEUTRAL,
 };
 
 const PLAIN: WriteOptions = WriteOptions {
@@ -828,4 +828,27 @@ fn failure_files_for_the_platforms_say_why_nothing_was_graded() {
     assert_eq!(pl["gradable"], false);
     assert_eq!(pl["message"], "Not graded: DIR: no such folder");
     assert!(render_failure(Format::Text, "x").is_none());
+}
+
+#[test]
+fn the_text_report_labels_neutral_checks_and_says_why() {
+    let why = format!("{NEUTRAL} the reference itself measures 0.1 here, below 0.3, so this photo cannot tell right from wrong for this check.");
+    let report = Report::new(
+        "a5".to_owned(),
+        vec![
+            check("dark/stipple_tone", Status::Passed, 10.0, 10.0, &why),
+            check("dark/sites", Status::Passed, 8.0, 8.0, "8 of 8 sites."),
+        ],
+    );
+    let text = String::from_utf8(render(&report, Format::Text, &PLAIN).unwrap().main).unwrap();
+    assert!(
+        text.contains("  NEUTRAL  dark/stipple_tone  10 / 10\n      Neutral on this photo"),
+        "{text}"
+    );
+    // An ordinary pass stays one line.
+    assert!(
+        text.contains("  PASS     dark/sites         8 / 8\n"),
+        "{text}"
+    );
+    assert!(!text.contains("8 of 8 sites"), "{text}");
 }

@@ -52,6 +52,10 @@ pub const WITHHELD: &str =
 /// ([`Report::group_errors`]).
 pub const BLOCKED: &str = "Not graded: blocked by the same problem as";
 
+/// How the message of a check that is neutral on its photo begins (full marks: the photo
+/// cannot tell right from wrong for it); the text report labels such checks `NEUTRAL`.
+pub const NEUTRAL: &str = "Neutral on this photo (full marks):";
+
 /// The value of the report's `version` field.
 pub const REPORT_VERSION: u32 = 1;
 

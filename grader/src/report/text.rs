@@ -6,7 +6,7 @@
 use std::ffi::OsStr;
 use std::fmt::Write;
 
-use super::{format_score, Report, Status, WriteOptions};
+use super::{format_score, Report, Status, WriteOptions, NEUTRAL};
 
 const GREEN: &str = "\x1b[32m";
 const YELLOW: &str = "\x1b[33m";
@@ -62,7 +62,9 @@ pub(super) fn render(report: &Report, opts: &WriteOptions) -> Vec<u8> {
         .max()
         .unwrap_or(0);
     for check in &report.checks {
+        let neutral = check.status == Status::Passed && check.message.starts_with(NEUTRAL);
         let (word, color) = match check.status {
+            Status::Passed if neutral => ("NEUTRAL", GREEN),
             Status::Passed => ("PASS", GREEN),
             Status::Partial => ("PARTIAL", YELLOW),
             Status::Failed => ("FAIL", RED),
@@ -79,7 +81,9 @@ pub(super) fn render(report: &Report, opts: &WriteOptions) -> Vec<u8> {
             format_score(check.score),
             format_score(check.max_score)
         );
-        if check.status != Status::Passed {
+        // A neutral check says why (the photo cannot tell), so instructors see which checks a
+        // photo leaves out.
+        if check.status != Status::Passed || neutral {
             for line in check.message.lines() {
                 let _ = writeln!(out, "      {}", printable(line));
             }
