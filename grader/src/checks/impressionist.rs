@@ -13,7 +13,8 @@ use std::sync::OnceLock;
 use ndarray::{Array3, ArrayView2};
 use npar_ref::formats::png::rgb_to_gray;
 use npar_ref::impressionist::{
-    clipped_length, coverage, edge_field, render, EdgeField, Stroke, StrokeList,
+    clipped_length, coverage, edge_field, grow, render, EdgeField, Sampling, Stop, Stroke,
+    StrokeList,
 };
 use serde::de::IgnoredAny;
 use serde::Deserialize;
@@ -337,19 +338,6 @@ fn pixel(x: f64, y: f64, h: usize, w: usize) -> (usize, usize) {
     (clamp(y, h), clamp(x, w))
 }
 
-/// `m` at the point `(x, y)` (px), bilinear between pixel centres, borders replicated.
-fn bilinear(m: ArrayView2<'_, f64>, x: f64, y: f64) -> f64 {
-    let (h, w) = m.dim();
-    let fx = (x - 0.5).clamp(0.0, (w - 1) as f64);
-    let fy = (y - 0.5).clamp(0.0, (h - 1) as f64);
-    let (c0, r0) = (fx as usize, fy as usize);
-    let (c1, r1) = ((c0 + 1).min(w - 1), (r0 + 1).min(h - 1));
-    let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
-    let top = m[(r0, c0)] * (1.0 - tx) + m[(r0, c1)] * tx;
-    let bottom = m[(r1, c0)] * (1.0 - tx) + m[(r1, c1)] * tx;
-    top * (1.0 - ty) + bottom * ty
-}
-
 /// Stroke direction in degrees, counter-clockwise with y up, from the second endpoint to the
 /// first; `None` for a stroke shorter than 1 px.
 fn stroke_angle(s: &Stroke) -> Option<f64> {
@@ -628,8 +616,8 @@ fn clipping(
             // Where the rule stops this half at an edge, by the more lenient reading of the
             // magnitude; `None` when neither reading meets an edge within L_max / 2.
             let stop = match (
-                edge_stop(mag, c, dir, cap, threshold, Reading::Nearest),
-                edge_stop(mag, c, dir, cap, threshold, Reading::Bilinear),
+                edge_stop(mag, c, dir, cap, threshold, Sampling::Nearest),
+                edge_stop(mag, c, dir, cap, threshold, Sampling::Bilinear),
             ) {
                 (Some(a), Some(b)) => Some(a.max(b)),
                 _ => None,
@@ -707,46 +695,20 @@ fn clipping(
     })
 }
 
-/// How the edge magnitude is read at a point of a growing stroke.
-#[derive(Clone, Copy)]
-enum Reading {
-    /// The pixel holding the point (the reference's [`clipped_length`]).
-    Nearest,
-    /// Bilinear between the four pixel centres around the point ([`bilinear`]).
-    Bilinear,
-}
-
-/// The clipping rule of [`clipped_length`] along `dir` from `centre`, read as `reading`: the
-/// distance (px) at which an edge stops the half, or `None` when it reaches `half_length` or
-/// leaves the canvas first (no edge stops it).
+/// The clipping rule ([`grow`]) along `dir` from `centre`, the magnitude read as `sampling`:
+/// the distance (px) at which an edge stops the half, or `None` when it reaches `half_length`
+/// or leaves the canvas first (no edge stops it).
 fn edge_stop(
     m: ArrayView2<'_, f64>,
     centre: (f64, f64),
     dir: (f64, f64),
     half_length: f64,
     threshold: f64,
-    reading: Reading,
+    sampling: Sampling,
 ) -> Option<f64> {
-    let (h, w) = m.dim();
-    let read = |x: f64, y: f64| {
-        (x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64).then(|| match reading {
-            Reading::Nearest => m[pixel(x, y, h, w)],
-            Reading::Bilinear => bilinear(m, x, y),
-        })
-    };
-    let mut here = read(centre.0, centre.1)?;
-    let mut k = 0.0;
-    loop {
-        let next = k + 1.0;
-        if next > half_length {
-            return None;
-        }
-        let v = read(centre.0 + next * dir.0, centre.1 + next * dir.1)?;
-        if here >= threshold && v < here {
-            return Some(k);
-        }
-        here = v;
-        k = next;
+    match grow(m, centre, dir, half_length, threshold, sampling) {
+        Stop::Edge(k) => Some(k),
+        Stop::Border(_) | Stop::Full(_) => None,
     }
 }
 
@@ -778,7 +740,7 @@ fn length(
     // (the pixel holding each point, or bilinear), at most `cap`; a half may stop at either.
     let clip = |c: (f64, f64), d: (f64, f64)| {
         let nearest = clipped_length(mag, c, d, cap, threshold);
-        nearest.min(clipped_length_bilinear(mag, c, d, cap, threshold))
+        nearest.min(grow(mag, c, d, cap, threshold, Sampling::Bilinear).length())
     };
     let mut bad = 0usize;
     let mut first: Option<(usize, LengthProblem)> = None;
@@ -868,39 +830,6 @@ fn length(
         summary.push('.');
     }
     Ok(Measurement::new(value, summary))
-}
-
-/// [`clipped_length`]'s rule with the magnitude read bilinearly ([`bilinear`]).
-fn clipped_length_bilinear(
-    m: ArrayView2<'_, f64>,
-    centre: (f64, f64),
-    dir: (f64, f64),
-    half_length: f64,
-    threshold: f64,
-) -> f64 {
-    let (h, w) = m.dim();
-    let inside = |x: f64, y: f64| x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64;
-    if !inside(centre.0, centre.1) {
-        return 0.0;
-    }
-    let mut here = bilinear(m, centre.0, centre.1);
-    let mut k = 0.0;
-    loop {
-        let next = k + 1.0;
-        if next > half_length {
-            return half_length;
-        }
-        let (x, y) = (centre.0 + next * dir.0, centre.1 + next * dir.1);
-        if !inside(x, y) {
-            return k;
-        }
-        let v = bilinear(m, x, y);
-        if here >= threshold && v < here {
-            return k;
-        }
-        here = v;
-        k = next;
-    }
 }
 
 fn paint_order(list: &StrokeList, range: &str) -> Result<Measurement, String> {
@@ -996,14 +925,14 @@ mod tests {
         let stop = |x: f64, dir: f64, half: f64, reading| {
             edge_stop(m.view(), (x, 0.5), (dir, 0.0), half, 0.5, reading)
         };
-        assert_eq!(stop(0.5, 1.0, 5.0, Reading::Nearest), Some(4.0));
-        assert_eq!(stop(0.5, 1.0, 3.0, Reading::Nearest), None);
+        assert_eq!(stop(0.5, 1.0, 5.0, Sampling::Nearest), Some(4.0));
+        assert_eq!(stop(0.5, 1.0, 3.0, Sampling::Nearest), None);
         // Bilinear from x = 1.0: 0.15, 0.3, 0.5, 0.75, 0.8, then 0.5 < 0.8 at x = 6.0.
-        assert_eq!(stop(1.0, 1.0, 5.0, Reading::Bilinear), Some(4.0));
-        assert_eq!(stop(1.0, 1.0, 4.0, Reading::Bilinear), None);
+        assert_eq!(stop(1.0, 1.0, 5.0, Sampling::Bilinear), Some(4.0));
+        assert_eq!(stop(1.0, 1.0, 4.0, Sampling::Bilinear), None);
         // Leaving the canvas is no edge.
-        assert_eq!(stop(7.5, 1.0, 5.0, Reading::Nearest), None);
-        assert_eq!(stop(4.5, -1.0, 5.0, Reading::Nearest), Some(0.0));
+        assert_eq!(stop(7.5, 1.0, 5.0, Sampling::Nearest), None);
+        assert_eq!(stop(4.5, -1.0, 5.0, Sampling::Nearest), Some(0.0));
     }
 
     #[test]

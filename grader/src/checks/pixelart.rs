@@ -254,11 +254,8 @@ pub fn measure(
             }
             let stats = region_stats(&labels);
             if metric == Metric::Connected {
-                let value = connected_share(&stats);
-                let (total, kept) = (
-                    stats.values().map(|r| r.area).sum::<usize>(),
-                    stats.values().map(|r| r.largest_piece).sum::<usize>(),
-                );
+                let (kept, total) = connected_pixels(&stats);
+                let value = kept as f64 / total.max(1) as f64;
                 let worst = stats
                     .iter()
                     .max_by_key(|(_, r)| (r.pieces, r.area - r.largest_piece));
@@ -729,10 +726,15 @@ fn colour_only_step(
     Array2::from_shape_vec((h, w), sp.labels).expect("one label per input pixel")
 }
 
+/// The pixels in the largest 4-connected piece of their superpixel, and all pixels.
+fn connected_pixels(stats: &BTreeMap<u32, Region>) -> (usize, usize) {
+    let kept = stats.values().map(|r| r.largest_piece).sum();
+    (kept, stats.values().map(|r| r.area).sum())
+}
+
 /// The fraction of pixels in the largest 4-connected piece of their superpixel.
 fn connected_share(stats: &BTreeMap<u32, Region>) -> f64 {
-    let total: usize = stats.values().map(|r| r.area).sum();
-    let kept: usize = stats.values().map(|r| r.largest_piece).sum();
+    let (kept, total) = connected_pixels(stats);
     kept as f64 / total.max(1) as f64
 }
 

@@ -2,10 +2,10 @@
 //! correct student may write and the typical bugs the grader must catch (see [`super`]).
 //!
 //! Every case but the renderer's and the paint order's re-places the strokes from the photo with
-//! the reference's building blocks ([`edge_field`], [`clipped_length`], [`render`]) and the same
+//! the reference's building blocks ([`edge_field`], [`grow`], [`render`]) and the same
 //! seeded draws as [`crate::impressionist::place_strokes`], changing one rule ([`Rules`]).
 
-use ndarray::{Array3, ArrayView2, ArrayView3};
+use ndarray::{Array3, ArrayView3};
 use rand::seq::SliceRandom;
 use rand::{Rng, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -13,17 +13,8 @@ use rand_chacha::ChaCha8Rng;
 use super::{Case, CaseInput, Kind};
 use crate::formats::{png, FileError};
 use crate::impressionist::{
-    clipped_length, edge_field, render, ImpressionistParams, Stroke, StrokeList,
+    edge_field, grow, render, ImpressionistParams, Sampling, Stroke, StrokeList,
 };
-
-/// How the edge magnitude is read while a stroke grows.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-enum Sampling {
-    /// The pixel holding the point (the reference).
-    Nearest,
-    /// Bilinear between the four pixel centres around the point.
-    Bilinear,
-}
 
 /// Where the stroke's colour is read.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -320,17 +311,16 @@ fn place(rgb: ArrayView3<'_, f64>, params: &ImpressionistParams, rules: Rules) -
             let dir = (f32_or(theta.cos()), f32_or(-theta.sin()));
             let centre = (c as f64 + 0.5, r as f64 + 0.5);
             let mag = field.magnitude.view();
-            let grow = |d: (f64, f64), half: f64| match rules.sampling {
-                Sampling::Nearest => clipped_length(mag, centre, d, half, threshold),
-                Sampling::Bilinear => clipped_length_bilinear(mag, centre, d, half, threshold),
+            let half_length = |d: (f64, f64), half: f64| {
+                grow(mag, centre, d, half, threshold, rules.sampling).length()
             };
             let (l1, l2) = if rules.both_sides {
                 (
-                    grow(dir, 0.5 * length),
-                    grow((-dir.0, -dir.1), 0.5 * length),
+                    half_length(dir, 0.5 * length),
+                    half_length((-dir.0, -dir.1), 0.5 * length),
                 )
             } else {
-                (grow(dir, length), 0.0)
+                (half_length(dir, length), 0.0)
             };
             let at = |l: f64| {
                 [
@@ -366,50 +356,6 @@ fn place(rgb: ArrayView3<'_, f64>, params: &ImpressionistParams, rules: Rules) -
         width: w,
         height: h,
         strokes,
-    }
-}
-
-/// The edge magnitude at `(x, y)` (px), bilinear between pixel centres, borders replicated;
-/// `None` outside the image.
-fn bilinear(m: &ArrayView2<'_, f64>, x: f64, y: f64) -> Option<f64> {
-    let (h, w) = m.dim();
-    if x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64 {
-        return None;
-    }
-    let (fx, fy) = ((x - 0.5).max(0.0), (y - 0.5).max(0.0));
-    let (c0, r0) = ((fx as usize).min(w - 1), (fy as usize).min(h - 1));
-    let (c1, r1) = ((c0 + 1).min(w - 1), (r0 + 1).min(h - 1));
-    let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
-    let top = m[(r0, c0)] * (1.0 - tx) + m[(r0, c1)] * tx;
-    let bottom = m[(r1, c0)] * (1.0 - tx) + m[(r1, c1)] * tx;
-    Some(top * (1.0 - ty) + bottom * ty)
-}
-
-/// [`clipped_length`]'s rule with the magnitude read by [`bilinear`].
-fn clipped_length_bilinear(
-    m: ArrayView2<'_, f64>,
-    centre: (f64, f64),
-    dir: (f64, f64),
-    half_length: f64,
-    threshold: f64,
-) -> f64 {
-    let Some(mut here) = bilinear(&m, centre.0, centre.1) else {
-        return 0.0;
-    };
-    let mut k = 0.0;
-    loop {
-        let next = k + 1.0;
-        if next > half_length {
-            return half_length;
-        }
-        let Some(v) = bilinear(&m, centre.0 + next * dir.0, centre.1 + next * dir.1) else {
-            return k;
-        };
-        if here >= threshold && v < here {
-            return k;
-        }
-        here = v;
-        k = next;
     }
 }
 

@@ -25,7 +25,9 @@ use serde::{Deserialize, Serialize};
 
 use crate::formats::{json, png, write_atomic, FileError};
 pub use render::{coverage, render, stroke_coverage};
-pub use strokes::{clipped_length, edge_field, place_strokes, EdgeField};
+pub use strokes::{
+    clipped_length, edge_field, grow, magnitude_at, place_strokes, EdgeField, Sampling, Stop,
+};
 
 /// The `"format"` of `strokes.json`.
 pub const STROKES_FORMAT: &str = "npar-strokes";

@@ -75,24 +75,102 @@ fn round_to(v: f64, scale: f64) -> f64 {
     (v * scale).round() / scale
 }
 
-/// The edge magnitude at the point `(x, y)` in pixels: the value of the pixel containing it,
-/// or `None` outside the image.
-fn magnitude_at(magnitude: &ArrayView2<'_, f64>, x: f64, y: f64) -> Option<f64> {
+/// How the edge magnitude is read at a point of a growing stroke.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Sampling {
+    /// The pixel holding the point (the reference's reading).
+    Nearest,
+    /// Bilinear between the four pixel centres around the point, borders replicated (the
+    /// other reading a correct solution may make; the grader accepts both).
+    Bilinear,
+}
+
+/// The edge magnitude at the point `(x, y)` in pixels read as `sampling`, or `None` outside
+/// the image.
+pub fn magnitude_at(
+    magnitude: ArrayView2<'_, f64>,
+    x: f64,
+    y: f64,
+    sampling: Sampling,
+) -> Option<f64> {
     let (h, w) = magnitude.dim();
     if x < 0.0 || y < 0.0 || x >= w as f64 || y >= h as f64 {
         return None;
     }
-    Some(magnitude[(y as usize, x as usize)])
+    Some(match sampling {
+        Sampling::Nearest => magnitude[(y as usize, x as usize)],
+        Sampling::Bilinear => {
+            let (fx, fy) = ((x - 0.5).max(0.0), (y - 0.5).max(0.0));
+            let (c0, r0) = ((fx as usize).min(w - 1), (fy as usize).min(h - 1));
+            let (c1, r1) = ((c0 + 1).min(w - 1), (r0 + 1).min(h - 1));
+            let (tx, ty) = (fx - c0 as f64, fy - r0 as f64);
+            let top = magnitude[(r0, c0)] * (1.0 - tx) + magnitude[(r0, c1)] * tx;
+            let bottom = magnitude[(r1, c0)] * (1.0 - tx) + magnitude[(r1, c1)] * tx;
+            top * (1.0 - ty) + bottom * ty
+        }
+    })
+}
+
+/// Where a growing stroke half stops ([`grow`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Stop {
+    /// At this distance (px) an edge stopped it: the magnitude there is at least the
+    /// threshold and starts to fall.
+    Edge(f64),
+    /// At this distance the next point (or the centre itself, at 0) is outside the image.
+    Border(f64),
+    /// It reached its half length, which this holds.
+    Full(f64),
+}
+
+impl Stop {
+    /// The length the half grew to, px.
+    pub fn length(self) -> f64 {
+        match self {
+            Stop::Edge(k) | Stop::Border(k) | Stop::Full(k) => k,
+        }
+    }
+}
+
+/// How a stroke half grows from `centre` along the unit direction `dir` (Litwinowicz 1997,
+/// Sec. 3.3), the magnitude read as `sampling`.
+///
+/// The line is walked in steps of 1 px, `p_k = centre + k · dir`; with `m_k` the edge
+/// magnitude at `p_k`, growth stops at `k` when `m_k ≥ edge_threshold` and `m_{k+1} < m_k`
+/// (the magnitude starts to fall: an edge was reached), or when `p_{k+1}` is outside the
+/// image; otherwise it goes on until `k + 1 > half_length`.
+pub fn grow(
+    magnitude: ArrayView2<'_, f64>,
+    centre: (f64, f64),
+    dir: (f64, f64),
+    half_length: f64,
+    edge_threshold: f64,
+    sampling: Sampling,
+) -> Stop {
+    let read = |x: f64, y: f64| magnitude_at(magnitude, x, y, sampling);
+    let Some(mut here) = read(centre.0, centre.1) else {
+        return Stop::Border(0.0);
+    };
+    let mut k = 0.0;
+    loop {
+        let next = k + 1.0;
+        if next > half_length {
+            return Stop::Full(half_length);
+        }
+        let Some(m) = read(centre.0 + next * dir.0, centre.1 + next * dir.1) else {
+            return Stop::Border(k);
+        };
+        if here >= edge_threshold && m < here {
+            return Stop::Edge(k);
+        }
+        here = m;
+        k = next;
+    }
 }
 
 /// How far a stroke grows from `centre` along the unit direction `dir` before it is clipped:
-/// at most `half_length` px (Litwinowicz 1997, Sec. 3.3).
-///
-/// The line is walked in steps of 1 px, `p_k = centre + k · dir`; with `m_k` the edge
-/// magnitude of the pixel holding `p_k`, growth stops at `k` when `m_k ≥ edge_threshold` and
-/// `m_{k+1} < m_k` (the magnitude starts to fall: an edge was reached), or when `p_{k+1}` is
-/// outside the image; otherwise it goes on until `k + 1 > half_length`, and the full
-/// `half_length` is returned.
+/// at most `half_length` px (Litwinowicz 1997, Sec. 3.3): [`grow`] with the magnitude of the
+/// pixel holding each point ([`Sampling::Nearest`]).
 ///
 /// Returns the length in px, in `[0, half_length]`.
 pub fn clipped_length(
@@ -102,25 +180,15 @@ pub fn clipped_length(
     half_length: f64,
     edge_threshold: f64,
 ) -> f64 {
-    let Some(mut here) = magnitude_at(&magnitude, centre.0, centre.1) else {
-        return 0.0;
-    };
-    let mut k = 0.0;
-    loop {
-        let next = k + 1.0;
-        if next > half_length {
-            return half_length;
-        }
-        let Some(m) = magnitude_at(&magnitude, centre.0 + next * dir.0, centre.1 + next * dir.1)
-        else {
-            return k;
-        };
-        if here >= edge_threshold && m < here {
-            return k;
-        }
-        here = m;
-        k = next;
-    }
+    grow(
+        magnitude,
+        centre,
+        dir,
+        half_length,
+        edge_threshold,
+        Sampling::Nearest,
+    )
+    .length()
 }
 
 /// The strokes of one painting of the RGB photo `rgb` (`(H, W, 3)` in [0, 1]), in paint order.
