@@ -8,12 +8,16 @@
 //! re-running a batch on the same roster writes the same bytes, whatever `--jobs` is.
 
 use std::path::{Path, PathBuf};
+use std::time::Duration;
 
 use npar_ref::assignment::Assignment;
 use rayon::prelude::*;
 
+use crate::driver::PythonModule;
 use crate::grade::{assignment_folders, grade_all, GradeContext, GradeError};
 use crate::report::{format_score, write_report, Format, Report, WriteOptions};
+use crate::rubric::Rubric;
+use crate::run::{grade_program, CommandTemplate, Limits};
 
 /// The name of the gradebook written beside the reports.
 pub const GRADEBOOK: &str = "gradebook.csv";
@@ -83,6 +87,89 @@ pub fn grade_roster(
     jobs: Option<usize>,
     done: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<StudentGrade>, GradeError> {
+    grade_roster_with(ctx, roster, jobs, &Work::Files, done)
+}
+
+/// What each student folder holds.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum Work {
+    /// Output files: `a1/` .. `a8/` (or the names) at the folder's root.
+    Files,
+    /// Python modules with the handouts' functions, at `pattern` inside the folder, where
+    /// `{id}`, `{name}` and `{folder}` stand for the assignment's id (`a3`), name (`lines`) and
+    /// folder (`a3-lines`); each is run through its assignment's driver on every fixture photo
+    /// ([`crate::run::grade_program`], the rubric's time limit) and graded.
+    Python {
+        /// E.g. `{id}.py`.
+        pattern: String,
+        /// Bytes each run may write; bytes of its output kept.
+        output_bytes: u64,
+        /// Bytes of stdout and stderr kept for the report.
+        log_bytes: usize,
+    },
+}
+
+impl Work {
+    /// The module of `assignment` in the student folder `dir`, when there is one.
+    fn module(&self, dir: &Path, assignment: Assignment) -> Option<PathBuf> {
+        let Work::Python { pattern, .. } = self else {
+            return None;
+        };
+        let rel = pattern
+            .replace("{id}", assignment.id())
+            .replace("{name}", assignment.name())
+            .replace("{folder}", &assignment.folder());
+        Some(dir.join(rel)).filter(|p| p.is_file())
+    }
+}
+
+/// Grades one student's Python modules ([`Work::Python`]) into one report whose ids start with
+/// the assignment (`a3/camera/etf_unit`); `None` when the folder holds none.
+fn grade_modules(
+    ctx: &GradeContext,
+    dir: &Path,
+    work: &Work,
+) -> Result<Option<Report>, GradeError> {
+    let Work::Python {
+        output_bytes,
+        log_bytes,
+        ..
+    } = work
+    else {
+        return Ok(None);
+    };
+    let mut checks = Vec::new();
+    for assignment in Assignment::ALL {
+        let Some(module) = work.module(dir, assignment) else {
+            continue;
+        };
+        let rubric = Rubric::load(&ctx.root.manifest_path(assignment))?;
+        let seconds = rubric.time_limit.unwrap_or(60.0);
+        let limits = Limits {
+            time: Duration::from_secs_f64(seconds),
+            output_bytes: *output_bytes,
+            log_bytes: *log_bytes,
+        };
+        let template = CommandTemplate::python(&PythonModule::new(&ctx.root, assignment, &module)?);
+        let graded = grade_program(ctx, assignment, &template, &limits)?;
+        let prefix = format!("{}/", assignment.id());
+        checks.extend(graded.report.checks.into_iter().map(|mut c| {
+            c.id = format!("{prefix}{}", c.id);
+            c.file = c.file.map(|f| format!("{prefix}{f}"));
+            c
+        }));
+    }
+    Ok((!checks.is_empty()).then(|| Report::new("all", checks)))
+}
+
+/// [`grade_roster`] for student folders holding `work`.
+pub fn grade_roster_with(
+    ctx: &GradeContext,
+    roster: &Path,
+    jobs: Option<usize>,
+    work: &Work,
+    done: &(dyn Fn(&str) + Sync),
+) -> Result<Vec<StudentGrade>, GradeError> {
     let students = students(roster)?;
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(jobs.unwrap_or(0))
@@ -92,10 +179,10 @@ pub fn grade_roster(
         students
             .par_iter()
             .map(|(student, dir)| {
-                let report = if assignment_folders(dir).is_empty() {
-                    None
-                } else {
-                    Some(grade_all(ctx, dir)?)
+                let report = match work {
+                    Work::Python { .. } => grade_modules(ctx, dir, work)?,
+                    Work::Files if assignment_folders(dir).is_empty() => None,
+                    Work::Files => Some(grade_all(ctx, dir)?),
                 };
                 done(student);
                 Ok(StudentGrade {

@@ -11,7 +11,9 @@
 //!   folder holding the photo folders found even a few levels down ([`crate::locate`]);
 //! - **program** (`--run CMD`): `run_autograder` runs the uploaded program once per bundled
 //!   photo under the limits (`npar-grade A --run CMD`, with `{submission}` = the upload) and
-//!   grades what it wrote. With private fixtures the photos are named "hidden photo 1, 2, ..."
+//!   grades what it wrote; with `--python MODULE.py` the uploaded module's functions are run
+//!   through the assignment's driver (`npar-grade A --python`, `setup.sh` installs numpy and
+//!   Pillow). With private fixtures the photos are named "hidden photo 1, 2, ..."
 //!   in every message (`--hide-inputs`) and their checks get the chosen visibility.
 //!
 //! Either way it writes `/autograder/results/results.json`, scores scaled to the rubric's
@@ -35,8 +37,8 @@ pub enum BundleMode {
     Files,
     /// The program the student uploaded, run on the bundled photos.
     Program {
-        /// The command line, with `{input}`, `{outdir}` and `{submission}` placeholders.
-        command: String,
+        /// What to run.
+        program: Program,
         /// Wall-clock seconds per photo.
         time_limit: f64,
         /// `Some` when the photos are private: they are named "hidden photo N", and their
@@ -45,15 +47,38 @@ pub enum BundleMode {
     },
 }
 
-/// `setup.sh`: Gradescope runs it once when it builds the autograder image.
-fn setup_sh() -> String {
-    "#!/usr/bin/env bash\n\
-     # Gradescope image set-up for npar-grade: nothing to install, the binary is in bin/.\n\
-     set -euo pipefail\n\
-     cd \"$(dirname \"$0\")\"\n\
-     chmod +x bin/npar-grade run_autograder\n\
-     bin/npar-grade --version\n"
-        .to_string()
+/// The uploaded program of [`BundleMode::Program`].
+#[derive(Debug, Clone, PartialEq)]
+pub enum Program {
+    /// A command line, with `{input}`, `{outdir}` and `{submission}` placeholders.
+    Command(String),
+    /// The file name of the uploaded Python module holding the handout's functions, run
+    /// through the assignment's driver (`npar-grade A --python`).
+    Python(String),
+}
+
+/// `setup.sh`: Gradescope runs it once when it builds the autograder image. A Python module
+/// needs numpy and Pillow (the course's own dependencies) in the image's python3.
+fn setup_sh(mode: &BundleMode) -> String {
+    let python = match mode {
+        BundleMode::Program {
+            program: Program::Python(_),
+            ..
+        } => {
+            "command -v python3 >/dev/null || { apt-get update -qq && apt-get install -y -qq python3 python3-pip; }\n\
+             python3 -c 'import numpy, PIL' 2>/dev/null || python3 -m pip install --quiet numpy pillow\n"
+        }
+        _ => "",
+    };
+    format!(
+        "#!/usr/bin/env bash\n\
+         # Gradescope image set-up for npar-grade: the binary is in bin/.\n\
+         set -euo pipefail\n\
+         cd \"$(dirname \"$0\")\"\n\
+         chmod +x bin/npar-grade run_autograder\n\
+         {python}\
+         bin/npar-grade --version\n"
+    )
 }
 
 /// `run_autograder` for one assignment in one mode.
@@ -65,8 +90,14 @@ fn run_autograder(assignment: Assignment, mode: &BundleMode) -> String {
                 .to_string()
         }
         BundleMode::Program {
-            time_limit, hidden, ..
+            program,
+            time_limit,
+            hidden,
         } => {
+            let run = match program {
+                Program::Command(_) => r#"--run "$(cat "$source/run_command")""#,
+                Program::Python(_) => r#"--python "$(cat "$source/run_command")""#,
+            };
             let mut extra = String::new();
             if let Some(visibility) = hidden {
                 extra.push_str(" --hide-inputs");
@@ -89,7 +120,7 @@ if ! cd "$dir"; then
   printf '{{"score": 0, "output": "Not graded: nothing was uploaded."}}\n' > "$results"
   exit 0
 fi
-NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} --run "$(cat "$source/run_command")" \
+NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} {run} \
   --time-limit {time_limit} --fixtures "$source/project/fixtures" --format gradescope --out "$results"{extra}"#
             )
         }
@@ -141,6 +172,16 @@ fn project_files(
         })
         .filter(|(_, path)| a_or_present(path, assignment, ctx))
         .collect();
+    // The assignment's Python driver, for `--python` (and a student's module graded later).
+    let driver = ctx
+        .root
+        .path()
+        .join("assignments")
+        .join(&folder)
+        .join("driver.py");
+    if driver.is_file() {
+        files.push((format!("project/assignments/{folder}/driver.py"), driver));
+    }
     let fixture_dir = ctx.fixtures.join(&folder);
     for stem in fixture_inputs(&fixture_dir)? {
         files.push((
@@ -183,7 +224,7 @@ pub fn write_gradescope_bundle(
         std::fs::read(path).map_err(|e| GradeError(format!("{}: cannot read: {e}", path.display())))
     };
     let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
-        ("setup.sh".into(), setup_sh().into_bytes(), 0o755),
+        ("setup.sh".into(), setup_sh(mode).into_bytes(), 0o755),
         (
             "run_autograder".into(),
             run_autograder(assignment, mode).into_bytes(),
@@ -191,8 +232,9 @@ pub fn write_gradescope_bundle(
         ),
         ("bin/npar-grade".into(), read(grader_exe)?, 0o755),
     ];
-    if let BundleMode::Program { command, .. } = mode {
-        entries.push(("run_command".into(), command.clone().into_bytes(), 0o644));
+    if let BundleMode::Program { program, .. } = mode {
+        let (Program::Command(text) | Program::Python(text)) = program;
+        entries.push(("run_command".into(), text.clone().into_bytes(), 0o644));
     }
     for (name, path) in project_files(ctx, assignment)? {
         entries.push((name, read(&path)?, 0o644));

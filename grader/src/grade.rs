@@ -15,9 +15,10 @@ use npar_ref::formats::{png, FileError};
 use rayon::prelude::*;
 
 use crate::checks::{self, Files, Measurement};
+use crate::driver::{self, Record};
 use crate::report::{CheckResult, Report, Status};
 use crate::rubric::{credit, CheckSpec, FileKind, FileSpec, Rubric};
-use crate::submission::{self, Folder, Loaded};
+use crate::submission::{self, Folder, Loaded, MISSING};
 
 /// The grader itself could not run (exit status 2).
 #[derive(Debug, thiserror::Error)]
@@ -72,6 +73,10 @@ pub fn grade_with(
                 png::read_gray(&photo).map_err(|e| GradeError(format!("fixture input: {e}")))?;
             let (height, width) = input.dim();
             let expected_dir = Folder::new(&fixture_dir.join(stem))?;
+            let record = folder.as_ref().ok().and_then(|f| {
+                let rel = Path::new(stem).join(driver::RECORD);
+                f.open_file(&rel, &rel).ok().and_then(|p| Record::read(&p))
+            });
             let mut grader = InputGrader {
                 rubric,
                 stem,
@@ -87,6 +92,7 @@ pub fn grade_with(
                 submitted: HashMap::new(),
                 expected: HashMap::new(),
                 canonical: HashMap::new(),
+                record,
             };
             Ok(rubric.checks.iter().map(|spec| grader.run(spec)).collect())
         })
@@ -137,6 +143,8 @@ struct InputGrader<'a> {
     /// The fixture's files read as if they were a submission (declared shapes checked), for
     /// the reference's own value of a check whose thresholds depend on it.
     canonical: HashMap<String, Result<Rc<Loaded>, FileError>>,
+    /// What the Python driver recorded for this photo (`npar-grade --python`), if it ran.
+    record: Option<Record>,
 }
 
 impl InputGrader<'_> {
@@ -204,6 +212,17 @@ impl InputGrader<'_> {
                         images.map(|i| Box::new(i.fitted(crate::report::MAX_PICTURE_SIDE)));
                 }
             }
+        }
+        if let Some(note) = self.record.as_ref().and_then(|r| r.note(&spec.file)) {
+            let own = result.message.trim_end();
+            let stop = if own.is_empty() || own.ends_with(['.', ')', '?', '!']) {
+                ""
+            } else {
+                "."
+            };
+            result.message = format!("{own}{stop} Driver note: {note}")
+                .trim()
+                .to_string();
         }
         result
     }
@@ -304,6 +323,7 @@ impl Files for InputGrader<'_> {
             .unwrap_or_else(|| spec_for(name));
         let (folder, stem, height, width) = (self.submission, self.stem, self.height, self.width);
         let error = self.submission_error.cloned();
+        let (record, assignment) = (self.record.as_ref(), self.rubric.id.as_str());
         self.submitted
             .entry(name.to_string())
             .or_insert_with(|| {
@@ -316,7 +336,12 @@ impl Files for InputGrader<'_> {
                         format!("missing: the submission has no folder {stem}/ (one folder per fixture input, named by the photo's stem)"),
                     ));
                 }
-                let path = folder.open_file(&Path::new(stem).join(name), &shown)?;
+                let path = folder
+                    .open_file(&Path::new(stem).join(name), &shown)
+                    .map_err(|e| match record.and_then(|r| r.blame(assignment, name)) {
+                        Some(why) if e.problem.starts_with(MISSING) => FileError::new(&shown, why),
+                        _ => e,
+                    })?;
                 submission::load(&path, &shown, &spec, height, width).map(Rc::new)
             })
             .clone()

@@ -4,7 +4,7 @@
 //! them; [`submission`] reads those files safely; [`checks`] measures each against its fixture
 //! with the [`metrics`]; [`grade`] scores the measurements into one [`report::Report`], which
 //! every output format writes. [`run`] runs a student's program on the fixture inputs under
-//! limits before grading; [`batch`] grades a whole class into one gradebook;
+//! limits before grading, [`driver`] a student's Python module through the handout's functions; [`batch`] grades a whole class into one gradebook;
 //! [`bundle`] packs a Gradescope autograder; [`locate`] finds the submission folder in what
 //! a student gave; [`calibrate`] proves every check against the legitimate variants and
 //! typical bugs of `npar_ref::calibration`.
@@ -14,6 +14,7 @@ pub mod bundle;
 pub mod calibrate;
 pub mod checks;
 pub mod compare;
+pub mod driver;
 pub mod grade;
 pub mod locate;
 pub mod metrics;

@@ -11,15 +11,17 @@ use std::time::Duration;
 use clap::{ArgMatches, Args, Command, FromArgMatches, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use npar_grade::batch;
-use npar_grade::bundle::{write_gradescope_bundle, BundleMode};
+use npar_grade::bundle::{write_gradescope_bundle, BundleMode, Program};
 use npar_grade::calibrate;
 use npar_grade::compare::{compare, CompareMetric, Ink};
+use npar_grade::driver::PythonModule;
 use npar_grade::grade::{fixture_inputs, grade, grade_all, GradeContext};
 use npar_grade::locate::locate;
 use npar_grade::report::{
     color_from_env, render, render_failure, render_html, write_report, Format, InputPhoto, Report,
     Visibility, WriteOptions,
 };
+use npar_grade::rubric::Rubric;
 use npar_grade::run::{grade_program, CommandTemplate, Limits};
 use npar_ref::assignment::{Assignment, ProjectRoot};
 
@@ -77,16 +79,48 @@ struct RunArgs {
     /// folder to write into). Split like a shell would, run without one.
     #[arg(long, value_name = "CMD", conflicts_with = "dir")]
     run: Option<String>,
-    /// Wall-clock seconds each run may take; the program and its children are killed then.
-    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, requires = "run")]
-    time_limit: f64,
+    /// Run the handout's functions from this Python module ("What you write") on every fixture
+    /// input, through the assignment's driver, then grade the files it wrote; a missing or
+    /// failing function is named in its files' checks. Uses $NPAR_PYTHON or python3 on PATH
+    /// (with numpy and Pillow).
+    #[arg(long, value_name = "MODULE.py", conflicts_with_all = ["dir", "run"])]
+    python: Option<PathBuf>,
+    /// Wall-clock seconds each run may take; the program and its children are killed then
+    /// (default: the rubric's [run] time_limit, else 60).
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
     /// Bytes each run may write (files in its folders plus printed output).
-    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().output_bytes, requires = "run")]
+    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().output_bytes)]
     output_limit: u64,
     /// Bytes of the end of stdout and of stderr kept for the report.
-    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().log_bytes, requires = "run")]
+    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().log_bytes)]
     log_limit: usize,
 }
+
+/// The seconds a run may take: `given`, else the rubric's `[run] time_limit`, else 60.
+fn time_limit(
+    given: Option<f64>,
+    ctx: &GradeContext,
+    assignment: Assignment,
+) -> Result<f64, String> {
+    let seconds = match given {
+        Some(t) => t,
+        None => Rubric::load(&ctx.root.manifest_path(assignment))
+            .map_err(|e| e.to_string())?
+            .time_limit
+            .unwrap_or(DEFAULT_TIME_LIMIT),
+    };
+    if seconds.is_finite() && seconds > 0.0 {
+        Ok(seconds)
+    } else {
+        Err(format!(
+            "--time-limit {seconds}: expected a positive number of seconds"
+        ))
+    }
+}
+
+/// Seconds a run may take when neither the command line nor the rubric says.
+const DEFAULT_TIME_LIMIT: f64 = 60.0;
 
 /// `npar-grade batch`.
 #[derive(Args, Debug)]
@@ -105,6 +139,11 @@ struct BatchArgs {
     /// Where the reports (OUT/<student>/...) and OUT/gradebook.csv go.
     #[arg(long, default_value = "grades")]
     out: PathBuf,
+    /// Each student folder holds Python modules with the handouts' functions at this path
+    /// ({id}, {name}, {folder} stand for a3, lines, a3-lines; e.g. '{id}.py'), not output
+    /// files: each is run through its assignment's driver under the rubric's time limit.
+    #[arg(long, value_name = "PATTERN", num_args = 0..=1, default_missing_value = "{id}.py")]
+    python: Option<String>,
 }
 
 /// `npar-grade gradescope-bundle`.
@@ -124,9 +163,15 @@ struct BundleArgs {
     /// {submission} (the uploaded folder, e.g. `python3 {submission}/main.py {input} {outdir}`).
     #[arg(long, value_name = "CMD")]
     run: Option<String>,
-    /// With --run: wall-clock seconds each run may take.
-    #[arg(long, value_name = "SECONDS", default_value_t = 60.0, requires = "run")]
-    time_limit: f64,
+    /// Grade the uploaded Python module of this name (the handout's functions, "What you
+    /// write") through the assignment's driver instead of uploaded files; the Gradescope image
+    /// gets numpy and Pillow.
+    #[arg(long, value_name = "MODULE.py", conflicts_with = "run")]
+    python: Option<String>,
+    /// With --run or --python: wall-clock seconds each run may take (default: the rubric's
+    /// [run] time_limit, else 60).
+    #[arg(long, value_name = "SECONDS")]
+    time_limit: Option<f64>,
     /// With --fixtures: the visibility of the private photos' checks on Gradescope (visible,
     /// after_due_date, after_published, hidden, or rubric to keep the rubric's).
     #[arg(
@@ -264,7 +309,8 @@ fn cli() -> Command {
             "Grade assignment {id} ({name}): npar-grade {id} DIR grades the folder DIR \
              (one subfolder per fixture photo); npar-grade {id} --run 'CMD {{input}} {{outdir}}' \
              runs your program on every fixture photo first, under the limits, and grades what it \
-             wrote. Also reachable as `{name}` and `{folder}`.",
+             wrote; npar-grade {id} --python my_module.py does the same with the handout's \
+             functions from your module. Also reachable as `{name}` and `{folder}`.",
             id = a.id(),
             name = a.name(),
             folder = a.folder()
@@ -275,7 +321,7 @@ fn cli() -> Command {
             .visible_alias(a.name())
             .alias(a.folder());
         let sub = RunArgs::augment_args(GradeArgs::augment_args(sub))
-            .mut_arg("dir", |a| a.required_unless_present("run"));
+            .mut_arg("dir", |a| a.required_unless_present_any(["run", "python"]));
         cmd = cmd.subcommand(sub);
     }
     cmd
@@ -334,6 +380,14 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
         ("all", Some(dir)) => grade_all(&ctx, dir).map_err(|e| e.to_string())?,
         (_, Some(dir)) => {
             let assignment: Assignment = name.parse()?;
+            for option in ["time_limit", "output_limit", "log_limit"] {
+                if sub.value_source(option) == Some(clap::parser::ValueSource::CommandLine) {
+                    return Err(format!(
+                        "--{} needs --run or --python (it limits a run of your program)",
+                        option.replace('_', "-")
+                    ));
+                }
+            }
             let stems = fixture_inputs(&ctx.fixtures.join(assignment.folder()))
                 .map_err(|e| e.to_string())?;
             let found = match locate(&ctx.root, assignment, &stems, dir) {
@@ -380,22 +434,34 @@ fn bundle(sub: &ArgMatches) -> Result<ExitCode, String> {
     let private = args.fixtures.is_some();
     let fixtures = args.fixtures.unwrap_or_else(|| root.fixtures_dir());
     let ctx = GradeContext { root, fixtures };
-    let mode = match &args.run {
+    let program = match (&args.run, &args.python) {
+        (Some(command), _) => {
+            CommandTemplate::parse(command)?;
+            Some(Program::Command(command.clone()))
+        }
+        (None, Some(module)) => {
+            if module.is_empty() || module.contains(['\n', '\0']) {
+                return Err(format!(
+                    "--python {module:?}: expected the module's file name"
+                ));
+            }
+            Some(Program::Python(module.clone()))
+        }
+        (None, None) => None,
+    };
+    if args.time_limit.is_some() && program.is_none() {
+        return Err("--time-limit needs --run or --python".into());
+    }
+    let mode = match program {
         None if private => {
             return Err(format!(
-                "--fixtures {}: students cannot upload outputs for photos they never saw; add --run 'CMD {{input}} {{outdir}}' so the bundle runs their program on these photos",
+                "--fixtures {}: students cannot upload outputs for photos they never saw; add --run 'CMD {{input}} {{outdir}}' or --python MODULE.py so the bundle runs their program on these photos",
                 ctx.fixtures.display()
             ))
         }
         None => BundleMode::Files,
-        Some(command) => {
-            CommandTemplate::parse(command)?;
-            if !(args.time_limit.is_finite() && args.time_limit > 0.0) {
-                return Err(format!(
-                    "--time-limit {}: expected a positive number of seconds",
-                    args.time_limit
-                ));
-            }
+        Some(program) => {
+            let time_limit = time_limit(args.time_limit, &ctx, assignment)?;
             let hidden = if private {
                 Some(match args.private_visibility.as_str() {
                     "rubric" => None,
@@ -405,8 +471,8 @@ fn bundle(sub: &ArgMatches) -> Result<ExitCode, String> {
                 None
             };
             BundleMode::Program {
-                command: command.clone(),
-                time_limit: args.time_limit,
+                program,
+                time_limit,
                 hidden,
             }
         }
@@ -454,7 +520,15 @@ fn batch(sub: &ArgMatches) -> Result<ExitCode, String> {
             .unwrap_or_else(|_| ProgressStyle::default_bar()),
     );
     let jobs = args.jobs.map(|j| usize::try_from(j).unwrap_or(usize::MAX));
-    let grades = batch::grade_roster(&ctx, &args.roster, jobs, &|student| {
+    let work = match args.python {
+        Some(pattern) => batch::Work::Python {
+            pattern,
+            output_bytes: Limits::default().output_bytes,
+            log_bytes: Limits::default().log_bytes,
+        },
+        None => batch::Work::Files,
+    };
+    let grades = batch::grade_roster_with(&ctx, &args.roster, jobs, &work, &|student| {
         bar.set_message(student.to_string());
         bar.inc(1);
     })
@@ -556,19 +630,18 @@ fn run_and_grade(
     sub: &ArgMatches,
 ) -> Result<Report, String> {
     let args = RunArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
-    let Some(command) = &args.run else {
-        return Err("give a SUBMISSION_DIR or --run CMD".into());
+    let template = match (&args.run, &args.python) {
+        (Some(command), _) => CommandTemplate::parse(command)?,
+        (None, Some(module)) => CommandTemplate::python(
+            &PythonModule::new(&ctx.root, assignment, module).map_err(|e| e.to_string())?,
+        ),
+        (None, None) => return Err("give a SUBMISSION_DIR, --run CMD or --python MODULE.py".into()),
     };
-    let template = CommandTemplate::parse(command)?;
-    let time = Duration::try_from_secs_f64(args.time_limit)
+    let seconds = time_limit(args.time_limit, ctx, assignment)?;
+    let time = Duration::try_from_secs_f64(seconds)
         .ok()
         .filter(|t| !t.is_zero())
-        .ok_or_else(|| {
-            format!(
-                "--time-limit {}: expected a positive number of seconds",
-                args.time_limit
-            )
-        })?;
+        .ok_or_else(|| format!("--time-limit {seconds}: expected a positive number of seconds"))?;
     let limits = Limits {
         time,
         output_bytes: args.output_limit,

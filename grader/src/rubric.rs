@@ -23,6 +23,9 @@ pub struct Rubric {
     pub files: Vec<FileSpec>,
     /// The checks, in report order.
     pub checks: Vec<CheckSpec>,
+    /// Wall-clock seconds a student's program (`--run`, `--python`) may take per photo
+    /// (`[run] time_limit`), when the rubric sets it.
+    pub time_limit: Option<f64>,
 }
 
 /// What kind of file a student submits.
@@ -316,6 +319,13 @@ struct RawManifest {
     files: Vec<Spanned<RawFile>>,
     #[serde(default)]
     checks: Vec<Spanned<RawCheck>>,
+    run: Option<RawRun>,
+}
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct RawRun {
+    time_limit: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -512,11 +522,21 @@ impl Rubric {
         if checks.is_empty() {
             return Err(FileError::new(path, "the rubric has no [[checks]]"));
         }
+        let time_limit = raw.run.and_then(|r| r.time_limit);
+        if let Some(t) = time_limit {
+            if !(t.is_finite() && t > 0.0) {
+                return Err(FileError::new(
+                    path,
+                    format!("[run] time_limit = {t}: expected a positive number of seconds"),
+                ));
+            }
+        }
         Ok(Rubric {
             id: raw.assignment.id,
             title: raw.assignment.title,
             files,
             checks,
+            time_limit,
         })
     }
 

@@ -53,6 +53,9 @@ use crate::grade::{fixture_inputs, grade_with, GradeContext, GradeError};
 use crate::report::{Report, Status};
 use crate::rubric::Rubric;
 
+/// The parameters file of a fixture photo, handed to the program with the photo.
+pub const PARAMS: &str = "params.json";
+
 /// The placeholder replaced by the path of the input photo.
 pub const INPUT: &str = "{input}";
 /// The placeholder replaced by the path of the (empty) output folder.
@@ -62,11 +65,17 @@ pub const OUTDIR: &str = "{outdir}";
 /// the program itself runs in a scratch folder.
 pub const SUBMISSION: &str = "{submission}";
 
+/// The placeholder replaced by the folder holding the files a command brings with it (the
+/// Python driver of `--python`), readable by the program's user.
+pub const STAGED: &str = "{staged}";
+
 /// A command line with `{input}`, `{outdir}` and `{submission}` placeholders, split into words.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct CommandTemplate {
     words: Vec<String>,
     submission: PathBuf,
+    /// Files (name, contents) put in the `{staged}` folder before the runs.
+    staged: Vec<(String, String)>,
 }
 
 impl CommandTemplate {
@@ -87,27 +96,61 @@ impl CommandTemplate {
             ));
         }
         let submission = std::env::current_dir().unwrap_or_else(|_| PathBuf::from("."));
-        Ok(Self { words, submission })
+        Ok(Self {
+            words,
+            submission,
+            staged: Vec::new(),
+        })
+    }
+
+    /// The command that runs a student's Python module through the driver
+    /// ([`crate::driver::PythonModule`]), the driver's files staged beside the runs.
+    pub fn python(module: &crate::driver::PythonModule) -> Self {
+        let submission = module
+            .module
+            .parent()
+            .map_or_else(|| PathBuf::from("."), Path::to_path_buf);
+        Self {
+            words: module.command(Path::new(STAGED)),
+            submission,
+            staged: module
+                .staged()
+                .iter()
+                .map(|(n, c)| (n.to_string(), c.to_string()))
+                .collect(),
+        }
     }
 
     /// The program and its arguments for one input: every `{input}` and `{outdir}` inside each
     /// word replaced by the path (so `--out={outdir}` works); the paths never split a word.
     pub fn instantiate(&self, input: &Path, outdir: &Path) -> Vec<OsString> {
+        self.instantiate_staged(input, outdir, Path::new(STAGED))
+    }
+
+    /// [`Self::instantiate`] with `{staged}` replaced by `staged`.
+    fn instantiate_staged(&self, input: &Path, outdir: &Path, staged: &Path) -> Vec<OsString> {
+        let places = [
+            (INPUT, input),
+            (OUTDIR, outdir),
+            (SUBMISSION, self.submission.as_path()),
+            (STAGED, staged),
+        ];
         self.words
             .iter()
-            .map(|word| substitute(word, input, outdir, &self.submission))
+            .map(|word| substitute(word, &places))
             .collect()
     }
 }
 
 /// `word` with each placeholder replaced, left to right, built as an `OsString` so that
 /// paths that are not UTF-8 survive.
-fn substitute(word: &str, input: &Path, outdir: &Path, submission: &Path) -> OsString {
+fn substitute(word: &str, places: &[(&str, &Path)]) -> OsString {
     let mut out = OsString::new();
     let mut rest = word;
     loop {
-        let next = [(INPUT, input), (OUTDIR, outdir), (SUBMISSION, submission)]
-            .into_iter()
+        let next = places
+            .iter()
+            .copied()
             .filter_map(|(p, path)| rest.find(p).map(|at| (at, p, path)))
             .min_by_key(|&(at, _, _)| at);
         let Some((at, placeholder, path)) = next else {
@@ -933,16 +976,26 @@ fn copy_tree(from: &Path, to: &Path) -> Result<(), GradeError> {
 /// While the programs run as another user, the fixtures folder is closed to users other than
 /// its owner (its mode restored when this is dropped): the program cannot read the canonical
 /// answers even knowing their path.
+///
+/// Shields of one folder are counted (`batch --python` runs several students at once): the
+/// first closes it, the last restores its mode.
 struct Shield {
     dir: PathBuf,
-    mode: u32,
 }
+
+/// Each closed folder: (shields alive, its mode before the first).
+static SHIELDED: Mutex<BTreeMap<PathBuf, (usize, u32)>> = Mutex::new(BTreeMap::new());
 
 impl Shield {
     fn close(dir: &Path, program_gid: u32) -> Result<Option<Self>, GradeError> {
         let dir = dir
             .canonicalize()
             .map_err(|e| GradeError(format!("{}: {e}", dir.display())))?;
+        let mut shielded = SHIELDED.lock().unwrap_or_else(|e| e.into_inner());
+        if let Some((count, _)) = shielded.get_mut(&dir) {
+            *count += 1;
+            return Ok(Some(Self { dir }));
+        }
         let meta =
             std::fs::metadata(&dir).map_err(|e| GradeError(format!("{}: {e}", dir.display())))?;
         let mode = meta.permissions().mode() & 0o7777;
@@ -959,13 +1012,23 @@ impl Shield {
                 dir.display()
             ))
         })?;
-        Ok(Some(Self { dir, mode }))
+        shielded.insert(dir.clone(), (1, mode));
+        Ok(Some(Self { dir }))
     }
 }
 
 impl Drop for Shield {
     fn drop(&mut self) {
-        let _ = std::fs::set_permissions(&self.dir, std::fs::Permissions::from_mode(self.mode));
+        let mut shielded = SHIELDED.lock().unwrap_or_else(|e| e.into_inner());
+        let Some((count, mode)) = shielded.get_mut(&self.dir) else {
+            return;
+        };
+        *count -= 1;
+        if *count == 0 {
+            let mode = *mode;
+            shielded.remove(&self.dir);
+            let _ = std::fs::set_permissions(&self.dir, std::fs::Permissions::from_mode(mode));
+        }
     }
 }
 
@@ -1028,6 +1091,17 @@ pub fn grade_program(
     };
     set_mode(&private, 0o700)?;
     set_mode(root, 0o711)?;
+    // The command's own files (the Python driver), readable by the program's user.
+    let staged = root.join("staged");
+    if !template.staged.is_empty() {
+        make_dir(&staged, 0o755)?;
+        for (name, contents) in &template.staged {
+            let path = staged.join(name);
+            std::fs::write(&path, contents)
+                .map_err(|e| GradeError(format!("{}: cannot write: {e}", path.display())))?;
+            set_mode(&path, 0o644)?;
+        }
+    }
     let mut runs = Vec::new();
     for stem in &inputs {
         let work = root.join("work").join(stem);
@@ -1041,15 +1115,26 @@ pub fn grade_program(
         let photo = snapshot.join("inputs").join(format!("{stem}.png"));
         let input = work.join(format!("{stem}.png"));
         copy(&photo, &input)?;
-        for name in &manifest.fixtures.handout {
-            let from = snapshot.join(assignment.folder()).join(stem).join(name);
-            copy(&from, &work.join(name))?;
+        // The handed-out files, and the photo's parameters (`params.json`) when the fixture
+        // has them: a program (and the Python driver) reads the parameters it is graded with.
+        let fixture = snapshot.join(assignment.folder()).join(stem);
+        let mut handout: Vec<&str> = manifest
+            .fixtures
+            .handout
+            .iter()
+            .map(String::as_str)
+            .collect();
+        if !handout.contains(&PARAMS) && fixture.join(PARAMS).is_file() {
+            handout.push(PARAMS);
+        }
+        for name in &handout {
+            copy(&fixture.join(name), &work.join(name))?;
         }
         if let Some((uid, gid)) = jail.user {
             for path in [&work, &outdir, &input] {
                 chown(path, uid, gid)?;
             }
-            for name in &manifest.fixtures.handout {
+            for name in &handout {
                 chown(&work.join(name), uid, gid)?;
             }
         }
@@ -1062,7 +1147,7 @@ pub fn grade_program(
         let made = std::fs::symlink_metadata(&outdir)
             .map(|m| (m.dev(), m.ino()))
             .ok();
-        let argv = template.instantiate(&input, &outdir);
+        let argv = template.instantiate_staged(&input, &outdir, &staged);
         let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits, &jail);
         let after_root = fingerprint(root, &own);
         outcome.outside = changed(&before_root, &after_root)
@@ -1085,7 +1170,10 @@ pub fn grade_program(
         }
         for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
             let name = entry.file_name();
-            if !["work", "out", "private"].iter().any(|own| name == *own) {
+            if !["work", "out", "private", "staged"]
+                .iter()
+                .any(|own| name == *own)
+            {
                 let path = entry.path();
                 let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
             }
@@ -1098,20 +1186,30 @@ pub fn grade_program(
     };
     let mut report = grade_with(&private_ctx, assignment, &rubric, &submission, "")?;
     // The run is described once per photo: on its first check when the run failed (every
-    // check of the photo is then blocked by it), on its first error otherwise.
+    // check of the photo is then blocked by it), on its first error otherwise. A run of the
+    // Python driver that ended badly (the time limit, a crash) but wrote only into its folder
+    // keeps the files it wrote: the driver writes each file whole, and its record names the
+    // function that was running, which the checks of the files it did not write show.
     let mut described: Vec<&str> = Vec::new();
     for check in &mut report.checks {
         let stem = check.id.split('/').next().unwrap_or_default();
         let Some((stem, outcome)) = runs.iter().find(|(s, _)| s == stem) else {
             continue;
         };
-        if !outcome.succeeded() {
+        let kept = !template.staged.is_empty()
+            && outcome.outside.is_empty()
+            && !outcome.outdir_replaced
+            && submission.join(stem).join(crate::driver::RECORD).is_file();
+        if !outcome.succeeded() && !kept {
             check.status = Status::Error;
             check.score = 0.0;
             check.value = None;
             check.images = None;
             check.message = format!("Not graded: {}", outcome.describe(limits));
-        } else if check.status == Status::Error && !described.contains(&stem.as_str()) {
+        } else if check.status == Status::Error
+            && !described.contains(&stem.as_str())
+            && !(kept && outcome.succeeded())
+        {
             described.push(stem);
             let own = check.message.trim_end();
             let stop = if own.ends_with(['.', ')', '?', '!']) {
@@ -1187,13 +1285,14 @@ mod tests {
 
     #[test]
     fn substitution_of_repeated_and_adjacent_placeholders() {
-        let s = substitute(
-            "{outdir}/{input}{outdir}{submission}",
-            Path::new("I"),
-            Path::new("O"),
-            Path::new("S"),
-        );
-        assert_eq!(s, OsString::from("O/IOS"));
+        let places = [
+            (INPUT, Path::new("I")),
+            (OUTDIR, Path::new("O")),
+            (SUBMISSION, Path::new("S")),
+            (STAGED, Path::new("D")),
+        ];
+        let s = substitute("{outdir}/{input}{outdir}{submission}{staged}", &places);
+        assert_eq!(s, OsString::from("O/IOSD"));
     }
 
     #[test]

@@ -17,6 +17,9 @@ use npar_ref::formats::{npy, png, read_bytes, FileError};
 
 use crate::rubric::{Dim, FileKind, FileSpec};
 
+/// How the problem of a file that does not exist begins.
+pub const MISSING: &str = "missing:";
+
 /// Largest submitted file the grader reads.
 pub const MAX_FILE_BYTES: u64 = 256 * 1024 * 1024;
 
@@ -136,7 +139,7 @@ impl Folder {
         let path = self.root.join(rel);
         std::fs::symlink_metadata(&path).map_err(|e| match e.kind() {
             std::io::ErrorKind::NotFound => {
-                FileError::new(shown, "missing: the handout asks for this file")
+                FileError::new(shown, format!("{MISSING} the handout asks for this file"))
             }
             _ => FileError::new(shown, format!("cannot read: {e}")),
         })?;

@@ -1,0 +1,316 @@
+//! Grading a student's Python module (`npar-grade A --python my_module.py`): the Python driver
+//! that turns the handout's functions into the files the grader reads, and what it recorded.
+//!
+//! The driver is `npar_toolkit/drive.py` of the pip package (embedded here, so a grader built
+//! from source has it too) plus the assignment's own `assignments/<folder>/driver.py`, which
+//! says which function computes which file. [`PythonModule`] stages both in the run's folder
+//! and makes the command `python3 drive.py --driver driver.py A MODULE {input} {outdir}`,
+//! which [`crate::run::grade_program`] runs under the usual limits.
+//!
+//! The driver writes `npar_driver.json` ([`RECORD`]) beside the files: what each function did
+//! (ok, missing, not implemented, raised with the traceback's tail, a value that cannot be
+//! saved, still running when the run ended) and notes per file (e.g. gray on 0..255 divided by
+//! 255). [`Record::blame`] turns a file that was not written into "not written: a3.fdog raised
+//! ValueError: ..."; [`Record::note`] is shown beside the checks of a file that was. The record
+//! is the student's process's output, so it is read like any submitted file (bounded in size,
+//! control bytes stripped by the report) and can only change messages, never a score.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use npar_ref::assignment::{Assignment, ProjectRoot};
+use serde::Deserialize;
+
+use crate::grade::GradeError;
+
+/// The core driver, `python -m npar_toolkit.drive` of the pip package.
+pub const DRIVE_PY: &str = include_str!("../../wheel/python/npar_toolkit/drive.py");
+
+/// The record the driver writes into each photo's output folder.
+pub const RECORD: &str = "npar_driver.json";
+
+/// Largest record read (a driver writes a few kilobytes).
+pub const MAX_RECORD_BYTES: u64 = 1 << 20;
+
+/// What the driver recorded for one photo.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+pub struct Record {
+    /// Every call, in order.
+    #[serde(default)]
+    pub functions: Vec<Call>,
+    /// Per file: the function that computes it and the driver's note.
+    #[serde(default)]
+    pub files: BTreeMap<String, FileEntry>,
+}
+
+/// One call of a student's function.
+#[derive(Debug, Clone, PartialEq, Deserialize)]
+pub struct Call {
+    /// The function's name (`<import>` for importing the module).
+    pub function: String,
+    /// ok, missing, not_implemented, raised, bad_result, import_failed or running.
+    pub status: String,
+    /// Wall-clock seconds the call took.
+    #[serde(default)]
+    pub seconds: f64,
+    /// What went wrong, with the traceback's tail.
+    #[serde(default)]
+    pub message: String,
+    /// The files this call's value computes.
+    #[serde(default)]
+    pub files: Vec<String>,
+}
+
+/// What the record says of one file.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+pub struct FileEntry {
+    /// The function that computes it.
+    #[serde(default)]
+    pub by: Option<String>,
+    /// What the driver did to the value (shown beside the file's checks).
+    #[serde(default)]
+    pub note: Option<String>,
+}
+
+impl Record {
+    /// Reads the record at `path`; `None` when it is absent, too large or not a record.
+    pub fn read(path: &Path) -> Option<Self> {
+        let meta = std::fs::symlink_metadata(path).ok()?;
+        if !meta.is_file() || meta.len() > MAX_RECORD_BYTES {
+            return None;
+        }
+        let text = std::fs::read_to_string(path).ok()?;
+        let value: serde_json::Value = serde_json::from_str(&text).ok()?;
+        if value.get("format").and_then(|f| f.as_str()) != Some("npar-driver") {
+            return None;
+        }
+        serde_json::from_value(value).ok()
+    }
+
+    /// Why `file` was not written, naming the function: the last call computing it that did not
+    /// succeed. `None` when the record does not account for the file.
+    pub fn blame(&self, assignment: &str, file: &str) -> Option<String> {
+        let call = self
+            .functions
+            .iter()
+            .rev()
+            .find(|c| c.status != "ok" && c.files.iter().any(|f| f == file))?;
+        let name = format!("{assignment}.{}", call.function);
+        let what = match call.status.as_str() {
+            "not_implemented" => format!(
+                "{name} is not implemented (it raises NotImplementedError, as the starter's stub does)"
+            ),
+            "missing" => format!("{} (the handout's {name})", call.message),
+            "import_failed" => call.message.clone(),
+            "running" => format!(
+                "{name} did not return: it was still running when the program ended (see the run's description)"
+            ),
+            "raised" => format!("{name} {}", call.message),
+            _ => format!("{name}: {}", call.message),
+        };
+        Some(format!("not written: {what}"))
+    }
+
+    /// The driver's note on `file`, if any.
+    pub fn note(&self, file: &str) -> Option<&str> {
+        self.files
+            .get(file)?
+            .note
+            .as_deref()
+            .filter(|n| !n.trim().is_empty())
+    }
+}
+
+/// A student's Python module graded through the driver.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PythonModule {
+    /// The Python interpreter (absolute: the program's PATH is scrubbed).
+    pub python: PathBuf,
+    /// The student's module, absolute.
+    pub module: PathBuf,
+    /// The assignment's `driver.py`, read when the module was named.
+    pub assignment_driver: String,
+    /// The assignment's id, `a1` .. `a8`.
+    pub assignment: String,
+}
+
+impl PythonModule {
+    /// The module `module` for `assignment`, with the course's `driver.py` and the interpreter
+    /// of [`python_interpreter`].
+    ///
+    /// Errors: no such module, no driver for the assignment, no Python.
+    pub fn new(
+        root: &ProjectRoot,
+        assignment: Assignment,
+        module: &Path,
+    ) -> Result<Self, GradeError> {
+        let module = std::path::absolute(module)
+            .ok()
+            .filter(|m| m.is_file())
+            .ok_or_else(|| {
+                GradeError(format!(
+                    "--python {}: no such file (the Python module with the handout's functions)",
+                    module.display()
+                ))
+            })?;
+        let driver_path = root
+            .path()
+            .join("assignments")
+            .join(assignment.folder())
+            .join("driver.py");
+        let assignment_driver = std::fs::read_to_string(&driver_path).map_err(|e| {
+            GradeError(format!(
+                "{}: cannot read the assignment's driver: {e}",
+                driver_path.display()
+            ))
+        })?;
+        let python = python_interpreter().map_err(GradeError)?;
+        Ok(Self {
+            python,
+            module,
+            assignment_driver,
+            assignment: assignment.id().to_string(),
+        })
+    }
+
+    /// The files to stage in a folder the program can read: `drive.py` and `driver.py`.
+    pub fn staged(&self) -> [(&'static str, &str); 2] {
+        [
+            ("drive.py", DRIVE_PY),
+            ("driver.py", &self.assignment_driver),
+        ]
+    }
+
+    /// The command line, with the staged files in `staged_dir` (`{input}` and `{outdir}` left
+    /// as placeholders for [`crate::run::CommandTemplate`]).
+    pub fn command(&self, staged_dir: &Path) -> Vec<String> {
+        vec![
+            self.python.display().to_string(),
+            staged_dir.join("drive.py").display().to_string(),
+            "--driver".into(),
+            staged_dir.join("driver.py").display().to_string(),
+            self.assignment.clone(),
+            self.module.display().to_string(),
+            crate::run::INPUT.into(),
+            crate::run::OUTDIR.into(),
+        ]
+    }
+}
+
+/// The interpreter: `$NPAR_PYTHON`, else the first `python3` on `PATH`. A grader running as
+/// root runs the program as `nobody` ([`crate::run::Jail`]), who must be able to execute it:
+/// an interpreter under a private folder (pyenv's in `/root`) is passed over for the system's
+/// `/usr/bin/python3`, `/usr/local/bin/python3`.
+///
+/// Errors: none found, or `$NPAR_PYTHON` not usable, with what to do.
+fn python_interpreter() -> Result<PathBuf, String> {
+    // SAFETY: geteuid has no preconditions and cannot fail.
+    let as_nobody = unsafe { libc::geteuid() } == 0;
+    let usable = |p: &Path| p.is_file() && (!as_nobody || reachable_by_others(p));
+    if let Some(p) = std::env::var_os("NPAR_PYTHON").filter(|p| !p.is_empty()) {
+        let p = PathBuf::from(p);
+        return if usable(&p) {
+            Ok(p)
+        } else {
+            Err(format!(
+                "NPAR_PYTHON={}: not an interpreter {}",
+                p.display(),
+                if as_nobody {
+                    "the unprivileged user the program runs as (nobody) can execute"
+                } else {
+                    "(no such file)"
+                }
+            ))
+        };
+    }
+    let on_path: Vec<PathBuf> = std::env::var_os("PATH")
+        .map(|path| {
+            std::env::split_paths(&path)
+                .map(|d| d.join("python3"))
+                .collect()
+        })
+        .unwrap_or_default();
+    let system = [
+        PathBuf::from("/usr/bin/python3"),
+        PathBuf::from("/usr/local/bin/python3"),
+    ];
+    on_path
+        .iter()
+        .chain(&system)
+        .find(|p| usable(p))
+        .cloned()
+        .ok_or_else(|| {
+            if as_nobody && on_path.iter().any(|p| p.is_file()) {
+                "--python: the python3 on PATH is in a folder the unprivileged user the program runs as (nobody) cannot enter; set NPAR_PYTHON to a system interpreter with numpy and Pillow (e.g. /usr/bin/python3 with Debian's python3-numpy and python3-pil)".to_string()
+            } else {
+                "--python: no python3 on PATH (set NPAR_PYTHON to the interpreter that has numpy and Pillow)".to_string()
+            }
+        })
+}
+
+/// Whether users other than the owner can execute `path`: it and every folder above it (after
+/// following links) carry the others' execute bit.
+fn reachable_by_others(path: &Path) -> bool {
+    use std::os::unix::fs::PermissionsExt;
+    let Ok(real) = path.canonicalize() else {
+        return false;
+    };
+    real.ancestors().all(|p| {
+        std::fs::metadata(p)
+            .map(|m| m.permissions().mode() & 0o001 != 0)
+            .unwrap_or(false)
+    })
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn record(json: &str) -> Record {
+        serde_json::from_str(json).unwrap()
+    }
+
+    #[test]
+    fn blame_names_the_last_failing_call_of_a_file() {
+        let r = record(
+            r#"{"functions": [
+                {"function": "conv2", "status": "ok", "files": ["a.npy"]},
+                {"function": "conv2", "status": "raised", "message": "raised ValueError: bad (at m.py:3 in conv2: x)", "files": ["b.npy"]},
+                {"function": "fdog", "status": "running", "files": ["fdog.npy"]},
+                {"function": "tour", "status": "not_implemented", "files": ["tour.npy"]},
+                {"function": "lines", "status": "missing", "message": "m.py defines no function lines", "files": ["lines.png"]}
+            ], "files": {"a.npy": {"by": "conv2", "note": "divided by 255"}}}"#,
+        );
+        assert_eq!(r.blame("a1", "a.npy"), None);
+        assert_eq!(
+            r.blame("a1", "b.npy").unwrap(),
+            "not written: a1.conv2 raised ValueError: bad (at m.py:3 in conv2: x)"
+        );
+        assert!(r
+            .blame("a3", "fdog.npy")
+            .unwrap()
+            .contains("a3.fdog did not return"));
+        assert!(r
+            .blame("a2", "tour.npy")
+            .unwrap()
+            .contains("a2.tour is not implemented"));
+        assert_eq!(
+            r.blame("a3", "lines.png").unwrap(),
+            "not written: m.py defines no function lines (the handout's a3.lines)"
+        );
+        assert_eq!(r.note("a.npy"), Some("divided by 255"));
+        assert_eq!(r.note("b.npy"), None);
+    }
+
+    #[test]
+    fn a_file_that_is_not_a_record_is_ignored() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(RECORD);
+        std::fs::write(&path, r#"{"functions": []}"#).unwrap();
+        assert_eq!(Record::read(&path), None);
+        std::fs::write(&path, r#"{"format": "npar-driver", "functions": []}"#).unwrap();
+        assert_eq!(Record::read(&path), Some(Record::default()));
+        std::fs::write(&path, vec![b' '; MAX_RECORD_BYTES as usize + 1]).unwrap();
+        assert_eq!(Record::read(&path), None);
+    }
+}
