@@ -29,6 +29,9 @@ pub const DRIVE_PY: &str = include_str!("../../wheel/python/npar_toolkit/drive.p
 /// The record the driver writes into each photo's output folder.
 pub const RECORD: &str = "npar_driver.json";
 
+/// What [`Record::blame`] says of a function still running when the program ended.
+pub const DID_NOT_RETURN: &str = "did not return";
+
 /// Largest record read (a driver writes a few kilobytes).
 pub const MAX_RECORD_BYTES: u64 = 1 << 20;
 
@@ -102,9 +105,9 @@ impl Record {
             ),
             "missing" => format!("{} (the handout's {name})", call.message),
             "import_failed" => call.message.clone(),
-            "running" => format!(
-                "{name} did not return: it was still running when the program ended (see the run's description)"
-            ),
+            "running" => {
+                format!("{name} {DID_NOT_RETURN}: it was still running when the program ended.")
+            }
             "raised" => format!("{name} {}", call.message),
             _ => format!("{name}: {}", call.message),
         };

@@ -1191,6 +1191,13 @@ pub fn grade_program(
     // keeps the files it wrote: the driver writes each file whole, and its record names the
     // function that was running, which the checks of the files it did not write show.
     let mut described: Vec<&str> = Vec::new();
+    let stopped_in: Vec<String> = report
+        .checks
+        .iter()
+        .filter(|c| c.message.contains(crate::driver::DID_NOT_RETURN))
+        .filter_map(|c| c.id.split('/').next().map(str::to_owned))
+        .collect();
+    let stopped_in: Vec<&str> = stopped_in.iter().map(String::as_str).collect();
     for check in &mut report.checks {
         let stem = check.id.split('/').next().unwrap_or_default();
         let Some((stem, outcome)) = runs.iter().find(|(s, _)| s == stem) else {
@@ -1200,7 +1207,15 @@ pub fn grade_program(
             && outcome.outside.is_empty()
             && !outcome.outdir_replaced
             && submission.join(stem).join(crate::driver::RECORD).is_file();
-        if !outcome.succeeded() && !kept {
+        // A driver stopped inside a function: the run is told where that function's files
+        // are blamed on it (every such check, so they stay one error row).
+        let running = kept
+            && !outcome.succeeded()
+            && stopped_in.contains(&stem.as_str())
+            && check.message.contains(crate::driver::DID_NOT_RETURN);
+        if running {
+            check.message = format!("{} {}", check.message.trim_end(), outcome.describe(limits));
+        } else if !outcome.succeeded() && !kept {
             check.status = Status::Error;
             check.score = 0.0;
             check.value = None;
@@ -1208,7 +1223,7 @@ pub fn grade_program(
             check.message = format!("Not graded: {}", outcome.describe(limits));
         } else if check.status == Status::Error
             && !described.contains(&stem.as_str())
-            && !(kept && outcome.succeeded())
+            && !(kept && (outcome.succeeded() || stopped_in.contains(&stem.as_str())))
         {
             described.push(stem);
             let own = check.message.trim_end();

@@ -694,3 +694,34 @@ fn github_actions_classroom_option_outputs_the_reporter_result() {
         .iter()
         .all(|t| t["status"] == "pass" && t["score"].is_number()));
 }
+
+#[test]
+fn gradescope_bundle_grades_an_uploaded_python_module_through_the_driver() {
+    let gs = FakeGradescope::new(&["--python", "utils.py"]);
+    assert!(gs
+        .source()
+        .join("project/assignments/a1-filters/driver.py")
+        .is_file());
+    // The test module of tests/programs/drive: rgb2gray and conv2 right, the rest missing,
+    // raising or not implemented.
+    let module = project_root().join("tests/programs/drive/a1.py");
+    let results = gs.grade(|s| {
+        std::fs::write(s.join("utils.py"), std::fs::read(&module).unwrap()).unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        for p in [s.join("utils.py"), s.to_path_buf()] {
+            let mode = if p.is_dir() { 0o755 } else { 0o644 };
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(mode)).unwrap();
+        }
+    });
+    let text = results.to_string();
+    if text.contains("needs numpy and Pillow") {
+        assert!(std::env::var_os("CI").is_none(), "{text}");
+        eprintln!("skipped: no Python with numpy and Pillow the program's user can run");
+        return;
+    }
+    // 4 of the 28 checks per photo pass (gray, conv2 full, same, valid): 18 of 100 points.
+    let score = results["score"].as_f64().unwrap();
+    assert!((score - 18.0).abs() < 1e-9, "{text}");
+    assert!(text.contains("a1.imgradient raised ValueError"), "{text}");
+    assert!(text.contains("a1.fspecial is not implemented"), "{text}");
+}

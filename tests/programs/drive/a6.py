@@ -1,15 +1,21 @@
 """A6 driver test module (tests/programs/drive): `render` is correct (the handout's PIL recipe);
-`place_strokes` makes a deliberate mistake, returning the grid's (x, y) centres instead of
-stroke dicts, so the driver reports it as a bad result and `render` paints the fixture's
-canonical strokes instead (painting.ssim still passes). The helpers are left undefined."""
+`place_strokes` makes a deliberate mistake: its strokes lie on the grid with the photo's colour at
+their centres, but all horizontal and of one length (no gradient, no clipping, no jitter, grid
+order), so the schema, colour and painting-from-strokes checks pass and direction, clipping and
+order do not. The helpers are left undefined."""
 import numpy as np
 from PIL import Image, ImageDraw
 
 
-def place_strokes(rgb, spacing=3, **parameters):
+def place_strokes(rgb, spacing=3, radius_min=1.5, **parameters):
     h, w = rgb.shape[:2]
-    ys, xs = np.mgrid[spacing // 2:h:spacing, spacing // 2:w:spacing]
-    return [(x + 0.5, y + 0.5) for x, y in zip(xs.ravel(), ys.ravel())]
+    strokes = []
+    for r in range(spacing // 2, h, spacing):
+        for c in range(spacing // 2, w, spacing):
+            x, y = c + 0.5, r + 0.5
+            strokes.append({"centre": [x, y], "endpoints": [[x - 2.0, y], [x + 2.0, y]],
+                            "radius": radius_min, "colour": [float(v) for v in rgb[r, c]]})
+    return strokes
 
 
 def render(strokes, shape):
