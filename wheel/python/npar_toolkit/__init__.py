@@ -8,6 +8,10 @@ Both run the `npar-grade` binary installed with this package (the same program a
 command line, so the same score): `grade` asks it for `--format json` and `--format html`,
 `check` for `--format text`. The course repository (its `assignments/` and `fixtures/`) is found
 from the current folder upward, or from `home=` / `$NPAR_HOME`.
+
+`python -m npar_toolkit.drive A MODULE.py PHOTO OUTDIR` (module `npar_toolkit.drive`) calls the
+handout's functions from a student's module on one photo and writes the files the grader reads;
+`npar-grade A --python MODULE.py` does it on every fixture photo and grades them.
 """
 
 import json
