@@ -173,9 +173,22 @@ try:
     raise SystemExit("a missing folder did not raise")
 except npar.GraderError as e:
     assert "no such folder" in str(e), e
+# A module with the handout's functions: the grader runs them through the driver first.
+m = npar.grade("a1", python={module:?})
+assert 0 < m["score"] < m["max_score"], m["score"]
+assert any("a1.imgradient raised ValueError" in c["message"] for c in m["checks"]), m.lost()
+try:
+    npar.grade("a1", {folder:?}, python={module:?})
+    raise SystemExit("a folder and a module did not raise")
+except npar.GraderError:
+    pass
 print("score", r["score"])
 "#,
-        folder = root.join("fixtures/a1-filters").display().to_string()
+        folder = root.join("fixtures/a1-filters").display().to_string(),
+        module = root
+            .join("tests/programs/drive/a1.py")
+            .display()
+            .to_string()
     );
     std::fs::write(work.join("selfcheck.py"), script).unwrap();
     let printed = ok(
@@ -183,6 +196,22 @@ print("score", r["score"])
         in_venv(&venv, &work, "python selfcheck.py"),
     );
     assert!(printed.contains("a1"), "{printed}");
+    // The driver ships in the package: `python -m npar_toolkit.drive`; this fresh virtualenv has
+    // no numpy, which the driver names (exit 2) instead of a traceback.
+    let photo = root.join("fixtures/inputs/camera.png");
+    let module = root.join("tests/programs/drive/a1.py");
+    let drive = in_venv(
+        &venv,
+        &work,
+        &format!(
+            "python -m npar_toolkit.drive a1 '{}' '{}' out/camera",
+            module.display(),
+            photo.display()
+        ),
+    );
+    let said = String::from_utf8_lossy(&drive.stderr);
+    assert_eq!(drive.status.code(), Some(2), "{said}");
+    assert!(said.contains("needs numpy and Pillow"), "{said}");
     assert!(
         printed.ends_with(&format!("score {}\n", report["score"])),
         "{printed}"

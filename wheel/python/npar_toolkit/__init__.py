@@ -3,6 +3,7 @@
     import npar_toolkit as npar
     report = npar.grade("a3", "out/")   # the report as a dict; in Jupyter it shows as HTML
     npar.check("a3", "out/")            # prints the text report the terminal shows
+    npar.check("a3", python="lines.py") # runs the handout's functions from lines.py first
 
 Both run the `npar-grade` binary installed with this package (the same program as on the
 command line, so the same score): `grade` asks it for `--format json` and `--format html`,
@@ -37,9 +38,13 @@ class Report(dict):
 
     def __init__(self, data, html):
         super().__init__(data)
+        # The page, or a function making it (a module's functions are only run again when
+        # the report is shown).
         self._html = html
 
     def _repr_html_(self):
+        if callable(self._html):
+            self._html = self._html()
         return self._html
 
     @property
@@ -65,8 +70,11 @@ def grader_path():
     raise GraderError("npar-grade is not installed: pip install npar-toolkit")
 
 
-def _run(assignment, folder, fmt, out=None, fixtures=None, home=None):
-    args = [grader_path(), str(assignment), os.fspath(folder), "--format", fmt]
+def _run(assignment, folder, fmt, out=None, fixtures=None, home=None, python=None):
+    if (folder is None) == (python is None):
+        raise GraderError("give the folder of your files or python= your module, not both")
+    what = ["--python", os.fspath(python)] if python is not None else [os.fspath(folder)]
+    args = [grader_path(), str(assignment), *what, "--format", fmt]
     if out is not None:
         args += ["--out", out]
     if fixtures is not None:
@@ -80,21 +88,30 @@ def _run(assignment, folder, fmt, out=None, fixtures=None, home=None):
     return done
 
 
-def grade(assignment, folder, *, fixtures=None, home=None):
-    """Grades `folder` (one sub-folder per photo) for `assignment` ("a3", "lines", ...).
+def grade(assignment, folder=None, *, python=None, fixtures=None, home=None):
+    """Grades `folder` (one sub-folder per photo) for `assignment` ("a3", "lines", ...), or,
+    with `python="lines.py"`, the handout's functions from that module, run on every fixture
+    photo first (`npar-grade a3 --python lines.py`).
 
     Returns a `Report` (a dict of the JSON report). Raises `GraderError` when the grader
     cannot grade at all; a bad file is never an exception, only checks with status `error`.
     """
-    data = json.loads(_run(assignment, folder, "json", fixtures=fixtures, home=home).stdout)
-    with tempfile.TemporaryDirectory() as tmp:
-        page = os.path.join(tmp, "report.html")
-        _run(assignment, folder, "html", out=page, fixtures=fixtures, home=home)
-        with open(page, encoding="utf-8") as f:
-            html = f.read()
-    return Report(data, html)
+    where = dict(fixtures=fixtures, home=home, python=python)
+    data = json.loads(_run(assignment, folder, "json", **where).stdout)
+
+    def page():
+        with tempfile.TemporaryDirectory() as tmp:
+            path = os.path.join(tmp, "report.html")
+            _run(assignment, folder, "html", out=path, **where)
+            with open(path, encoding="utf-8") as f:
+                return f.read()
+
+    # A module's functions are run again only if the report is shown as HTML.
+    return Report(data, page if python is not None else page())
 
 
-def check(assignment, folder, *, fixtures=None, home=None):
-    """Prints the text report of `folder` for `assignment`, as `npar-grade` prints it."""
-    print(_run(assignment, folder, "text", fixtures=fixtures, home=home).stdout, end="")
+def check(assignment, folder=None, *, python=None, fixtures=None, home=None):
+    """Prints the text report of `folder` (or of the functions of the module `python`) for
+    `assignment`, as `npar-grade` prints it."""
+    print(_run(assignment, folder, "text", fixtures=fixtures, home=home, python=python).stdout,
+          end="")
