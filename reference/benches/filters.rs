@@ -2,7 +2,8 @@
 //! (direct path) and Gaussian (separable path) kernels, against the unoptimised textbook loop
 //! (`baseline/*`) run in the same process; and the crossover of the direct sum and the
 //! discrete Fourier transform for kernels that are not rank 1 (`crossover_<size>/direct|fourier/<k>`),
-//! which sets `filters::fft`'s rule.
+//! which sets `filters::fft`'s rule; and a 15×15 kernel on 2048² (`imfilter_2048`), the size
+//! compared with OpenCV's `filter2D`.
 //!
 //! `cargo bench -p npar-ref --bench filters -- --warm-up-time 1 --measurement-time 3`
 
@@ -92,5 +93,26 @@ fn crossover(c: &mut Criterion) {
     }
 }
 
-criterion_group!(benches, bench, crossover);
+/// A 15×15 full-rank kernel on a 2048² image, 'replicate' boundary: the case issue 20 measured
+/// against OpenCV's `filter2D` (which switches to a DFT for large kernels), whose figure the
+/// README records beside this one.
+fn large(c: &mut Criterion) {
+    let image = noise((2048, 2048), 5);
+    let h = noise((15, 15), 6) - 0.5;
+    let opts = ImfilterOptions {
+        boundary: Boundary::Replicate,
+        ..Default::default()
+    };
+    let mut group = c.benchmark_group("imfilter_2048");
+    group.sample_size(10);
+    group.bench_function("random/15x15", |b| {
+        b.iter(|| imfilter(black_box(image.view()), h.view(), &opts))
+    });
+    group.bench_function("direct/15x15", |b| {
+        b.iter(|| correlate_valid_by(black_box(image.view()), h.view(), Method::Direct))
+    });
+    group.finish();
+}
+
+criterion_group!(benches, bench, crossover, large);
 criterion_main!(benches);
