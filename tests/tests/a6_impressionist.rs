@@ -297,3 +297,26 @@ fn bad_files_are_errors_and_every_other_check_runs() {
         .contains("/strokes/3/radius"));
     assert_eq!(check(&report, "chelsea/strokes.colour")["status"], "error");
 }
+
+#[test]
+fn out_of_range_colours_and_radii_cost_the_schema_check_only() {
+    // Five strokes a little too bright and one of radius 0: the schema check names the mistake;
+    // every other check reads the strokes clamped (colours into [0, 1], the radius as a dot of
+    // no width) and keeps its marks.
+    let dir = canonical_submission();
+    let path = dir.path().join("astronaut/strokes.json");
+    let mut value: Value = serde_json::from_slice(&std::fs::read(&path).unwrap()).unwrap();
+    let strokes = value["strokes"].as_array_mut().unwrap();
+    for s in strokes.iter_mut().step_by(997).take(5) {
+        s["colour"][0] = serde_json::json!(1.05);
+    }
+    strokes[1]["radius"] = serde_json::json!(0.0);
+    std::fs::write(&path, serde_json::to_vec(&value).unwrap()).unwrap();
+    let report = grade_json(dir.path());
+    assert_eq!(lost(&report), vec!["astronaut/strokes.schema".to_string()]);
+    let message = grading::message(&report, "astronaut/strokes.schema");
+    assert!(
+        message.contains("1.05") || message.contains("[0, 1]"),
+        "{message}"
+    );
+}

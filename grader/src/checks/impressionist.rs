@@ -286,6 +286,10 @@ fn stroke_list(files: &mut dyn Files, name: &str) -> Result<Rc<StrokeList>, Stri
     parsed
 }
 
+/// The radius the checks other than the schema give a stroke whose radius is not positive: it
+/// paints nothing visible.
+const MIN_RADIUS: f64 = 1e-6;
+
 fn parse(loaded: &Loaded, name: &str, h: usize, w: usize) -> Result<StrokeList, String> {
     let Loaded::Json(value) = loaded else {
         return Err(format!("{name}: expected a JSON file"));
@@ -296,10 +300,27 @@ fn parse(loaded: &Loaded, name: &str, h: usize, w: usize) -> Result<StrokeList, 
     check_count(value, name, h, w)?;
     let file = StrokesFile::deserialize(value)
         .map_err(|e| format!("{name}: not a stroke list ({e}); see strokes.schema.json"))?;
+    // One mistake costs one check: a colour outside [0, 1] or a radius that is not positive is
+    // the schema check's to charge (`strokes.schema` names it); the other checks read the
+    // strokes with colours clamped into [0, 1] and such radii as a dot of no width, so a few
+    // strokes at 1.05 do not block every check of the file.
+    let strokes = file
+        .strokes
+        .into_iter()
+        .map(|mut s| {
+            s.colour = s
+                .colour
+                .map(|v| if v.is_nan() { v } else { v.clamp(0.0, 1.0) });
+            if s.radius <= 0.0 {
+                s.radius = MIN_RADIUS;
+            }
+            s
+        })
+        .collect();
     let list = StrokeList {
         width: file.width,
         height: file.height,
-        strokes: file.strokes,
+        strokes,
     };
     list.validate().map_err(|e| format!("{name}: {e}"))?;
     if (list.width, list.height) != (w, h) {
