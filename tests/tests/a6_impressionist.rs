@@ -295,7 +295,8 @@ fn bad_files_are_errors_and_every_other_check_runs() {
         .as_str()
         .unwrap()
         .contains("/strokes/3/radius"));
-    assert_eq!(check(&report, "chelsea/strokes.colour")["status"], "error");
+    // The radius costs the schema check only: the others read that stroke as a dot.
+    assert_eq!(check(&report, "chelsea/strokes.colour")["status"], "passed");
 }
 
 #[test]
