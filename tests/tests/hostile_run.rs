@@ -339,6 +339,9 @@ fn floods_of_folders_and_files_are_stopped_and_cleaned_up_quickly() {
             "a1",
             "--run",
             &program.command("nest", ""),
+            // A1's rubric allows 10 s; the flood must meet the depth and output limits first.
+            "--time-limit",
+            "60",
             "--format",
             "json",
         ])
