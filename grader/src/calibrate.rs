@@ -21,8 +21,9 @@ use std::collections::{BTreeMap, HashSet};
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
 
-use npar_ref::assignment::{self, Assignment, Manifest, ProjectRoot};
+use npar_ref::assignment::{Assignment, Manifest, ProjectRoot};
 use npar_ref::calibration::{self, photos, Case, CaseInput, Kind};
+use npar_ref::fixtures::{self, PhotoRecord};
 use npar_ref::formats::{svg, write_atomic, FileError};
 use rayon::prelude::*;
 use serde::Serialize;
@@ -44,6 +45,10 @@ pub struct Options {
     pub photos: Vec<PathBuf>,
     /// Also the large synthetic photos (1–2 Mpx), drawn into the work folder.
     pub large: bool,
+    /// The longer side larger photos are resized to before anything else, as `npar-ref
+    /// fixtures` does ([`fixtures::prepare_photo`]; default [`fixtures::WORKING_SIZE`]);
+    /// `None` keeps the full size.
+    pub working_size: Option<u32>,
     /// Only these case ids (all when empty).
     pub only_cases: Vec<String>,
     /// Scratch folder: fixtures and submissions are written here.
@@ -182,7 +187,19 @@ pub fn calibrate(
     std::fs::create_dir_all(&photo_dir)
         .map_err(|e| GradeError(format!("{}: {e}", photo_dir.display())))?;
     let mut stems = HashSet::new();
-    for photo in &opts.photos {
+    let mut records = BTreeMap::new();
+    let large_dir = opts.work.join("large-photos");
+    let mut given = opts.photos.clone();
+    if opts.large {
+        // Drawn at full size (1–2 Mpx), then put at the working size like any private photo.
+        std::fs::create_dir_all(&large_dir)
+            .map_err(|e| GradeError(format!("{}: {e}", large_dir.display())))?;
+        for s in photos::SYNTHETIC.iter().filter(|s| s.large) {
+            s.write(&large_dir)?;
+            given.push(large_dir.join(format!("{}.png", s.stem)));
+        }
+    }
+    for photo in &given {
         let name = photo.file_name().unwrap_or_default();
         let stem = Path::new(name)
             .file_stem()
@@ -194,17 +211,17 @@ pub fn calibrate(
                 "two calibration photos are named {stem}.png"
             )));
         }
-        std::fs::copy(photo, photo_dir.join(format!("{stem}.png")))
-            .map_err(|e| GradeError(format!("{}: cannot copy: {e}", photo.display())))?;
-    }
-    if opts.large {
-        for s in photos::SYNTHETIC.iter().filter(|s| s.large) {
-            s.write(&photo_dir)?;
-        }
+        // The fixtures' rule: a photo larger than the working size is resized first.
+        let record = fixtures::prepare_photo(
+            photo,
+            &photo_dir.join(format!("{stem}.png")),
+            opts.working_size,
+        )?;
+        records.insert(stem, record);
     }
     opts.assignments
         .iter()
-        .map(|&a| calibrate_one(root, opts, a, &photo_dir, progress))
+        .map(|&a| calibrate_one(root, opts, a, &photo_dir, &records, progress))
         .collect()
 }
 
@@ -229,6 +246,7 @@ fn calibrate_one(
     opts: &Options,
     a: Assignment,
     photo_dir: &Path,
+    records: &BTreeMap<String, PhotoRecord>,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<AssignmentCalibration, GradeError> {
     let fixtures_dir = opts.work.join("fixtures");
@@ -243,7 +261,8 @@ fn calibrate_one(
             let stem = photo.file_stem()?.to_string_lossy().into_owned();
             let out = canonical.join(&stem);
             let _ = std::fs::remove_dir_all(&out);
-            let ran = assignment::run(a, photo, &out, &manifest.parameters);
+            let record = records.get(&stem)?;
+            let ran = fixtures::make_fixture(a, photo, record, &out, &manifest.parameters);
             progress(&format!("{} fixtures {stem}", a.id()));
             ran.err().map(|e| {
                 let _ = std::fs::remove_dir_all(&out);

@@ -198,6 +198,11 @@ struct CalibrateArgs {
     /// Also the two large synthetic photos (1–2 Mpx), drawn at run time.
     #[arg(long)]
     large: bool,
+    /// Photos whose longer side exceeds PX are first resized to PX, as `npar-ref fixtures
+    /// --working-size PX` does (default: the course's working size, 256); 0 keeps the full
+    /// size.
+    #[arg(long, value_name = "PX", default_value_t = npar_ref::fixtures::WORKING_SIZE)]
+    working_size: u32,
     /// Only these cases (ids, comma-separated); the reference is always graded.
     #[arg(long, value_delimiter = ',')]
     cases: Vec<String>,
@@ -566,6 +571,7 @@ fn calibrate(sub: &ArgMatches) -> Result<ExitCode, String> {
         assignments,
         photos,
         large: args.large,
+        working_size: Some(args.working_size).filter(|&px| px > 0),
         only_cases: args.cases,
         work: args
             .keep

@@ -6,13 +6,154 @@
 //! `fixtures/<assignment folder>/<stem>/` holds what `npar-ref <assignment> --input
 //! fixtures/inputs/<stem>.png --out ...` writes.
 
-use std::collections::BTreeSet;
+use std::collections::{BTreeMap, BTreeSet};
 use std::path::{Path, PathBuf};
 
+use image::imageops::FilterType;
+use image::DynamicImage;
+use ndarray::{Array3, Axis};
 use rayon::prelude::*;
+use serde::Serialize;
 
 use crate::assignment::{self, Assignment, Manifest, ProjectRoot};
-use crate::formats::FileError;
+use crate::formats::{json, png, FileError};
+
+/// The course's working size: the longer side, in pixels, of every photo the rubrics were
+/// calibrated on (the committed `fixtures/inputs/*.png` and `calibration/photos/*.png` are at
+/// most 256 px on their longer side). Size-dependent parameters (A5's 2,000 sites and 40 Lloyd
+/// iterations, A2's depth 12, stroke lengths and radii in pixels, ...) and every threshold of the
+/// rubrics hold at this size; a larger photo is resized to it before anything else
+/// ([`prepare_photo`]).
+pub const WORKING_SIZE: u32 = 256;
+
+/// What a fixture's photo went through, recorded as the top-level `"photo"` object of each of
+/// its `params.json` files when the photo is larger than [`WORKING_SIZE`] (resized or, with
+/// `--working-size 0`, kept at full size). Sizes are `[width, height]`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize)]
+pub struct PhotoRecord {
+    /// The photo as given.
+    pub original_size: [u32; 2],
+    /// The photo the fixtures were made from (`<out>/inputs/<stem>.png`).
+    pub working_size: [u32; 2],
+    /// Whether it was resized.
+    pub resized: bool,
+}
+
+impl PhotoRecord {
+    /// Whether `params.json` records it: only photos larger than the course's working size,
+    /// so that the fixtures of every other photo keep their bytes.
+    pub fn recorded(&self) -> bool {
+        self.resized || self.original_size[0].max(self.original_size[1]) > WORKING_SIZE
+    }
+}
+
+/// The size a `width × height` photo is made for fixtures: unchanged when its longer side is at
+/// most `working` (or `working` is `None`, full size), otherwise the longer side becomes
+/// `working` and the shorter one keeps the aspect ratio, rounded to the nearest pixel (at least
+/// 1), as the committed photos were made (451 × 300 → 256 × 170, 640 × 427 → 256 × 171).
+pub fn working_dimensions(width: u32, height: u32, working: Option<u32>) -> (u32, u32) {
+    let Some(target) = working.filter(|&t| t > 0) else {
+        return (width, height);
+    };
+    let long = width.max(height);
+    if long <= target {
+        return (width, height);
+    }
+    let short = |side: u32| {
+        ((f64::from(side) * f64::from(target) / f64::from(long)).round() as u32).clamp(1, target)
+    };
+    if width >= height {
+        (target, short(height))
+    } else {
+        (short(width), target)
+    }
+}
+
+/// Puts the photo `src` at `dst` at the working size (the one rule of `npar-ref fixtures` and
+/// `npar-grade calibrate`): a photo whose longer side is at most `working` is copied byte for
+/// byte (nothing is done when `dst` is `src`); a larger one is resized by
+/// [`resize_rgb`] and written as an 8-bit PNG (gray when the photo is gray, otherwise RGB;
+/// alpha dropped, as every reader of the course drops it). Refuses to resize a photo onto
+/// itself, which would lose the original.
+pub fn prepare_photo(
+    src: &Path,
+    dst: &Path,
+    working: Option<u32>,
+) -> Result<PhotoRecord, FileError> {
+    let (width, height) = png::read_dimensions(src)?;
+    let (w, h) = working_dimensions(width, height, working);
+    let record = PhotoRecord {
+        original_size: [width, height],
+        working_size: [w, h],
+        resized: (w, h) != (width, height),
+    };
+    let same = same_file(src, dst);
+    if !record.resized {
+        if !same {
+            if let Some(parent) = dst.parent() {
+                std::fs::create_dir_all(parent)
+                    .map_err(|e| FileError::new(parent, format!("cannot create folder: {e}")))?;
+            }
+            std::fs::copy(src, dst)
+                .map_err(|e| FileError::new(src, format!("cannot copy: {e}")))?;
+        }
+        return Ok(record);
+    }
+    if same {
+        return Err(FileError::new(
+            src,
+            format!(
+                "the photo is {width}×{height}, larger than the working size ({} px on the \
+                 longer side), and resizing it to {w}×{h} would overwrite it: make the \
+                 fixtures into an --out whose inputs/ folder is not the photos' folder, or keep \
+                 the full size with --working-size 0",
+                working.unwrap_or(WORKING_SIZE)
+            ),
+        ));
+    }
+    let rgb = png::read_rgb(src)?;
+    let small = resize_rgb(&rgb, w, h);
+    if let Some(parent) = dst.parent() {
+        std::fs::create_dir_all(parent)
+            .map_err(|e| FileError::new(parent, format!("cannot create folder: {e}")))?;
+    }
+    let gray = rgb
+        .outer_iter()
+        .all(|row| row.outer_iter().all(|px| px[0] == px[1] && px[1] == px[2]));
+    if gray {
+        png::write_gray(dst, &small.index_axis(Axis(2), 0).to_owned())?;
+    } else {
+        png::write_rgb(dst, &small)?;
+    }
+    Ok(record)
+}
+
+/// Resizes an `(H, W, 3)` image with values in [0, 1] to `width × height` with the Lanczos
+/// filter (a = 3), widened by the scale factor when shrinking so that every source pixel
+/// contributes (no aliasing): the filter the committed fixture photos were made with (Pillow's
+/// LANCZOS, `fixtures/inputs/LICENSES.md`), which keeps edges and fine lines sharper than area
+/// averaging, and whose weights sum to 1, so flat areas and the mean tone are kept. Overshoot at
+/// edges is clamped to [0, 1].
+pub fn resize_rgb(rgb: &Array3<f64>, width: u32, height: u32) -> Array3<f64> {
+    let (h, w, _) = rgb.dim();
+    let data: Vec<f32> = rgb.iter().map(|&v| v as f32).collect();
+    // `DynamicImage::resize_exact` rather than the generic `imageops::resize`: it is compiled
+    // with the image crate, optimised even in a debug build of this one.
+    let buffer = image::Rgb32FImage::from_raw(w as u32, h as u32, data)
+        .expect("an (H, W, 3) array has W·H·3 samples");
+    let resized = DynamicImage::ImageRgb32F(buffer)
+        .resize_exact(width, height, FilterType::Lanczos3)
+        .into_rgb32f();
+    Array3::from_shape_vec(
+        (height as usize, width as usize, 3),
+        resized
+            .into_raw()
+            .into_iter()
+            .map(|v| f64::from(v).clamp(0.0, 1.0))
+            .collect(),
+    )
+    .expect("the resized buffer has width·height·3 samples")
+}
 
 /// What to regenerate.
 #[derive(Debug, Clone, PartialEq, Eq)]
@@ -25,6 +166,9 @@ pub struct FixtureOptions {
     pub out: PathBuf,
     /// Only this assignment (default: every implemented one).
     pub only: Option<Assignment>,
+    /// The longer side photos are resized to when larger ([`WORKING_SIZE`] by default);
+    /// `None` keeps every photo at full size.
+    pub working_size: Option<u32>,
 }
 
 /// One assignment run on one photo.
@@ -32,7 +176,8 @@ pub struct FixtureOptions {
 pub struct FixtureJob {
     /// The assignment.
     pub assignment: Assignment,
-    /// The photo.
+    /// The photo as given (`fixtures/inputs/<stem>.png`, or a private photo); the job runs on
+    /// its working-size copy, `<out>/inputs/<stem>.png` for private fixtures ([`generate`]).
     pub input: PathBuf,
     /// `<out>/<assignment folder>/<stem>/`.
     pub out: PathBuf,
@@ -77,25 +222,53 @@ pub fn plan(root: &ProjectRoot, opts: &FixtureOptions) -> Result<Vec<FixtureJob>
 }
 
 /// Runs every job of [`plan`] in parallel, calling `progress(job)` as each finishes.
-/// Each job first empties its output folder so that stale files cannot survive.
+/// First each photo is put at the working size ([`prepare_photo`]): private photos into
+/// `<out>/inputs/`, the project's own ones where they are (which must then be at most the
+/// working size already). Each job then empties its output folder so that stale files cannot
+/// survive, and runs on that photo ([`make_fixture`]).
 pub fn generate(
     root: &ProjectRoot,
     opts: &FixtureOptions,
     progress: &(dyn Fn(&FixtureJob) + Sync),
 ) -> Result<Vec<FixtureJob>, FileError> {
     let jobs = plan(root, opts)?;
-    copy_private_inputs(opts, &jobs)?;
+    let photos = prepare_inputs(opts, &jobs)?;
     jobs.par_iter().try_for_each(|job| {
         if job.out.exists() {
             std::fs::remove_dir_all(&job.out)
                 .map_err(|e| FileError::new(&job.out, format!("cannot clear old fixtures: {e}")))?;
         }
         let manifest = Manifest::load(root, job.assignment)?;
-        assignment::run(job.assignment, &job.input, &job.out, &manifest.parameters)?;
+        let (photo, record) = &photos[&job.input];
+        make_fixture(
+            job.assignment,
+            photo,
+            record,
+            &job.out,
+            &manifest.parameters,
+        )?;
         progress(job);
         Ok(())
     })?;
     Ok(jobs)
+}
+
+/// Runs `assignment`'s reference on the working-size photo `photo` into `out`
+/// ([`assignment::run`]) and, when `record` says the original was larger than the working
+/// size, adds it to `out/params.json` as the top-level `"photo"` object (after
+/// `"parameters"`). Shared by `npar-ref fixtures` and `npar-grade calibrate`.
+pub fn make_fixture(
+    assignment: Assignment,
+    photo: &Path,
+    record: &PhotoRecord,
+    out: &Path,
+    parameters: &toml::Table,
+) -> Result<(), FileError> {
+    assignment::run(assignment, photo, out, parameters)?;
+    if record.recorded() {
+        json::append_field(&out.join("params.json"), "npar-params", "photo", record)?;
+    }
+    Ok(())
 }
 
 /// A file that differs between the committed fixtures and a fresh regeneration.
@@ -133,6 +306,25 @@ pub fn check(
         ..opts.clone()
     };
     let jobs = generate(root, &fresh_opts, progress)?;
+    let mut differences = Vec::new();
+    if opts.inputs.is_some() {
+        // Private fixtures: the working-size photos are part of them.
+        let inputs: BTreeSet<&PathBuf> = jobs.iter().map(|j| &j.input).collect();
+        for input in inputs {
+            let name = input.file_name().unwrap_or_default();
+            let rel = Path::new("inputs").join(name);
+            let committed = opts.out.join(&rel);
+            if !committed.is_file() {
+                differences.push(Difference::Missing(rel));
+                continue;
+            }
+            let read =
+                |p: PathBuf| std::fs::read(&p).map_err(|e| FileError::new(&p, e.to_string()));
+            if read(scratch.path().join(&rel))? != read(committed)? {
+                differences.push(Difference::Changed(rel));
+            }
+        }
+    }
     let mut folders = BTreeSet::new();
     for job in &jobs {
         let rel = job
@@ -142,7 +334,6 @@ pub fn check(
             .to_path_buf();
         folders.insert(rel);
     }
-    let mut differences = Vec::new();
     for rel in folders {
         compare_dirs(
             &scratch.path().join(&rel),
@@ -215,30 +406,124 @@ fn stem_of(path: &Path) -> Result<String, FileError> {
         .ok_or_else(|| FileError::new(path, "input file name is not valid UTF-8"))
 }
 
-/// Private fixtures keep their photos beside them (`<out>/inputs/`), as the public ones do, so
-/// that the grader finds every input under the fixtures folder it is given.
-fn copy_private_inputs(opts: &FixtureOptions, jobs: &[FixtureJob]) -> Result<(), FileError> {
-    let Some(dir) = &opts.inputs else {
-        return Ok(());
-    };
-    let target = opts.out.join("inputs");
-    if same_dir(dir, &target) {
-        return Ok(());
-    }
-    std::fs::create_dir_all(&target)
-        .map_err(|e| FileError::new(&target, format!("cannot create folder: {e}")))?;
+/// Puts every photo of `jobs` at the working size ([`prepare_photo`]) and returns, per photo as
+/// given, the photo the jobs run on and its record. Private fixtures keep their photos beside
+/// them (`<out>/inputs/`, at the working size), as the public ones do, so that the grader,
+/// `npar-grade --run` and `--python` find every input under the fixtures folder they are given
+/// and hand students exactly the photo that was graded. The project's own photos
+/// (`fixtures/inputs/`) stay where they are.
+fn prepare_inputs(
+    opts: &FixtureOptions,
+    jobs: &[FixtureJob],
+) -> Result<BTreeMap<PathBuf, (PathBuf, PhotoRecord)>, FileError> {
     let inputs: BTreeSet<&PathBuf> = jobs.iter().map(|j| &j.input).collect();
+    let target = opts.out.join("inputs");
+    let mut prepared = BTreeMap::new();
     for input in inputs {
-        let name = input.file_name().unwrap_or_default();
-        std::fs::copy(input, target.join(name))
-            .map_err(|e| FileError::new(input, format!("cannot copy: {e}")))?;
+        let photo = match &opts.inputs {
+            Some(_) => target.join(input.file_name().unwrap_or_default()),
+            None => input.clone(),
+        };
+        let record = prepare_photo(input, &photo, opts.working_size)?;
+        prepared.insert(input.clone(), (photo, record));
     }
-    Ok(())
+    Ok(prepared)
 }
 
-fn same_dir(a: &Path, b: &Path) -> bool {
+/// Whether `a` and `b` name the same existing file.
+fn same_file(a: &Path, b: &Path) -> bool {
     match (a.canonicalize(), b.canonicalize()) {
         (Ok(a), Ok(b)) => a == b,
         _ => false,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn working_dimensions_keep_the_aspect_ratio() {
+        let ws = Some(WORKING_SIZE);
+        // The committed photos' originals give the committed sizes (fixtures/inputs/LICENSES.md).
+        assert_eq!(working_dimensions(451, 300, ws), (256, 170));
+        assert_eq!(working_dimensions(600, 400, ws), (256, 171));
+        assert_eq!(working_dimensions(640, 427, ws), (256, 171));
+        assert_eq!(working_dimensions(512, 512, ws), (256, 256));
+        assert_eq!(working_dimensions(900, 1200, ws), (192, 256));
+        assert_eq!(working_dimensions(4000, 3, ws), (256, 1));
+        // At most the working size, or full size asked for: unchanged.
+        assert_eq!(working_dimensions(256, 171, ws), (256, 171));
+        assert_eq!(working_dimensions(48, 256, ws), (48, 256));
+        assert_eq!(working_dimensions(1200, 900, None), (1200, 900));
+        assert_eq!(working_dimensions(1200, 900, Some(0)), (1200, 900));
+    }
+
+    /// A `w × h` RGB (or gray) photo with edges and a gradient.
+    fn photo(w: usize, h: usize, gray: bool) -> Array3<f64> {
+        Array3::from_shape_fn((h, w, 3), |(r, c, k)| {
+            let base = if (r / 40 + c / 40) % 2 == 0 { 0.2 } else { 0.8 };
+            let v = base + 0.15 * (c as f64 / w as f64);
+            if gray {
+                v
+            } else {
+                (v + 0.1 * k as f64).min(1.0)
+            }
+        })
+    }
+
+    #[test]
+    fn small_photos_are_copied_and_large_ones_resized() {
+        let dir = tempfile::tempdir().unwrap();
+        let d = |n: &str| dir.path().join(n);
+        png::write_rgb(&d("small.png"), &photo(256, 171, false)).unwrap();
+        let record = prepare_photo(&d("small.png"), &d("out/small.png"), Some(256)).unwrap();
+        assert!(!record.resized && !record.recorded());
+        assert_eq!(
+            std::fs::read(d("small.png")).unwrap(),
+            std::fs::read(d("out/small.png")).unwrap()
+        );
+        // Onto itself: nothing to do.
+        prepare_photo(&d("small.png"), &d("small.png"), Some(256)).unwrap();
+
+        png::write_rgb(&d("big.png"), &photo(600, 400, false)).unwrap();
+        let record = prepare_photo(&d("big.png"), &d("out/big.png"), Some(256)).unwrap();
+        assert_eq!(
+            record,
+            PhotoRecord {
+                original_size: [600, 400],
+                working_size: [256, 171],
+                resized: true
+            }
+        );
+        assert!(record.recorded());
+        let small = png::read_rgb(&d("out/big.png")).unwrap();
+        assert_eq!(small.dim(), (171, 256, 3));
+        // The mean tone is kept.
+        let (before, after) = (
+            photo(600, 400, false).mean().unwrap(),
+            small.mean().unwrap(),
+        );
+        assert!((before - after).abs() < 0.01, "{before} {after}");
+        // Full size asked for: copied, and still recorded (larger than the course's size).
+        let kept = prepare_photo(&d("big.png"), &d("full/big.png"), None).unwrap();
+        assert!(!kept.resized && kept.recorded());
+        // Resizing a photo onto itself would lose it.
+        let err = prepare_photo(&d("big.png"), &d("big.png"), Some(256)).unwrap_err();
+        assert!(err.problem.contains("would overwrite"), "{}", err.problem);
+
+        // A gray photo stays gray.
+        png::write_gray(
+            &d("gray.png"),
+            &photo(300, 500, true).index_axis(Axis(2), 0).to_owned(),
+        )
+        .unwrap();
+        prepare_photo(&d("gray.png"), &d("out/gray.png"), Some(256)).unwrap();
+        let bytes = std::fs::read(d("out/gray.png")).unwrap();
+        assert_eq!(bytes[25], 0, "PNG colour type 0 (gray)");
+        assert_eq!(
+            png::read_dimensions(&d("out/gray.png")).unwrap(),
+            (154, 256)
+        );
     }
 }

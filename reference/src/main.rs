@@ -66,6 +66,16 @@ enum Command {
     /// (Gerstner et al. 2012).
     Pixelart(PixelartCommand),
     /// Regenerate the fixtures from assignments/*/assignment.toml.
+    ///
+    /// Private fixtures (--inputs DIR): every *.png of DIR, for every assignment. A photo
+    /// larger than the course's working size (256 px on its longer side, the size every rubric
+    /// threshold and size-dependent parameter was calibrated at) is first resized so that its
+    /// longer side is 256 px, keeping the aspect ratio (Lanczos, as the committed photos were
+    /// made); OUT/inputs/<stem>.png holds the photo the fixtures were made from (what students,
+    /// --run and --python are handed), and each params.json of that photo records it:
+    /// "photo": {"original_size": [W, H], "working_size": [w, h], "resized": true}. Photos of
+    /// at most 256 px are copied unchanged and their fixtures have no "photo" key.
+    #[command(verbatim_doc_comment)]
     Fixtures {
         /// Folder of input photos (default: fixtures/inputs with the photos each manifest lists;
         /// given: every *.png in it, for private fixtures).
@@ -80,6 +90,11 @@ enum Command {
         /// Regenerate into a temporary folder and list every file that differs; exit 1 if any.
         #[arg(long)]
         check: bool,
+        /// Resize photos whose longer side exceeds PX to PX (keeping the aspect ratio) before
+        /// anything else; 0 or "full" keeps every photo at full size (the rubrics' thresholds
+        /// were not calibrated there: A2's dots and A5's Lloyd iterations need it).
+        #[arg(long, value_name = "PX", default_value_t = WorkingSizeArg(Some(fixtures::WORKING_SIZE)))]
+        working_size: WorkingSizeArg,
     },
     /// Write the synthetic calibration photos (calibration/photos/LICENSES.md lists them).
     CalibrationPhotos {
@@ -733,7 +748,8 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             out,
             assignment,
             check,
-        } => return fixtures_command(inputs, out, assignment, check),
+            working_size,
+        } => return fixtures_command(inputs, out, assignment, check, working_size.0),
         Command::CalibrationPhotos { out, large } => {
             let out = match out {
                 Some(out) => out,
@@ -1186,17 +1202,45 @@ fn run_all(input: Option<&Path>, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
+/// `--working-size PX`: `Some(PX)`, or `None` for `0` / `full` (keep the full size).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct WorkingSizeArg(Option<u32>);
+
+impl std::str::FromStr for WorkingSizeArg {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "0" | "full" | "none" => Ok(Self(None)),
+            px => px.parse::<u32>().map(|v| Self(Some(v))).map_err(|_| {
+                format!("'{px}' is not a size in pixels: expected e.g. 256, or 0 / full to keep the full size")
+            }),
+        }
+    }
+}
+
+impl std::fmt::Display for WorkingSizeArg {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some(px) => write!(f, "{px}"),
+            None => f.write_str("full"),
+        }
+    }
+}
+
 fn fixtures_command(
     inputs: Option<PathBuf>,
     out: Option<PathBuf>,
     only: Option<Assignment>,
     check: bool,
+    working_size: Option<u32>,
 ) -> Result<ExitCode, String> {
     let root = ProjectRoot::discover()?;
     let opts = FixtureOptions {
         inputs,
         out: out.unwrap_or_else(|| root.fixtures_dir()),
         only,
+        working_size,
     };
     let total = fixtures::plan(&root, &opts)
         .map_err(|e| e.to_string())?
@@ -1224,6 +1268,17 @@ fn fixtures_command(
     }
     let jobs = fixtures::generate(&root, &opts, &tick).map_err(|e| e.to_string())?;
     bar.finish_and_clear();
+    let photos: std::collections::BTreeSet<&PathBuf> = jobs.iter().map(|j| &j.input).collect();
+    for photo in photos {
+        let (w, h) = npar_ref::formats::png::read_dimensions(photo).map_err(|e| e.to_string())?;
+        let (sw, sh) = fixtures::working_dimensions(w, h, working_size);
+        if (sw, sh) != (w, h) {
+            println!(
+                "resized {} from {w}×{h} to {sw}×{sh} (the working size; recorded in params.json)",
+                photo.display()
+            );
+        }
+    }
     println!(
         "wrote {} fixture folders under {}",
         jobs.len(),

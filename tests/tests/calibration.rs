@@ -23,6 +23,7 @@ fn every_check_separates_the_variants_from_the_bugs() {
             .map(|s| project_root().join(format!("calibration/photos/{s}.png")))
             .collect(),
         large: false,
+        working_size: Some(npar_ref::fixtures::WORKING_SIZE),
         only_cases: Vec::new(),
         work: work.path().to_path_buf(),
     };

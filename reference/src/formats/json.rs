@@ -50,6 +50,46 @@ pub fn write<T: Serialize>(path: &Path, format: &str, value: &T) -> Result<(), F
     write_atomic(path, text.as_bytes())
 }
 
+/// Adds the top-level key `key` with `value` at the end of a document that [`write()`] wrote
+/// (`"format": format`), leaving every byte of the other keys as it was: the result is what
+/// [`write()`] would have written with `key` as the value's last field. The other values are
+/// not parsed and printed again, so no number can change by a rounding. Refuses a document
+/// that already has the key or is not [`write()`]'s layout.
+pub fn append_field<T: Serialize>(
+    path: &Path,
+    format: &str,
+    key: &str,
+    value: &T,
+) -> Result<(), FileError> {
+    let bytes = read_bytes(path, DEFAULT_MAX_FILE_BYTES)?;
+    let fail = |problem: String| FileError::new(path, problem);
+    let text = std::str::from_utf8(&bytes).map_err(|_| fail("not UTF-8 text".into()))?;
+    let fields = match serde_json::from_str::<Value>(text) {
+        Ok(Value::Object(fields)) => fields,
+        _ => return Err(fail("expected a JSON object".into())),
+    };
+    if fields.get("format") != Some(&Value::String(format.into())) {
+        return Err(fail(format!("not a {format} file")));
+    }
+    if fields.contains_key(key) {
+        return Err(fail(format!("already has a \"{key}\" key")));
+    }
+    let Some(body) = text.strip_suffix("\n}\n") else {
+        return Err(fail("not in the layout of a written document".into()));
+    };
+    let encoded = serde_json::to_string_pretty(value)
+        .map_err(|e| fail(format!("cannot encode JSON: {e}")))?;
+    let key = serde_json::to_string(key).map_err(|e| fail(format!("cannot encode JSON: {e}")))?;
+    let mut out = String::with_capacity(text.len() + encoded.len() + key.len() + 16);
+    out.push_str(body);
+    out.push_str(",\n  ");
+    out.push_str(&key);
+    out.push_str(": ");
+    out.push_str(&encoded.replace('\n', "\n  "));
+    out.push_str("\n}\n");
+    write_atomic(path, out.as_bytes())
+}
+
 /// Reads a document written by [`write()`] (or by hand): checks that it is valid JSON (the error
 /// gives line and column), that it is an object with `"format": format` and `"version": 1`,
 /// then deserialises the remaining keys into `T`, naming the field on failure
@@ -126,6 +166,51 @@ fn kind(v: &Value) -> &'static str {
 mod tests {
     use super::*;
     use serde::Deserialize;
+
+    #[test]
+    fn append_field_writes_what_write_would_have_written() {
+        #[derive(Serialize)]
+        struct Photo {
+            original_size: [u32; 2],
+            resized: bool,
+        }
+        #[derive(Serialize)]
+        struct WithPhoto {
+            sigma: f64,
+            name: String,
+            sizes: Vec<u32>,
+            photo: Photo,
+        }
+        let dir = tempfile::tempdir().unwrap();
+        let (a, b) = (dir.path().join("a.json"), dir.path().join("b.json"));
+        let photo = || Photo {
+            original_size: [1200, 900],
+            resized: true,
+        };
+        write(&a, "npar-params", &params()).unwrap();
+        append_field(&a, "npar-params", "photo", &photo()).unwrap();
+        let p = params();
+        let merged = WithPhoto {
+            sigma: p.sigma,
+            name: p.name,
+            sizes: p.sizes,
+            photo: photo(),
+        };
+        write(&b, "npar-params", &merged).unwrap();
+        assert_eq!(
+            std::fs::read_to_string(&a).unwrap(),
+            std::fs::read_to_string(&b).unwrap()
+        );
+        // Twice, or into another kind of document, is refused.
+        let again = append_field(&a, "npar-params", "photo", &photo()).unwrap_err();
+        assert!(again.problem.contains("already has"), "{}", again.problem);
+        let other = append_field(&a, "npar-report", "x", &1).unwrap_err();
+        assert!(
+            other.problem.contains("not a npar-report"),
+            "{}",
+            other.problem
+        );
+    }
 
     #[derive(Debug, PartialEq, Serialize, Deserialize)]
     struct Params {
