@@ -1,0 +1,186 @@
+//! Peak memory of grading against making: for every assignment and a photo of 512² and 2048²
+//! pixels, the peak resident set of `npar-ref <assignment> --input P --out DIR` (the reference
+//! making the canonical files) and of `npar-grade <assignment> DIR --fixtures FIXTURES`
+//! (grading those files), each run as a child process and measured by `wait4`'s `ru_maxrss`.
+//!
+//! `cargo bench -p npar-grade --bench memory [-- 512|2048 ... a1 .. a8 ...]`: without
+//! arguments every assignment at both sizes. The photo is the fixture photo `astronaut`
+//! resized (Catmull-Rom) into a temporary fixtures folder, deleted afterwards. Not a Criterion
+//! benchmark: memory is not timing, and one run of each is exact enough.
+
+use std::path::{Path, PathBuf};
+use std::process::Command;
+use std::time::Instant;
+
+use npar_ref::assignment::{Assignment, ProjectRoot};
+
+/// What one child process used.
+struct Usage {
+    /// Peak resident set, bytes.
+    peak: u64,
+    /// Wall clock, seconds.
+    seconds: f64,
+}
+
+/// Runs `cmd` to completion; its peak resident set from `wait4`. Panics when it fails.
+fn run(cmd: &mut Command) -> Usage {
+    let shown = format!("{cmd:?}");
+    let started = Instant::now();
+    let child = cmd
+        .stdout(std::process::Stdio::null())
+        .stderr(std::process::Stdio::piped())
+        .spawn()
+        .unwrap_or_else(|e| panic!("{shown}: {e}"));
+    let pid = child.id() as libc::pid_t;
+    // stderr is small (a line or two); read it before reaping the child.
+    let mut stderr = String::new();
+    if let Some(mut err) = child.stderr {
+        use std::io::Read;
+        let _ = err.read_to_string(&mut stderr);
+    }
+    let mut status = 0;
+    // SAFETY: an all-zero rusage is a valid value; `wait4` fills it for our own child.
+    let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+    // SAFETY: `pid` is our child, not yet reaped; the pointers are to live locals.
+    let reaped = unsafe { libc::wait4(pid, &mut status, 0, &mut usage) };
+    assert_eq!(reaped, pid, "{shown}: wait4 failed");
+    assert!(
+        libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
+        "{shown} failed (status {status}): {stderr}"
+    );
+    Usage {
+        // Linux reports kilobytes.
+        peak: usage.ru_maxrss as u64 * 1024,
+        seconds: started.elapsed().as_secs_f64(),
+    }
+}
+
+/// The extra options an assignment's reference run needs (A8's sizes and palettes, from its
+/// fixture's params.json).
+fn options(root: &ProjectRoot, a: Assignment) -> Vec<String> {
+    if a != Assignment::Pixelart {
+        return Vec::new();
+    }
+    let dir = root.fixtures_dir().join(a.folder());
+    let stem = std::fs::read_dir(&dir)
+        .expect("A8 fixtures")
+        .filter_map(Result::ok)
+        .find(|e| e.path().is_dir())
+        .expect("an A8 fixture photo")
+        .path();
+    let text = std::fs::read_to_string(stem.join("params.json")).expect("params.json");
+    let json: serde_json::Value = serde_json::from_str(&text).expect("params.json is JSON");
+    let p = &json["parameters"];
+    let mut out = vec![
+        "--width".to_string(),
+        p["width"].to_string(),
+        "--height".into(),
+        p["height"].to_string(),
+        "--colors".into(),
+        p["colors"].to_string(),
+    ];
+    for also in p["also"].as_array().into_iter().flatten() {
+        out.push("--also".into());
+        out.push(format!(
+            "{}x{}:{}",
+            also["width"], also["height"], also["colors"]
+        ));
+    }
+    out
+}
+
+/// The `npar-ref` binary beside `npar-grade`, built first with the README's release build of
+/// both programs (one feature set: a no-op when they are up to date).
+fn reference_binary(grader: &Path) -> PathBuf {
+    let status = Command::new(env!("CARGO"))
+        .args([
+            "build",
+            "--release",
+            "--locked",
+            "-p",
+            "npar-ref",
+            "-p",
+            "npar-grade",
+        ])
+        .status()
+        .expect("cargo build -p npar-ref -p npar-grade");
+    assert!(
+        status.success(),
+        "cargo build -p npar-ref -p npar-grade failed"
+    );
+    let reference = grader.with_file_name("npar-ref");
+    assert!(reference.is_file(), "{} is missing", reference.display());
+    reference
+}
+
+fn mb(bytes: u64) -> f64 {
+    bytes as f64 / (1024.0 * 1024.0)
+}
+
+fn main() {
+    let args: Vec<String> = std::env::args()
+        .skip(1)
+        .filter(|a| !a.starts_with("--"))
+        .collect();
+    let mut sizes: Vec<u32> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    if sizes.is_empty() {
+        sizes = vec![512, 2048];
+    }
+    let mut assignments: Vec<Assignment> = args.iter().filter_map(|a| a.parse().ok()).collect();
+    if assignments.is_empty() {
+        assignments = Assignment::ALL.to_vec();
+    }
+    let root = ProjectRoot::new(concat!(env!("CARGO_MANIFEST_DIR"), "/.."));
+    let grader = PathBuf::from(env!("CARGO_BIN_EXE_npar-grade"));
+    let reference = reference_binary(&grader);
+    let photo = image::open(root.fixtures_dir().join("inputs/astronaut.png"))
+        .expect("the fixture photo astronaut.png")
+        .to_rgb8();
+    let tmp = tempfile::tempdir().expect("a temporary folder");
+    println!("peak resident set (wait4 ru_maxrss), MB; photo = astronaut resized to N × N");
+    println!("| assignment | N | reference | grader | grader / reference | score | grading s |");
+    println!("|---|---|---|---|---|---|---|");
+    for &n in &sizes {
+        let fixtures = tmp.path().join(format!("fixtures-{n}"));
+        let inputs = fixtures.join("inputs");
+        std::fs::create_dir_all(&inputs).expect("inputs folder");
+        let stem = format!("photo{n}");
+        let input = inputs.join(format!("{stem}.png"));
+        image::imageops::resize(&photo, n, n, image::imageops::FilterType::CatmullRom)
+            .save(&input)
+            .expect("the resized photo");
+        for &a in &assignments {
+            let out = fixtures.join(a.folder()).join(&stem);
+            let made = run(Command::new(&reference)
+                .arg(a.name())
+                .arg("--input")
+                .arg(&input)
+                .arg("--out")
+                .arg(&out)
+                .args(options(&root, a))
+                .env("NPAR_HOME", root.path()));
+            let report = tmp.path().join("report.json");
+            let graded = run(Command::new(&grader)
+                .arg(a.id())
+                .arg(fixtures.join(a.folder()))
+                .arg("--fixtures")
+                .arg(&fixtures)
+                .args(["--format", "json", "--out"])
+                .arg(&report)
+                .env("NPAR_HOME", root.path()));
+            let json: serde_json::Value =
+                serde_json::from_str(&std::fs::read_to_string(&report).expect("report"))
+                    .expect("report JSON");
+            println!(
+                "| {} | {n} | {:.0} | {:.0} | {:.2} | {}/{} | {:.1} |",
+                a.id(),
+                mb(made.peak),
+                mb(graded.peak),
+                graded.peak as f64 / made.peak as f64,
+                json["score"],
+                json["max_score"],
+                graded.seconds
+            );
+        }
+    }
+}
