@@ -23,6 +23,8 @@ struct Usage {
 }
 
 /// Runs `cmd` to completion; its peak resident set from `wait4`. Panics when it fails.
+// The child is reaped by `wait4` (which `Child::wait` cannot replace: it returns no rusage).
+#[allow(clippy::zombie_processes)]
 fn run(cmd: &mut Command) -> Usage {
     let shown = format!("{cmd:?}");
     let started = Instant::now();
