@@ -5,9 +5,10 @@
 //! scoring 0 and the others still run. Only problems of the grader's own (a malformed rubric,
 //! missing fixtures) are a [`GradeError`].
 
+use std::any::Any;
 use std::collections::HashMap;
 use std::path::{Path, PathBuf};
-use std::rc::Rc;
+use std::rc::{Rc, Weak};
 
 use npar_ref::assignment::{Assignment, ProjectRoot};
 use npar_ref::formats::{png, FileError};
@@ -92,6 +93,8 @@ pub fn grade_with(
                 submitted: HashMap::new(),
                 expected: HashMap::new(),
                 canonical: HashMap::new(),
+                derived: HashMap::new(),
+                canonical_derived: HashMap::new(),
                 record,
             };
             Ok(rubric.checks.iter().map(|spec| grader.run(spec)).collect())
@@ -138,13 +141,77 @@ struct InputGrader<'a> {
     submission: Option<&'a Folder>,
     submission_error: Option<&'a FileError>,
     expected_dir: Folder,
-    submitted: HashMap<String, Result<Rc<Loaded>, FileError>>,
-    expected: HashMap<String, Result<Rc<Loaded>, FileError>>,
+    submitted: HashMap<String, Kept>,
+    expected: HashMap<String, Kept>,
     /// The fixture's files read as if they were a submission (declared shapes checked), for
     /// the reference's own value of a check whose thresholds depend on it.
-    canonical: HashMap<String, Result<Rc<Loaded>, FileError>>,
+    canonical: HashMap<String, Kept>,
+    /// What checks derived from the submitted files and kept ([`Files::derived`]).
+    derived: HashMap<String, Rc<dyn Any>>,
+    /// The same for the canonical files.
+    canonical_derived: HashMap<String, Rc<dyn Any>>,
     /// What the Python driver recorded for this photo (`npar-grade --python`), if it ran.
     record: Option<Record>,
+}
+
+/// JSON documents above this size on disk (a stroke list: its parsed document takes about 16
+/// times the file's size) are kept only while a check holds them.
+const LARGE_JSON_BYTES: u64 = 1 << 20;
+
+/// A file read for one input. Every file is read once and kept for the input's later checks,
+/// except a large JSON document ([`LARGE_JSON_BYTES`]), which is kept only while a check
+/// holds it and read again when a later one asks: what the checks derive from it (a stroke
+/// list, [`Files::derived`]) is kept instead, and the documents of the submission and of the
+/// canonical files are never held at once.
+enum Kept {
+    Held(Result<Rc<Loaded>, FileError>),
+    WhileUsed(Weak<Loaded>),
+}
+
+/// The file `name` of `cache`, read by `load` (the loaded file and its size on disk) unless
+/// it is kept.
+fn cached(
+    cache: &mut HashMap<String, Kept>,
+    name: &str,
+    load: impl FnOnce() -> Result<(Loaded, u64), FileError>,
+) -> Result<Rc<Loaded>, FileError> {
+    match cache.get(name) {
+        Some(Kept::Held(kept)) => return kept.clone(),
+        Some(Kept::WhileUsed(weak)) => {
+            if let Some(kept) = weak.upgrade() {
+                return Ok(kept);
+            }
+        }
+        None => {}
+    }
+    let loaded = load().map(|(l, bytes)| (Rc::new(l), bytes));
+    let kept = match &loaded {
+        Ok((l, bytes)) if matches!(**l, Loaded::Json(_)) && *bytes > LARGE_JSON_BYTES => {
+            Kept::WhileUsed(Rc::downgrade(l))
+        }
+        _ => Kept::Held(
+            loaded
+                .as_ref()
+                .map(|(l, _)| l.clone())
+                .map_err(Clone::clone),
+        ),
+    };
+    cache.insert(name.to_string(), kept);
+    loaded.map(|(l, _)| l)
+}
+
+/// A loaded file with its size on disk, for [`cached`].
+fn sized(path: &Path, loaded: Result<Loaded, FileError>) -> Result<(Loaded, u64), FileError> {
+    let bytes = std::fs::metadata(path).map_or(0, |m| m.len());
+    loaded.map(|l| (l, bytes))
+}
+
+/// The file of `cache` that was read without error, if it is still kept.
+fn kept(cache: &HashMap<String, Kept>, name: &str) -> Option<Rc<Loaded>> {
+    match cache.get(name)? {
+        Kept::Held(kept) => kept.as_ref().ok().cloned(),
+        Kept::WhileUsed(weak) => weak.upgrade(),
+    }
 }
 
 impl InputGrader<'_> {
@@ -289,15 +356,20 @@ impl Files for Canonical<'_, '_> {
             .cloned()
             .unwrap_or_else(|| spec_for(name));
         let (dir, height, width) = (&g.expected_dir, g.height, g.width);
-        g.canonical
-            .entry(name.to_string())
-            .or_insert_with(|| {
-                let shown = dir.path().join(name);
-                let path = dir.open_file(Path::new(name), &shown)?;
-                submission::load(&path, &shown, &spec, height, width).map(Rc::new)
-            })
-            .clone()
-            .map_err(|e| e.to_string())
+        cached(&mut g.canonical, name, || {
+            let shown = dir.path().join(name);
+            let path = dir.open_file(Path::new(name), &shown)?;
+            sized(&path, submission::load(&path, &shown, &spec, height, width))
+        })
+        .map_err(|e| e.to_string())
+    }
+
+    fn derived(&mut self, key: &str) -> Option<Rc<dyn Any>> {
+        self.0.canonical_derived.get(key).cloned()
+    }
+
+    fn keep_derived(&mut self, key: &str, value: Rc<dyn Any>) {
+        self.0.canonical_derived.insert(key.to_string(), value);
     }
 
     fn expected(&mut self, name: &str) -> Result<Rc<Loaded>, String> {
@@ -324,9 +396,7 @@ impl Files for InputGrader<'_> {
         let (folder, stem, height, width) = (self.submission, self.stem, self.height, self.width);
         let error = self.submission_error.cloned();
         let (record, assignment) = (self.record.as_ref(), self.rubric.id.as_str());
-        self.submitted
-            .entry(name.to_string())
-            .or_insert_with(|| {
+        cached(&mut self.submitted, name, || {
                 let folder = folder.ok_or_else(|| {
                     error.unwrap_or_else(|| FileError::new(&shown, "no submission folder"))
                 })?;
@@ -342,9 +412,8 @@ impl Files for InputGrader<'_> {
                         Some(why) if e.problem.starts_with(MISSING) => FileError::new(&shown, why),
                         _ => e,
                     })?;
-                submission::load(&path, &shown, &spec, height, width).map(Rc::new)
+                sized(&path, submission::load(&path, &shown, &spec, height, width))
             })
-            .clone()
             .map_err(|e| e.to_string())
     }
 
@@ -356,25 +425,30 @@ impl Files for InputGrader<'_> {
             .unwrap_or_else(|| spec_for(name));
         let (dir, height, width) = (&self.expected_dir, self.height, self.width);
         let shown = dir.path().join(name);
-        self.expected
-            .entry(name.to_string())
-            .or_insert_with(|| {
-                let path = dir.open_file(Path::new(name), &shown)?;
-                submission::load(
-                    &path,
-                    &shown,
-                    &FileSpec {
-                        shape: None,
-                        dtypes: Vec::new(),
-                        ..spec
-                    },
-                    height,
-                    width,
-                )
-                .map(Rc::new)
-            })
-            .clone()
-            .map_err(|e| format!("fixture problem, tell your instructor: {e}"))
+        cached(&mut self.expected, name, || {
+            let path = dir.open_file(Path::new(name), &shown)?;
+            let loaded = submission::load(
+                &path,
+                &shown,
+                &FileSpec {
+                    shape: None,
+                    dtypes: Vec::new(),
+                    ..spec
+                },
+                height,
+                width,
+            );
+            sized(&path, loaded)
+        })
+        .map_err(|e| format!("fixture problem, tell your instructor: {e}"))
+    }
+
+    fn derived(&mut self, key: &str) -> Option<Rc<dyn Any>> {
+        self.derived.get(key).cloned()
+    }
+
+    fn keep_derived(&mut self, key: &str, value: Rc<dyn Any>) {
+        self.derived.insert(key.to_string(), value);
     }
 
     fn input(&mut self) -> Result<Rc<Loaded>, String> {
@@ -383,8 +457,8 @@ impl Files for InputGrader<'_> {
 
     fn submitted_colour(&mut self, name: &str) -> Option<ndarray::Array3<f64>> {
         // Only a file that passed the gray read, and so its size limits.
-        let loaded = self.submitted.get(name)?.as_ref().ok()?;
-        let Loaded::Image(_) = &**loaded else {
+        let loaded = kept(&self.submitted, name)?;
+        let Loaded::Image(_) = &*loaded else {
             return None;
         };
         let shown = PathBuf::from(format!("{}{}/{name}", self.prefix, self.stem));
@@ -396,8 +470,8 @@ impl Files for InputGrader<'_> {
     }
 
     fn expected_colour(&mut self, name: &str) -> Option<ndarray::Array3<f64>> {
-        let loaded = self.expected.get(name)?.as_ref().ok()?;
-        let Loaded::Image(_) = &**loaded else {
+        let loaded = kept(&self.expected, name)?;
+        let Loaded::Image(_) = &*loaded else {
             return None;
         };
         let shown = self.expected_dir.path().join(name);

@@ -245,7 +245,6 @@ fn rgb_ssim(
         })
         .collect::<Result<Vec<_>, _>>()?;
     let value = maps.iter().map(|m| m.mean).sum::<f64>() / 3.0;
-    let map = (&maps[0].map + &maps[1].map + &maps[2].map) / 3.0;
     let per: Vec<String> = maps.iter().map(|m| format!("{:.4}", m.mean)).collect();
     Ok(Measurement {
         value,
@@ -254,10 +253,13 @@ fn rgb_ssim(
             ssim_what(metric, spec),
             per.join(", ")
         ),
-        images: Some(CheckImages {
+        images: super::loses_points(spec, value).then(|| CheckImages {
             expected: picture3(e, Look::Rgb),
             submitted: picture3(s, Look::Rgb),
-            difference: Some(picture(map.view(), Look::Similarity)),
+            difference: Some(picture(
+                ((&maps[0].map + &maps[1].map + &maps[2].map) / 3.0).view(),
+                Look::Similarity,
+            )),
         }),
     })
 }

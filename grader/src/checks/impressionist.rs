@@ -6,8 +6,7 @@
 //! References: Peter Litwinowicz, "Processing Images and Video for an Impressionist Effect",
 //! SIGGRAPH 97, Sec. 3.1–3.5; JSON Schema 2020-12 (`strokes.schema.json` beside this file).
 
-use std::cell::RefCell;
-use std::rc::{Rc, Weak};
+use std::rc::Rc;
 use std::sync::OnceLock;
 
 use ndarray::{Array3, ArrayView2};
@@ -251,39 +250,33 @@ struct StrokesFile {
     strokes: Vec<Stroke>,
 }
 
-/// The stroke lists parsed on this thread, by the loaded file they came from: each file is
-/// parsed once however many checks read it. A `Weak` keeps the file's allocation from being
-/// reused while its entry exists, so a pointer match is the same file.
-type Parsed = (Weak<Loaded>, Result<Rc<StrokeList>, String>);
-
-thread_local! {
-    static PARSED: RefCell<Vec<Parsed>> = const { RefCell::new(Vec::new()) };
-}
-
 /// The submitted strokes, validated against the photo and the grader's limits, parsed once per
-/// file.
+/// file and kept for the input's later checks ([`Files::derived`]), so that the file's JSON
+/// document (ten times the list's size) need not be.
 fn stroke_list(files: &mut dyn Files, name: &str) -> Result<Rc<StrokeList>, String> {
+    let key = format!("stroke list of {name}");
+    if let Some(kept) = files.derived(&key) {
+        if let Some(parsed) = kept.downcast_ref::<Result<Rc<StrokeList>, String>>() {
+            return parsed.clone();
+        }
+    }
     let loaded = files.submitted(name)?;
     let (h, w) = input_size(files)?;
-    let cached = PARSED.with(|p| {
-        let mut p = p.borrow_mut();
-        p.retain(|(weak, _)| weak.strong_count() > 0);
-        p.iter()
-            .find(|(weak, _)| std::ptr::eq(weak.as_ptr(), Rc::as_ptr(&loaded)))
-            .map(|(_, list)| list.clone())
-    });
-    let parsed = match cached {
-        Some(parsed) => parsed,
-        None => {
-            let parsed = parse(&loaded, name, h, w).map(Rc::new);
-            PARSED.with(|p| {
-                p.borrow_mut()
-                    .push((Rc::downgrade(&loaded), parsed.clone()))
-            });
-            parsed
-        }
-    };
+    let parsed = parse(&loaded, name, h, w).map(Rc::new);
+    drop(loaded);
+    files.keep_derived(&key, Rc::new(parsed.clone()));
     parsed
+}
+
+/// A stroke list from a `strokes.json` document (its `format` and `version` ignored), without
+/// copying the document.
+pub(crate) fn strokes_of(value: &serde_json::Value) -> Result<StrokeList, serde_json::Error> {
+    let file = StrokesFile::deserialize(value)?;
+    Ok(StrokeList {
+        width: file.width,
+        height: file.height,
+        strokes: file.strokes,
+    })
 }
 
 fn parse(loaded: &Loaded, name: &str, h: usize, w: usize) -> Result<StrokeList, String> {

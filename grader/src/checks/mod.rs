@@ -18,6 +18,7 @@ pub mod pixelart;
 pub mod stipple;
 pub mod tessellation;
 
+use std::any::Any;
 use std::fmt;
 use std::ops::RangeInclusive;
 use std::rc::Rc;
@@ -216,6 +217,14 @@ pub trait Files {
     fn expected_colour(&mut self, _name: &str) -> Option<ndarray::Array3<f64>> {
         None
     }
+    /// A value a check derived from this input's files under `key` (a parsed stroke list), if
+    /// a check kept one with [`Files::keep_derived`]: it is kept for the input's later checks
+    /// while the file it came from need not be (see [`crate::grade`]).
+    fn derived(&mut self, _key: &str) -> Option<Rc<dyn Any>> {
+        None
+    }
+    /// Keeps `value` under `key` for this input's later checks ([`Files::derived`]).
+    fn keep_derived(&mut self, _key: &str, _value: Rc<dyn Any>) {}
     /// What `spec`'s file is compared with: the gray input photo or a fixture file.
     fn against(&mut self, spec: &CheckSpec) -> Result<Rc<Loaded>, String> {
         match &spec.against {
@@ -408,6 +417,17 @@ pub fn colour_picture(a: ArrayView3<'_, f64>) -> Option<Picture> {
     }
 }
 
+/// Whether `value` falls short of `spec`'s full marks, so that the report shows the check's
+/// pictures: a check whose pictures are photo-sized draws them only then.
+pub fn loses_points(spec: &CheckSpec, value: f64) -> bool {
+    let t = spec.threshold;
+    if spec.metric.higher_is_better() {
+        value < t.full_at
+    } else {
+        value > t.full_at
+    }
+}
+
 /// Replaces the expected and submitted pictures of a measurement that loses points
 /// (`value` short of `spec`'s full marks) by the colour versions of the files they show,
 /// `expected` a fixture file (`None`: keep its picture), when those have colour: colour
@@ -418,13 +438,7 @@ pub fn in_colour(
     files: &mut dyn Files,
     expected: Option<&str>,
 ) -> Measurement {
-    let t = spec.threshold;
-    let full = if spec.metric.higher_is_better() {
-        measured.value >= t.full_at
-    } else {
-        measured.value <= t.full_at
-    };
-    if full {
+    if !loses_points(spec, measured.value) {
         return measured;
     }
     if let Some(images) = &mut measured.images {

@@ -11,11 +11,14 @@
 //! assessment: from error visibility to structural similarity", IEEE TIP 2004.
 
 use ndarray::{Array2, Array3, ArrayView3, Axis};
-use npar_ref::impressionist::{render, StrokeList};
+use npar_ref::impressionist::render;
 use npar_ref::oil::{normals, shade, OilParams};
+use serde::Deserialize;
 
+use super::impressionist::strokes_of;
 use super::{
-    array_images, describe_range, error_picture, fmt_num, image, picture3, Files, Measurement,
+    array_images, describe_range, error_picture, fmt_num, image, loses_points, picture3, Files,
+    Measurement,
 };
 use crate::metrics;
 use crate::report::{CheckImages, Look};
@@ -106,7 +109,7 @@ fn normals_unit(
             fmt_num(mean),
             fmt_num(len[(r, c)])
         ),
-        images: Some(CheckImages {
+        images: loses_points(spec, fraction).then(|| CheckImages {
             expected: None,
             submitted: normal_map(n),
             difference: Some(error_picture(deviation.view())),
@@ -183,7 +186,7 @@ fn normals_from_height(
             fmt_num(angle[(r, c)]),
             flipped.unwrap_or_default()
         ),
-        images: Some(CheckImages {
+        images: loses_points(spec, mean).then(|| CheckImages {
             expected: normal_map(expected.view()),
             submitted: normal_map(unit.view()),
             difference: Some(error_picture(angle.view())),
@@ -216,27 +219,29 @@ fn height_error(
             fmt_num(value),
             fmt_num(diff.max_abs)
         ),
-        images: Some(array_images(e, s)),
+        images: loses_points(spec, value).then(|| array_images(e, s)),
     })
 }
 
 /// The canonical painting (re-rendered from the fixture's strokes, exactly its painting.png)
 /// and the canonical parameters.
 fn canonical(files: &mut dyn Files) -> Result<(Array3<f64>, OilParams), String> {
-    let json = |l: &Loaded, name: &str| match l {
-        Loaded::Json(v) => Ok(v.clone()),
-        _ => Err(format!(
-            "fixture problem, tell your instructor: {name} is not JSON"
-        )),
+    let not_json =
+        |name: &str| format!("fixture problem, tell your instructor: {name} is not JSON");
+    // The document is dropped as soon as it is parsed: it is ten times the list's size.
+    let list = {
+        let strokes = files.expected("strokes.json")?;
+        let Loaded::Json(strokes) = &*strokes else {
+            return Err(not_json("strokes.json"));
+        };
+        strokes_of(strokes)
+            .map_err(|e| format!("fixture problem, tell your instructor: strokes.json: {e}"))?
     };
-    let strokes = json(&*files.expected("strokes.json")?, "strokes.json")?;
-    let params = json(&*files.expected("params.json")?, "params.json")?;
-    let mut fields = strokes.as_object().cloned().unwrap_or_default();
-    fields.remove("format");
-    fields.remove("version");
-    let list: StrokeList = serde_json::from_value(serde_json::Value::Object(fields))
-        .map_err(|e| format!("fixture problem, tell your instructor: strokes.json: {e}"))?;
-    let params: OilParams = serde_json::from_value(params["parameters"].clone())
+    let params = files.expected("params.json")?;
+    let Loaded::Json(params) = &*params else {
+        return Err(not_json("params.json"));
+    };
+    let params = OilParams::deserialize(&params["parameters"])
         .map_err(|e| format!("fixture problem, tell your instructor: params.json: {e}"))?;
     let painting = render(&list).map_err(|e| format!("fixture problem: {e}"))?;
     Ok((painting, params))
@@ -285,7 +290,7 @@ fn relief_shading(
             fmt_num(params.specular),
             fmt_num(params.shininess)
         ),
-        images: Some(CheckImages {
+        images: loses_points(spec, mean).then(|| CheckImages {
             expected: picture3(shaded.view(), Look::Rgb),
             submitted: picture3(relief, Look::Rgb),
             difference: Some(error_picture(diff.view())),
