@@ -74,7 +74,8 @@ enum Command {
     /// made); OUT/inputs/<stem>.png holds the photo the fixtures were made from (what students,
     /// --run and --python are handed), and each params.json of that photo records it:
     /// "photo": {"original_size": [W, H], "working_size": [w, h], "resized": true}. Photos of
-    /// at most 256 px are copied unchanged and their fixtures have no "photo" key.
+    /// at most 256 px are copied unchanged and their fixtures have no "photo" key. A photo is
+    /// never resized onto itself (--inputs must not be OUT/inputs).
     #[command(verbatim_doc_comment)]
     Fixtures {
         /// Folder of input photos (default: fixtures/inputs with the photos each manifest lists;
@@ -91,8 +92,9 @@ enum Command {
         #[arg(long)]
         check: bool,
         /// Resize photos whose longer side exceeds PX to PX (keeping the aspect ratio) before
-        /// anything else; 0 or "full" keeps every photo at full size (the rubrics' thresholds
-        /// were not calibrated there: A2's dots and A5's Lloyd iterations need it).
+        /// anything else; 0 or "full" keeps every photo at full size, where the rubrics were
+        /// not calibrated (at 1-2 Mpx A5's Lloyd iterations stop unconverged and A2's dots carry
+        /// too little ink, and the grader turns those checks neutral).
         #[arg(long, value_name = "PX", default_value_t = WorkingSizeArg(Some(fixtures::WORKING_SIZE)))]
         working_size: WorkingSizeArg,
     },

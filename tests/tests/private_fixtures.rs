@@ -7,7 +7,7 @@
 
 use npar_ref::calibration::photos::SYNTHETIC;
 use npar_ref::formats::png;
-use npar_tests::{run, stdout};
+use npar_tests::{project_root, run, snapshot_tree, stdout};
 use serde_json::Value;
 
 #[test]
@@ -143,5 +143,82 @@ fn resizing_refuses_to_overwrite_the_photo() {
     assert_eq!(
         png::read_dimensions(&inputs.join("large-wide.png")).unwrap(),
         (1200, 900)
+    );
+}
+
+#[test]
+fn photos_at_the_working_size_keep_their_fixtures_and_full_size_is_recorded() {
+    // A private copy of a committed photo (256 × 170): copied unchanged, fixtures byte for byte
+    // the committed ones, no "photo" key.
+    let inputs = tempfile::tempdir().unwrap();
+    let committed = project_root().join("fixtures/inputs/chelsea.png");
+    std::fs::copy(&committed, inputs.path().join("chelsea.png")).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let (i, o) = (
+        inputs.path().to_str().unwrap(),
+        out.path().to_str().unwrap(),
+    );
+    let made = run(
+        "npar-ref",
+        &["fixtures", "--inputs", i, "--out", o, "--assignment", "a7"],
+    );
+    assert_eq!(
+        made.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    assert!(!stdout(&made).contains("resized"), "{}", stdout(&made));
+    assert_eq!(
+        std::fs::read(out.path().join("inputs/chelsea.png")).unwrap(),
+        std::fs::read(&committed).unwrap()
+    );
+    assert_eq!(
+        snapshot_tree(&out.path().join("a7-oil/chelsea")),
+        snapshot_tree(&project_root().join("fixtures/a7-oil/chelsea"))
+    );
+
+    // A 300 × 200 photo kept at full size with --working-size 0: recorded, not resized.
+    let rgb = png::read_rgb(&committed).unwrap();
+    let wider =
+        ndarray::Array3::from_shape_fn((200, 300, 3), |(r, c, k)| rgb[[r.min(169), c.min(255), k]]);
+    let inputs = tempfile::tempdir().unwrap();
+    png::write_rgb(&inputs.path().join("wider.png"), &wider).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let made = run(
+        "npar-ref",
+        &[
+            "fixtures",
+            "--inputs",
+            inputs.path().to_str().unwrap(),
+            "--out",
+            out.path().to_str().unwrap(),
+            "--assignment",
+            "a7",
+            "--working-size",
+            "0",
+        ],
+    );
+    assert_eq!(
+        made.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&made.stderr)
+    );
+    assert_eq!(
+        png::read_dimensions(&out.path().join("inputs/wider.png")).unwrap(),
+        (300, 200)
+    );
+    let params: Value = serde_json::from_slice(
+        &std::fs::read(out.path().join("a7-oil/wider/params.json")).unwrap(),
+    )
+    .unwrap();
+    assert_eq!(
+        params["photo"],
+        serde_json::json!({
+            "original_size": [300, 200],
+            "working_size": [300, 200],
+            "resized": false
+        })
     );
 }
