@@ -8,7 +8,6 @@
 //! re-running a batch on the same roster writes the same bytes, whatever `--jobs` is.
 
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use npar_ref::assignment::Assignment;
 use rayon::prelude::*;
@@ -17,7 +16,7 @@ use crate::driver::PythonModule;
 use crate::grade::{assignment_folders, grade_all, GradeContext, GradeError};
 use crate::report::{format_score, write_report, Format, Report, WriteOptions};
 use crate::rubric::Rubric;
-use crate::run::{grade_program, CommandTemplate, Limits};
+use crate::run::{grade_program, time_limit, CommandTemplate, Limits};
 
 /// The name of the gradebook written beside the reports.
 pub const GRADEBOOK: &str = "gradebook.csv";
@@ -144,9 +143,8 @@ fn grade_modules(
             continue;
         };
         let rubric = Rubric::load(&ctx.root.manifest_path(assignment))?;
-        let seconds = rubric.time_limit.unwrap_or(60.0);
         let limits = Limits {
-            time: Duration::from_secs_f64(seconds),
+            time: time_limit(None, &rubric).map_err(GradeError)?,
             output_bytes: *output_bytes,
             log_bytes: *log_bytes,
         };

@@ -97,30 +97,15 @@ struct RunArgs {
     log_limit: usize,
 }
 
-/// The seconds a run may take: `given`, else the rubric's `[run] time_limit`, else 60.
-fn time_limit(
+/// The time a run of `assignment` may take ([`npar_grade::run::time_limit`]).
+fn run_time(
     given: Option<f64>,
     ctx: &GradeContext,
     assignment: Assignment,
-) -> Result<f64, String> {
-    let seconds = match given {
-        Some(t) => t,
-        None => Rubric::load(&ctx.root.manifest_path(assignment))
-            .map_err(|e| e.to_string())?
-            .time_limit
-            .unwrap_or(DEFAULT_TIME_LIMIT),
-    };
-    if seconds.is_finite() && seconds > 0.0 {
-        Ok(seconds)
-    } else {
-        Err(format!(
-            "--time-limit {seconds}: expected a positive number of seconds"
-        ))
-    }
+) -> Result<Duration, String> {
+    let rubric = Rubric::load(&ctx.root.manifest_path(assignment)).map_err(|e| e.to_string())?;
+    npar_grade::run::time_limit(given, &rubric)
 }
-
-/// Seconds a run may take when neither the command line nor the rubric says.
-const DEFAULT_TIME_LIMIT: f64 = 60.0;
 
 /// `npar-grade batch`.
 #[derive(Args, Debug)]
@@ -466,7 +451,7 @@ fn bundle(sub: &ArgMatches) -> Result<ExitCode, String> {
         }
         None => BundleMode::Files,
         Some(program) => {
-            let time_limit = time_limit(args.time_limit, &ctx, assignment)?;
+            let time_limit = run_time(args.time_limit, &ctx, assignment)?.as_secs_f64();
             let hidden = if private {
                 Some(match args.private_visibility.as_str() {
                     "rubric" => None,
@@ -643,11 +628,7 @@ fn run_and_grade(
         ),
         (None, None) => return Err("give a SUBMISSION_DIR, --run CMD or --python MODULE.py".into()),
     };
-    let seconds = time_limit(args.time_limit, ctx, assignment)?;
-    let time = Duration::try_from_secs_f64(seconds)
-        .ok()
-        .filter(|t| !t.is_zero())
-        .ok_or_else(|| format!("--time-limit {seconds}: expected a positive number of seconds"))?;
+    let time = run_time(args.time_limit, ctx, assignment)?;
     let limits = Limits {
         time,
         output_bytes: args.output_limit,

@@ -175,10 +175,25 @@ pub struct Limits {
     pub log_bytes: usize,
 }
 
+/// Seconds a run may take when neither the command line nor the rubric says.
+pub const DEFAULT_TIME_LIMIT: f64 = 60.0;
+
+/// The time a run may take: `given` (`--time-limit`), else the rubric's `[run] time_limit`,
+/// else [`DEFAULT_TIME_LIMIT`].
+///
+/// Errors: not a positive number of seconds a [`Duration`] can hold.
+pub fn time_limit(given: Option<f64>, rubric: &Rubric) -> Result<Duration, String> {
+    let seconds = given.or(rubric.time_limit).unwrap_or(DEFAULT_TIME_LIMIT);
+    Duration::try_from_secs_f64(seconds)
+        .ok()
+        .filter(|t| !t.is_zero())
+        .ok_or_else(|| format!("--time-limit {seconds}: expected a positive number of seconds"))
+}
+
 impl Default for Limits {
     fn default() -> Self {
         Self {
-            time: Duration::from_secs(60),
+            time: Duration::from_secs_f64(DEFAULT_TIME_LIMIT),
             output_bytes: 256 << 20,
             log_bytes: 4096,
         }

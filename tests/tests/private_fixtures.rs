@@ -5,6 +5,7 @@
 //! (at full size A5's Lloyd iterations stop unconverged and A2's dots carry too little ink:
 //! 97.6 %).
 
+use npar_ref::assignment::Assignment;
 use npar_ref::calibration::photos::SYNTHETIC;
 use npar_ref::formats::png;
 use npar_tests::{project_root, run, snapshot_tree, stdout};
@@ -45,19 +46,9 @@ fn a_large_photo_is_graded_at_the_working_size() {
     let working = out.path().join("inputs/large-wide.png");
     assert_eq!(png::read_dimensions(&working).unwrap(), (256, 192));
 
-    let folders = [
-        ("a1", "a1-filters"),
-        ("a2", "a2-halftone"),
-        ("a3", "a3-lines"),
-        ("a4", "a4-tessellation"),
-        ("a5", "a5-mosaic"),
-        ("a6", "a6-impressionist"),
-        ("a7", "a7-oil"),
-        ("a8", "a8-pixelart"),
-    ];
     let mut short = Vec::new();
-    for (id, folder) in folders {
-        let params_path = out.path().join(folder).join("large-wide/params.json");
+    for (id, folder) in Assignment::ALL.map(|a| (a.id(), a.folder())) {
+        let params_path = out.path().join(&folder).join("large-wide/params.json");
         let params: Value = serde_json::from_slice(&std::fs::read(&params_path).unwrap()).unwrap();
         assert_eq!(
             params["photo"],
@@ -70,7 +61,7 @@ fn a_large_photo_is_graded_at_the_working_size() {
         );
         assert!(params["parameters"].is_object(), "{id}");
         // The canonical files graded against their own fixtures: full marks.
-        let dir = out.path().join(folder);
+        let dir = out.path().join(&folder);
         let graded = run(
             "npar-grade",
             &[

@@ -21,19 +21,14 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 use std::process::Command;
 
+use npar_ref::assignment::Assignment;
 use npar_tests::{bin, grading, project_root};
 use serde_json::Value;
 
-const ASSIGNMENTS: [(&str, &str); 8] = [
-    ("a1", "a1-filters"),
-    ("a2", "a2-halftone"),
-    ("a3", "a3-lines"),
-    ("a4", "a4-tessellation"),
-    ("a5", "a5-mosaic"),
-    ("a6", "a6-impressionist"),
-    ("a7", "a7-oil"),
-    ("a8", "a8-pixelart"),
-];
+/// Every assignment's id and folder (`a1`, `a1-filters`).
+fn assignments() -> impl Iterator<Item = (&'static str, String)> {
+    Assignment::ALL.into_iter().map(|a| (a.id(), a.folder()))
+}
 
 /// `npar-grade ARGS... --format json` from the project root; the report and stderr.
 fn grade(args: &[&str]) -> (Value, String) {
@@ -83,10 +78,10 @@ fn every_starter_grades_to_not_implemented_without_crashing() {
     if !python_ready() {
         return;
     }
-    for (id, folder) in ASSIGNMENTS {
+    for (id, folder) in assignments() {
         let starter = project_root()
             .join("assignments")
-            .join(folder)
+            .join(&folder)
             .join("starter.py");
         let (report, _) = grade(&[id, "--python", starter.to_str().unwrap()]);
         assert_eq!(report["score"], 0.0, "{id}");
@@ -112,7 +107,7 @@ fn test_modules_score_their_functions_and_name_the_failing_ones() {
     if !python_ready() {
         return;
     }
-    for (id, folder) in ASSIGNMENTS {
+    for (id, folder) in assignments() {
         let dir = project_root().join("tests/programs/drive");
         let expect: Value =
             serde_json::from_slice(&std::fs::read(dir.join(format!("{id}.expect.json"))).unwrap())
@@ -129,7 +124,7 @@ fn test_modules_score_their_functions_and_name_the_failing_ones() {
             .collect();
         assert!(!passed.is_empty(), "{id}: the module earns something");
         let mut full = 0;
-        for stem in stems(folder) {
+        for stem in stems(&folder) {
             for check in passed.iter().map(|c| format!("{stem}/{c}")) {
                 assert_eq!(
                     grading::check(&report, &check)["status"],
@@ -264,8 +259,8 @@ fn batch_grades_a_roster_of_modules_into_the_gradebook() {
 /// The modules this test reads exist where the handouts say.
 #[test]
 fn every_assignment_has_a_driver_a_starter_and_a_what_you_write_section() {
-    for (id, folder) in ASSIGNMENTS {
-        let dir: PathBuf = project_root().join("assignments").join(folder);
+    for (id, folder) in assignments() {
+        let dir: PathBuf = project_root().join("assignments").join(&folder);
         for name in ["driver.py", "starter.py"] {
             assert!(dir.join(name).is_file(), "{id}: {name}");
         }
