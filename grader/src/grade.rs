@@ -154,18 +154,37 @@ struct InputGrader<'a> {
     record: Option<Record>,
 }
 
-/// JSON documents above this size on disk (a stroke list: its parsed document takes about 16
-/// times the file's size) are kept only while a check holds them.
-const LARGE_JSON_BYTES: u64 = 1 << 20;
+/// Files whose contents take more memory than this (a photo-sized array or image, a stroke
+/// list's JSON document) are kept only while a check holds them.
+const LARGE_FILE_BYTES: u64 = 1 << 20;
 
-/// A file read for one input. Every file is read once and kept for the input's later checks,
-/// except a large JSON document ([`LARGE_JSON_BYTES`]), which is kept only while a check
-/// holds it and read again when a later one asks: what the checks derive from it (a stroke
-/// list, [`Files::derived`]) is kept instead, and the documents of the submission and of the
-/// canonical files are never held at once.
+/// A file read for one input. A small file (at most [`LARGE_FILE_BYTES`] in memory) and every
+/// file that could not be read are kept for the input's later checks; a large one is kept only
+/// while a check holds it and read again when a later check asks, so that grading holds the
+/// files of one check at a time, not every file of the input: its memory is bounded by the
+/// photo, not by the number of files the rubric names. What checks derive from a file and
+/// keep ([`Files::derived`], e.g. a parsed stroke list) is kept instead.
 enum Kept {
     Held(Result<Rc<Loaded>, FileError>),
-    WhileUsed(Weak<Loaded>),
+    WhileUsed {
+        file: Weak<Loaded>,
+        /// Whether the file was read as a gray PNG ([`Loaded::Image`]), for
+        /// [`Files::submitted_colour`] once the file itself is gone.
+        gray_png: bool,
+    },
+}
+
+/// Roughly what `loaded` takes in memory; a JSON document about 16 times its size on disk
+/// (`bytes`).
+fn memory(loaded: &Loaded, bytes: u64) -> u64 {
+    let values = match loaded {
+        Loaded::Array { data, .. } => data.len(),
+        Loaded::Image(img) => img.len(),
+        Loaded::Rgb(img) => img.len(),
+        Loaded::Json(_) => return bytes.saturating_mul(16),
+        Loaded::Strokes(strokes) => return strokes.memory(),
+    };
+    (values as u64).saturating_mul(8)
 }
 
 /// The file `name` of `cache`, read by `load` (the loaded file and its size on disk) unless
@@ -177,8 +196,8 @@ fn cached(
 ) -> Result<Rc<Loaded>, FileError> {
     match cache.get(name) {
         Some(Kept::Held(kept)) => return kept.clone(),
-        Some(Kept::WhileUsed(weak)) => {
-            if let Some(kept) = weak.upgrade() {
+        Some(Kept::WhileUsed { file, .. }) => {
+            if let Some(kept) = file.upgrade() {
                 return Ok(kept);
             }
         }
@@ -186,9 +205,10 @@ fn cached(
     }
     let loaded = load().map(|(l, bytes)| (Rc::new(l), bytes));
     let kept = match &loaded {
-        Ok((l, bytes)) if matches!(**l, Loaded::Json(_)) && *bytes > LARGE_JSON_BYTES => {
-            Kept::WhileUsed(Rc::downgrade(l))
-        }
+        Ok((l, bytes)) if memory(l, *bytes) > LARGE_FILE_BYTES => Kept::WhileUsed {
+            file: Rc::downgrade(l),
+            gray_png: matches!(**l, Loaded::Image(_)),
+        },
         _ => Kept::Held(
             loaded
                 .as_ref()
@@ -206,11 +226,20 @@ fn sized(path: &Path, loaded: Result<Loaded, FileError>) -> Result<(Loaded, u64)
     loaded.map(|l| (l, bytes))
 }
 
-/// The file of `cache` that was read without error, if it is still kept.
-fn kept(cache: &HashMap<String, Kept>, name: &str) -> Option<Rc<Loaded>> {
+/// The file of `cache` that was read without error, if it is still in memory.
+fn live(cache: &HashMap<String, Kept>, name: &str) -> Option<Rc<Loaded>> {
     match cache.get(name)? {
         Kept::Held(kept) => kept.as_ref().ok().cloned(),
-        Kept::WhileUsed(weak) => weak.upgrade(),
+        Kept::WhileUsed { file, .. } => file.upgrade(),
+    }
+}
+
+/// Whether the file of `cache` was read without error as a gray PNG, kept or not.
+fn read_as_gray_png(cache: &HashMap<String, Kept>, name: &str) -> bool {
+    match cache.get(name) {
+        Some(Kept::Held(Ok(l))) => matches!(**l, Loaded::Image(_)),
+        Some(Kept::WhileUsed { gray_png, .. }) => *gray_png,
+        _ => false,
     }
 }
 
@@ -356,6 +385,13 @@ impl Files for Canonical<'_, '_> {
             .cloned()
             .unwrap_or_else(|| spec_for(name));
         let (dir, height, width) = (&g.expected_dir, g.height, g.width);
+        // The same file read as the fixture: one decoded copy when it is what the
+        // submission's declaration asks for.
+        if let Some(file) = live(&g.expected, name) {
+            if submission::conforms(&file, &spec, height, width) {
+                return Ok(file);
+            }
+        }
         cached(&mut g.canonical, name, || {
             let shown = dir.path().join(name);
             let path = dir.open_file(Path::new(name), &shown)?;
@@ -423,6 +459,10 @@ impl Files for InputGrader<'_> {
             .file(name)
             .cloned()
             .unwrap_or_else(|| spec_for(name));
+        // Read as the canonical submission, it passed the stricter declaration.
+        if let Some(file) = live(&self.canonical, name) {
+            return Ok(file);
+        }
         let (dir, height, width) = (&self.expected_dir, self.height, self.width);
         let shown = dir.path().join(name);
         cached(&mut self.expected, name, || {
@@ -457,10 +497,9 @@ impl Files for InputGrader<'_> {
 
     fn submitted_colour(&mut self, name: &str) -> Option<ndarray::Array3<f64>> {
         // Only a file that passed the gray read, and so its size limits.
-        let loaded = kept(&self.submitted, name)?;
-        let Loaded::Image(_) = &*loaded else {
+        if !read_as_gray_png(&self.submitted, name) {
             return None;
-        };
+        }
         let shown = PathBuf::from(format!("{}{}/{name}", self.prefix, self.stem));
         let path = self
             .submission?
@@ -470,10 +509,9 @@ impl Files for InputGrader<'_> {
     }
 
     fn expected_colour(&mut self, name: &str) -> Option<ndarray::Array3<f64>> {
-        let loaded = kept(&self.expected, name)?;
-        let Loaded::Image(_) = &*loaded else {
+        if !read_as_gray_png(&self.expected, name) {
             return None;
-        };
+        }
         let shown = self.expected_dir.path().join(name);
         let path = self.expected_dir.open_file(Path::new(name), &shown).ok()?;
         png::read_rgb(&path).ok()

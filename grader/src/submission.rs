@@ -10,6 +10,7 @@
 //! elements per photo pixel, and a JSON file at most [`MAX_JSON_BYTES_PER_PHOTO_PIXEL`] bytes
 //! per photo pixel; each refused from the header alone, before its data is read.
 
+use std::ops::Range;
 use std::path::{Path, PathBuf};
 
 use ndarray::{Array2, Array3, ArrayD, IxDyn};
@@ -64,6 +65,94 @@ pub enum Loaded {
     Rgb(Array3<f64>),
     /// A JSON document.
     Json(serde_json::Value),
+    /// A stroke file (`"format": "npar-strokes"`), held as its header and each stroke's text.
+    Strokes(StrokeDocument),
+}
+
+/// A stroke file (`"format": "npar-strokes"`: A6's `strokes.json`, A7's handed-out one) as
+/// its header and the text of each stroke, parsed when a check reads it. A stroke list parsed
+/// into one JSON document takes about 30 times the file's size (some 1.7 KB a stroke, half a
+/// million strokes on a 2048² photo); this takes the file's size and 16 bytes a stroke.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StrokeDocument {
+    /// The top-level members other than `"strokes"`.
+    pub header: Header,
+    /// The file.
+    text: String,
+    /// Where each stroke's text is in `text`, in paint order.
+    strokes: Vec<Range<usize>>,
+}
+
+/// The top-level members of a JSON object.
+pub type Header = serde_json::Map<String, serde_json::Value>;
+
+impl StrokeDocument {
+    /// `text` as a stroke document: a JSON object whose `"format"` is `"npar-strokes"` and
+    /// whose `"strokes"` is an array. Anything else is given back, to be read as any JSON
+    /// document (whose checks then name what is wrong).
+    pub fn parse(text: String) -> Result<Self, String> {
+        let found = Self::split(&text);
+        match found {
+            Some((header, strokes)) => Ok(Self {
+                header,
+                text,
+                strokes,
+            }),
+            None => Err(text),
+        }
+    }
+
+    /// The header and the strokes' places in `text`, `None` unless it is a stroke document.
+    fn split(text: &str) -> Option<(Header, Vec<Range<usize>>)> {
+        use serde_json::value::RawValue;
+        let top: std::collections::BTreeMap<String, &RawValue> = serde_json::from_str(text).ok()?;
+        let format: String = serde_json::from_str(top.get("format")?.get()).ok()?;
+        if format != npar_ref::impressionist::STROKES_FORMAT {
+            return None;
+        }
+        let items: Vec<&RawValue> = serde_json::from_str(top.get("strokes")?.get()).ok()?;
+        // Each item borrows from `text`: its place is its offset from the text's start.
+        let base = text.as_ptr() as usize;
+        let strokes = items
+            .iter()
+            .map(|raw| {
+                let start = raw.get().as_ptr() as usize - base;
+                start..start + raw.get().len()
+            })
+            .collect();
+        let mut header = serde_json::Map::new();
+        for (key, raw) in top.into_iter().filter(|(k, _)| k != "strokes") {
+            header.insert(key, serde_json::from_str(raw.get()).ok()?);
+        }
+        Some((header, strokes))
+    }
+
+    /// How many strokes the file holds.
+    pub fn len(&self) -> usize {
+        self.strokes.len()
+    }
+
+    /// Whether the file holds no stroke.
+    pub fn is_empty(&self) -> bool {
+        self.strokes.is_empty()
+    }
+
+    /// Each stroke's JSON text, in paint order.
+    pub fn strokes(&self) -> impl Iterator<Item = &str> {
+        self.strokes.iter().map(|r| &self.text[r.clone()])
+    }
+
+    /// The document with an empty stroke array: everything of it but the strokes.
+    pub fn without_strokes(&self) -> serde_json::Value {
+        let mut top = self.header.clone();
+        top.insert("strokes".into(), serde_json::Value::Array(Vec::new()));
+        serde_json::Value::Object(top)
+    }
+
+    /// Roughly what the document takes in memory.
+    pub fn memory(&self) -> u64 {
+        (self.text.len() + self.strokes.len() * std::mem::size_of::<Range<usize>>()) as u64
+    }
 }
 
 impl Loaded {
@@ -73,7 +162,7 @@ impl Loaded {
             Loaded::Array { data, .. } => data.shape().to_vec(),
             Loaded::Image(img) => img.shape().to_vec(),
             Loaded::Rgb(img) => img.shape().to_vec(),
-            Loaded::Json(_) => Vec::new(),
+            Loaded::Json(_) | Loaded::Strokes(_) => Vec::new(),
         }
     }
 }
@@ -301,21 +390,55 @@ pub fn load(
                     rename(e)
                 }
             })?;
-            let value: serde_json::Value = serde_json::from_slice(&bytes).map_err(|e| {
+            let invalid = |e: serde_json::Error| {
                 fail(format!(
                     "invalid JSON at line {}, column {}: {e}",
                     e.line(),
                     e.column()
                 ))
-            })?;
-            check_json_header(&value, spec).map_err(fail)?;
-            Loaded::Json(value)
+            };
+            let document = match String::from_utf8(bytes) {
+                Ok(text) => match StrokeDocument::parse(text) {
+                    Ok(strokes) => Loaded::Strokes(strokes),
+                    Err(text) => Loaded::Json(serde_json::from_str(&text).map_err(invalid)?),
+                },
+                Err(e) => Loaded::Json(serde_json::from_slice(e.as_bytes()).map_err(invalid)?),
+            };
+            check_json_header(&document, spec).map_err(fail)?;
+            document
         }
     };
     if let Some(dims) = &spec.shape {
         check_shape(&loaded.shape(), dims, height, width).map_err(fail)?;
     }
     Ok(loaded)
+}
+
+/// Whether a file already read (`loaded`) is what `spec` declares for a photo of `height ×
+/// width`: its dtype, shape and JSON header, the checks of [`load`] that do not need the file.
+/// The grader uses it to share one decoded copy of a fixture file read twice, once as the
+/// fixture and once as the canonical submission.
+pub fn conforms(loaded: &Loaded, spec: &FileSpec, height: usize, width: usize) -> bool {
+    let kind = matches!(
+        (spec.kind, loaded),
+        (FileKind::Png, Loaded::Image(_))
+            | (FileKind::Rgb, Loaded::Rgb(_))
+            | (FileKind::Npy, Loaded::Array { .. })
+            | (FileKind::Json, Loaded::Json(_) | Loaded::Strokes(_))
+    );
+    let dtype = match loaded {
+        Loaded::Array { dtype, .. } => spec.dtypes.is_empty() || spec.dtypes.contains(dtype),
+        _ => true,
+    };
+    let shape = spec
+        .shape
+        .as_ref()
+        .is_none_or(|dims| check_shape(&loaded.shape(), dims, height, width).is_ok());
+    let header = match loaded {
+        Loaded::Json(_) | Loaded::Strokes(_) => check_json_header(loaded, spec).is_ok(),
+        _ => true,
+    };
+    kind && dtype && shape && header
 }
 
 /// A shape as NumPy prints it: `(3,)`, `(256, 256)`.
@@ -333,10 +456,18 @@ fn shape_text(shape: &[usize]) -> String {
     }
 }
 
-fn check_json_header(value: &serde_json::Value, spec: &FileSpec) -> Result<(), String> {
-    let obj = value
-        .as_object()
-        .ok_or("the top level must be a JSON object")?;
+fn check_json_header(document: &Loaded, spec: &FileSpec) -> Result<(), String> {
+    let obj = match document {
+        Loaded::Json(value) => value
+            .as_object()
+            .ok_or("the top level must be a JSON object")?,
+        Loaded::Strokes(strokes) => &strokes.header,
+        _ => return Err("not a JSON document".into()),
+    };
+    // A stroke document holds its strokes beside the header.
+    let has = |key: &str| {
+        obj.contains_key(key) || (key == "strokes" && matches!(document, Loaded::Strokes(_)))
+    };
     if let Some(format) = &spec.json_format {
         match obj.get("format").and_then(|f| f.as_str()) {
             Some(f) if f == format => {}
@@ -347,11 +478,7 @@ fn check_json_header(value: &serde_json::Value, spec: &FileSpec) -> Result<(), S
             return Err("\"version\" must be 1".into());
         }
     }
-    if let Some(key) = spec
-        .json_required
-        .iter()
-        .find(|k| !obj.contains_key(k.as_str()))
-    {
+    if let Some(key) = spec.json_required.iter().find(|k| !has(k.as_str())) {
         return Err(format!("missing the required key \"{key}\""));
     }
     Ok(())

@@ -15,7 +15,6 @@ use npar_ref::impressionist::{
     clipped_length, coverage, edge_field, grow, render, EdgeField, Sampling, Stop, Stroke,
     StrokeList,
 };
-use serde::de::IgnoredAny;
 use serde::Deserialize;
 
 use super::overlay::{stroke_overlay, Role, Segment};
@@ -23,7 +22,7 @@ use super::{describe_range, fmt_num, image, images, picture3, Files, Measurement
 use crate::metrics;
 use crate::report::{CheckImages, Look};
 use crate::rubric::CheckSpec;
-use crate::submission::Loaded;
+use crate::submission::{Loaded, StrokeDocument};
 
 /// The JSON Schema of `strokes.json` (handed out with Assignment 6).
 pub const STROKES_SCHEMA: &str = include_str!("strokes.schema.json");
@@ -86,11 +85,8 @@ pub fn measure(
     match metric {
         Metric::StrokesSchema => {
             let loaded = files.submitted(&spec.file)?;
-            let Loaded::Json(value) = &*loaded else {
-                return Err("this check reads a JSON file".into());
-            };
             let (h, w) = input_size(files)?;
-            schema(value, &spec.file, h, w, &range)
+            schema(&loaded, &spec.file, h, w, &range)
         }
         Metric::StrokeDirection => {
             let list = stroke_list(files, &spec.file)?;
@@ -167,24 +163,37 @@ fn input_size(files: &mut dyn Files) -> Result<(usize, usize), String> {
     Ok(image(&gray)?.dim())
 }
 
-fn validator() -> Result<&'static jsonschema::Validator, String> {
-    static VALIDATOR: OnceLock<Result<jsonschema::Validator, String>> = OnceLock::new();
-    VALIDATOR
+/// The schema's validators: of the whole document, and of one stroke (the schema's `items` of
+/// `"strokes"`, with its `$defs`), for a [`StrokeDocument`] whose strokes are validated one by
+/// one.
+struct Validators {
+    document: jsonschema::Validator,
+    stroke: jsonschema::Validator,
+}
+
+fn validators() -> Result<&'static Validators, String> {
+    static VALIDATORS: OnceLock<Result<Validators, String>> = OnceLock::new();
+    VALIDATORS
         .get_or_init(|| {
             let schema: serde_json::Value =
                 serde_json::from_str(STROKES_SCHEMA).map_err(|e| e.to_string())?;
-            jsonschema::draft202012::new(&schema).map_err(|e| e.to_string())
+            let mut stroke = schema["properties"]["strokes"]["items"].clone();
+            let Some(items) = stroke.as_object_mut() else {
+                return Err("the schema has no properties.strokes.items".into());
+            };
+            items.insert("$schema".into(), schema["$schema"].clone());
+            items.insert("$defs".into(), schema["$defs"].clone());
+            Ok(Validators {
+                document: jsonschema::draft202012::new(&schema).map_err(|e| e.to_string())?,
+                stroke: jsonschema::draft202012::new(&stroke).map_err(|e| e.to_string())?,
+            })
         })
         .as_ref()
         .map_err(|e| format!("internal error: the strokes schema does not compile: {e}"))
 }
 
 /// An error naming `name` when the file holds more strokes than [`max_strokes`].
-fn check_count(value: &serde_json::Value, name: &str, h: usize, w: usize) -> Result<(), String> {
-    let count = value
-        .get("strokes")
-        .and_then(|s| s.as_array())
-        .map_or(0, Vec::len);
+fn check_count(count: usize, name: &str, h: usize, w: usize) -> Result<(), String> {
     let limit = max_strokes(h, w);
     if count > limit {
         return Err(format!(
@@ -195,26 +204,70 @@ fn check_count(value: &serde_json::Value, name: &str, h: usize, w: usize) -> Res
     Ok(())
 }
 
+/// Most schema problems a message counts.
+const MAX_PROBLEMS: usize = 1000;
+
+/// `at '/strokes/3/radius': ...` for one validation error, `prefix` before its path.
+fn problem(prefix: &str, e: &jsonschema::ValidationError<'_>) -> String {
+    let at = format!("{prefix}{}", e.instance_path);
+    format!("at '{}': {e}", if at.is_empty() { "/" } else { &at })
+}
+
 fn schema(
-    value: &serde_json::Value,
+    loaded: &Loaded,
     name: &str,
     h: usize,
     w: usize,
     range: &str,
 ) -> Result<Measurement, String> {
-    check_count(value, name, h, w)?;
-    let validator = validator()?;
-    let mut problems: Vec<String> = validator
-        .iter_errors(value)
-        .take(1000)
-        .map(|e| {
-            let at = e.instance_path.to_string();
-            format!("at '{}': {e}", if at.is_empty() { "/" } else { &at })
-        })
-        .collect();
+    let validators = validators()?;
+    let (mut problems, header): (Vec<String>, &serde_json::Map<_, _>) = match loaded {
+        Loaded::Strokes(doc) => {
+            check_count(doc.len(), name, h, w)?;
+            let mut problems: Vec<String> = validators
+                .document
+                .iter_errors(&doc.without_strokes())
+                .map(|e| problem("", &e))
+                .collect();
+            for (i, text) in doc.strokes().enumerate() {
+                if problems.len() > MAX_PROBLEMS {
+                    break;
+                }
+                // Each item is JSON: the loader found it so.
+                let stroke: serde_json::Value =
+                    serde_json::from_str(text).map_err(|e| format!("{name}: stroke {i}: {e}"))?;
+                let prefix = format!("/strokes/{i}");
+                problems.extend(
+                    validators
+                        .stroke
+                        .iter_errors(&stroke)
+                        .map(|e| problem(&prefix, &e)),
+                );
+            }
+            (problems, &doc.header)
+        }
+        Loaded::Json(value) => {
+            let count = value
+                .get("strokes")
+                .and_then(|s| s.as_array())
+                .map_or(0, Vec::len);
+            check_count(count, name, h, w)?;
+            let problems = validators
+                .document
+                .iter_errors(value)
+                .map(|e| problem("", &e))
+                .collect();
+            let Some(header) = value.as_object() else {
+                return Err(format!("{name}: the top level must be an object"));
+            };
+            (problems, header)
+        }
+        _ => return Err("this check reads a JSON file".into()),
+    };
+    problems.truncate(MAX_PROBLEMS + 1);
     let size = (
-        value.get("width").and_then(|v| v.as_u64()),
-        value.get("height").and_then(|v| v.as_u64()),
+        header.get("width").and_then(|v| v.as_u64()),
+        header.get("height").and_then(|v| v.as_u64()),
     );
     if let (Some(fw), Some(fh)) = size {
         if (fw, fh) != (w as u64, h as u64) {
@@ -225,8 +278,9 @@ fn schema(
     }
     let count = problems.len();
     let mut summary = format!(
-        "{count}{} schema problems in {name} ({range})",
-        if count > 1000 { "+" } else { "" }
+        "{}{} schema problems in {name} ({range})",
+        count.min(MAX_PROBLEMS),
+        if count > MAX_PROBLEMS { "+" } else { "" }
     );
     if count == 0 {
         summary.push_str(": valid against strokes.schema.json.");
@@ -235,19 +289,6 @@ fn schema(
         summary.push_str(&format!("; first: {}.", shown.join("; ")));
     }
     Ok(Measurement::new(count as f64, summary))
-}
-
-/// `strokes.json` as the schema describes it (the header's values are checked by the loader).
-#[derive(Deserialize)]
-#[serde(deny_unknown_fields)]
-struct StrokesFile {
-    #[serde(rename = "format")]
-    _format: Option<IgnoredAny>,
-    #[serde(rename = "version")]
-    _version: Option<IgnoredAny>,
-    width: usize,
-    height: usize,
-    strokes: Vec<Stroke>,
 }
 
 /// The submitted strokes, validated against the photo and the grader's limits, parsed once per
@@ -272,26 +313,58 @@ fn stroke_list(files: &mut dyn Files, name: &str) -> Result<Rc<StrokeList>, Stri
 /// paints nothing visible.
 const MIN_RADIUS: f64 = 1e-6;
 
-/// A stroke list from a `strokes.json` document (its `format` and `version` ignored), without
-/// copying the document.
-pub(crate) fn strokes_of(value: &serde_json::Value) -> Result<StrokeList, serde_json::Error> {
-    let file = StrokesFile::deserialize(value)?;
+/// The top-level members of a stroke file besides `"strokes"`.
+const HEADER: [&str; 4] = ["format", "version", "width", "height"];
+
+/// The stroke list of a stroke file (its `format` and `version` ignored), each stroke parsed
+/// from its text; the message names the first member or stroke that is not as the schema
+/// describes.
+pub(crate) fn strokes_of(doc: &StrokeDocument) -> Result<StrokeList, String> {
+    if let Some(key) = doc.header.keys().find(|k| !HEADER.contains(&k.as_str())) {
+        return Err(format!(
+            "unknown field `{key}`, expected one of {}",
+            HEADER.map(|k| format!("`{k}`")).join(", ")
+        ));
+    }
+    let size = |key: &str| {
+        let value = doc
+            .header
+            .get(key)
+            .ok_or_else(|| format!("missing field `{key}`"))?;
+        usize::deserialize(value).map_err(|e| format!("{key}: {e}"))
+    };
+    let (width, height) = (size("width")?, size("height")?);
+    let strokes = doc
+        .strokes()
+        .enumerate()
+        .map(|(i, text)| {
+            serde_json::from_str::<Stroke>(text).map_err(|_| {
+                // Read again without the position in the stroke's own text, which would
+                // mislead: the message names the stroke.
+                let e = serde_json::from_str::<serde_json::Value>(text)
+                    .map_err(|e| e.to_string())
+                    .and_then(|v| Stroke::deserialize(v).map_err(|e| e.to_string()))
+                    .err()
+                    .unwrap_or_default();
+                format!("stroke {i}: {e}")
+            })
+        })
+        .collect::<Result<Vec<_>, _>>()?;
     Ok(StrokeList {
-        width: file.width,
-        height: file.height,
-        strokes: file.strokes,
+        width,
+        height,
+        strokes,
     })
 }
 
 fn parse(loaded: &Loaded, name: &str, h: usize, w: usize) -> Result<StrokeList, String> {
-    let Loaded::Json(value) = loaded else {
-        return Err(format!("{name}: expected a JSON file"));
+    let Loaded::Strokes(doc) = loaded else {
+        return Err(format!(
+            "{name}: not a stroke list (\"strokes\" must be an array); see strokes.schema.json"
+        ));
     };
-    if !value.is_object() {
-        return Err(format!("{name}: the top level must be an object"));
-    }
-    check_count(value, name, h, w)?;
-    let file = StrokesFile::deserialize(value)
+    check_count(doc.len(), name, h, w)?;
+    let file = strokes_of(doc)
         .map_err(|e| format!("{name}: not a stroke list ({e}); see strokes.schema.json"))?;
     // One mistake costs one check: a colour outside [0, 1] or a radius that is not positive is
     // the schema check's to charge (`strokes.schema` names it); the other checks read the
@@ -949,18 +1022,71 @@ mod tests {
         assert_eq!(stop(4.5, -1.0, 5.0, Sampling::Nearest), Some(0.0));
     }
 
+    fn document(value: &serde_json::Value) -> Loaded {
+        Loaded::Strokes(StrokeDocument::parse(value.to_string()).unwrap())
+    }
+
     #[test]
     fn the_schema_compiles_and_refuses_a_bad_stroke() {
-        let v = validator().unwrap();
+        let v = &validators().unwrap().document;
         let good = serde_json::json!({"format": "npar-strokes", "version": 1, "width": 4, "height": 4,
             "strokes": [{"centre": [1.5, 1.5], "endpoints": [[1.0, 1.5], [2.0, 1.5]], "radius": 1.5, "colour": [0.1, 0.2, 0.3]}]});
         assert!(v.is_valid(&good));
         let mut bad = good.clone();
         bad["strokes"][0]["colour"] = serde_json::json!([0.1, 2.0, 0.3]);
         assert!(!v.is_valid(&bad));
-        let m = schema(&bad, "strokes.json", 4, 4, "r").unwrap();
-        assert_eq!(m.value, 1.0);
-        assert!(m.summary.contains("/strokes/0/colour/1"), "{}", m.summary);
-        assert_eq!(schema(&good, "strokes.json", 5, 4, "r").unwrap().value, 1.0);
+        // The document validated whole and stroke by stroke finds the same problems.
+        for loaded in [Loaded::Json(bad.clone()), document(&bad)] {
+            let m = schema(&loaded, "strokes.json", 4, 4, "r").unwrap();
+            assert_eq!(m.value, 1.0);
+            assert!(
+                m.summary.contains("at '/strokes/0/colour/1'"),
+                "{}",
+                m.summary
+            );
+        }
+        assert_eq!(
+            schema(&document(&good), "strokes.json", 5, 4, "r")
+                .unwrap()
+                .value,
+            1.0
+        );
+        let mut extra = good.clone();
+        extra["strokes"][0]["width"] = serde_json::json!(2);
+        extra["painter"] = serde_json::json!("me");
+        let m = schema(&document(&extra), "strokes.json", 4, 4, "r").unwrap();
+        assert_eq!(m.value, 2.0, "{}", m.summary);
+        assert!(m.summary.contains("at '/strokes/0'"), "{}", m.summary);
+    }
+
+    #[test]
+    fn a_stroke_document_parses_stroke_by_stroke_and_names_a_bad_one() {
+        let mut v = serde_json::json!({"format": "npar-strokes", "version": 1, "width": 4, "height": 3,
+            "strokes": [{"centre": [1.5, 1.5], "endpoints": [[1.0, 1.5], [2.0, 1.5]], "radius": 1.5, "colour": [0.1, 0.2, 0.3]},
+                        {"centre": [2.5, 1.0], "endpoints": [[2.5, 0.0], [2.5, 2.0]], "radius": 1.0, "colour": [1.0, 0.0, 0.5]}]});
+        let Loaded::Strokes(doc) = document(&v) else {
+            unreachable!()
+        };
+        let list = strokes_of(&doc).unwrap();
+        assert_eq!((list.width, list.height, list.strokes.len()), (4, 3, 2));
+        assert_eq!(list.strokes[1].endpoints, [[2.5, 0.0], [2.5, 2.0]]);
+        assert_eq!(list.strokes[1].colour, [1.0, 0.0, 0.5]);
+        v["strokes"][1]["radius"] = serde_json::json!("wide");
+        let Loaded::Strokes(doc) = document(&v) else {
+            unreachable!()
+        };
+        let e = strokes_of(&doc).unwrap_err();
+        assert!(
+            e.starts_with("stroke 1: invalid type: string \"wide\""),
+            "{e}"
+        );
+        assert!(!e.contains("line"), "{e}");
+        v["author"] = serde_json::json!("me");
+        let Loaded::Strokes(doc) = document(&v) else {
+            unreachable!()
+        };
+        assert!(strokes_of(&doc)
+            .unwrap_err()
+            .starts_with("unknown field `author`"));
     }
 }

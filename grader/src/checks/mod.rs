@@ -307,7 +307,7 @@ pub fn numeric(l: &Loaded) -> Result<ArrayViewD<'_, f64>, String> {
         Loaded::Array { data, .. } => Ok(data.view()),
         Loaded::Image(img) => Ok(img.view().into_dyn()),
         Loaded::Rgb(img) => Ok(img.view().into_dyn()),
-        Loaded::Json(_) => Err("expected an array, found JSON".into()),
+        Loaded::Json(_) | Loaded::Strokes(_) => Err("expected an array, found JSON".into()),
     }
 }
 
@@ -320,7 +320,7 @@ pub fn image(l: &Loaded) -> Result<ArrayView2<'_, f64>, String> {
             .into_dimensionality::<Ix2>()
             .map_err(|_| format!("expected a 2-D image, found shape {:?}", data.shape())),
         Loaded::Rgb(_) => Err("expected a gray image, found RGB".into()),
-        Loaded::Json(_) => Err("expected an image, found JSON".into()),
+        Loaded::Json(_) | Loaded::Strokes(_) => Err("expected an image, found JSON".into()),
     }
 }
 

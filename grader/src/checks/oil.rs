@@ -231,8 +231,10 @@ fn canonical(files: &mut dyn Files) -> Result<(Array3<f64>, OilParams), String> 
     // The document is dropped as soon as it is parsed: it is ten times the list's size.
     let list = {
         let strokes = files.expected("strokes.json")?;
-        let Loaded::Json(strokes) = &*strokes else {
-            return Err(not_json("strokes.json"));
+        let Loaded::Strokes(strokes) = &*strokes else {
+            return Err(
+                "fixture problem, tell your instructor: strokes.json is not a stroke list (\"format\": \"npar-strokes\" with an array \"strokes\")".into(),
+            );
         };
         strokes_of(strokes)
             .map_err(|e| format!("fixture problem, tell your instructor: strokes.json: {e}"))?

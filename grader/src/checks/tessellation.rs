@@ -119,7 +119,8 @@ pub fn measure(
             }
             let regions = Regions::new(labels.view());
             if metric == Metric::MosaicUniform {
-                return mosaic_uniform(&regions, mosaic, tolerance, &labels_name, &range);
+                let agreement = mosaic_uniform(&regions, mosaic, tolerance, &labels_name, &range)?;
+                return Ok(agreement.measurement(&mosaic, spec));
             }
             let input = files.input_rgb()?;
             let input = rgb(&input)?;
@@ -137,7 +138,7 @@ pub fn measure(
                 ));
             }
             let (mosaic, input) = (part.of(&mosaic), part.of(&input));
-            mosaic_average(
+            let agreement = mosaic_average(
                 &regions,
                 mosaic.view(),
                 input.view(),
@@ -145,7 +146,8 @@ pub fn measure(
                 part,
                 &labels_name,
                 &range,
-            )
+            )?;
+            Ok(agreement.measurement(&mosaic.view(), spec))
         }
     }
 }
@@ -769,7 +771,7 @@ fn mosaic_uniform(
     tolerance: f64,
     labels_name: &str,
     range: &str,
-) -> Result<Measurement, String> {
+) -> Result<Agreement, String> {
     let w = regions.width;
     // Each region's most frequent 8-bit colour (ties: the smallest).
     let modes: Vec<[f64; 3]> = regions
@@ -803,7 +805,11 @@ fn mosaic_uniform(
         fmt_num(value),
         region_message(regions, worst, "the region's colour", labels_name, ": fill each region of your labels with one colour")
     );
-    Ok(measurement(value, summary, &mosaic, &good))
+    Ok(Agreement {
+        value,
+        summary,
+        good,
+    })
 }
 
 /// Which part of a colour `mosaic_average` compares.
@@ -848,7 +854,7 @@ fn mosaic_average(
     part: Part,
     labels_name: &str,
     range: &str,
-) -> Result<Measurement, String> {
+) -> Result<Agreement, String> {
     let w = regions.width;
     let means: Vec<[f64; 3]> = regions
         .pixels
@@ -892,10 +898,34 @@ fn mosaic_average(
         fmt_num(value),
         region_message(regions, worst, expected, labels_name, cause)
     );
-    Ok(measurement(value, summary, &mosaic, &good))
+    Ok(Agreement {
+        value,
+        summary,
+        good,
+    })
 }
 
-fn measurement(
+/// What a mosaic check measured: its value and summary, and which pixels agree.
+struct Agreement {
+    value: f64,
+    summary: String,
+    /// Per pixel, row-major: whether it agrees.
+    good: Vec<bool>,
+}
+
+impl Agreement {
+    /// The measurement, with `mosaic` and where its pixels agree as pictures only when it
+    /// loses points under `spec` (photo-sized pictures are drawn only to be shown).
+    fn measurement(self, mosaic: &ArrayView3<'_, f64>, spec: &CheckSpec) -> Measurement {
+        if super::loses_points(spec, self.value) {
+            pictured(self.value, self.summary, mosaic, &self.good)
+        } else {
+            Measurement::new(self.value, self.summary)
+        }
+    }
+}
+
+fn pictured(
     value: f64,
     summary: String,
     mosaic: &ArrayView3<'_, f64>,
