@@ -96,7 +96,8 @@ pub fn measure(
             Ok(Measurement {
                 value: pr.fmeasure,
                 summary,
-                images: Some(ink_images(e, s, fe.view(), fs.view())),
+                images: super::loses_points(spec, pr.fmeasure)
+                    .then(|| ink_images(e, s, fe.view(), fs.view())),
             })
         }
         Metric::Ssim | Metric::LowpassSsim => {
@@ -113,7 +114,7 @@ pub fn measure(
                     ssim_what(metric, spec),
                     map.mean
                 ),
-                images: Some(images(e, s, map.map.view())),
+                images: super::loses_points(spec, map.mean).then(|| images(e, s, map.map.view())),
             };
             let fixture = match &spec.against {
                 Against::Fixture(name) => Some(name.clone()),

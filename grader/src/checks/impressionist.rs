@@ -141,7 +141,7 @@ pub fn measure(
             let painting = files.submitted(&spec.file)?;
             let painting = image(&painting)?;
             let mut measured =
-                super::in_colour(rerender(&list, painting, &range)?, spec, files, None);
+                super::in_colour(rerender(&list, painting, spec)?, spec, files, None);
             // The renderer's painting of your strokes in colour too.
             let colour_shown = measured
                 .images
@@ -966,8 +966,9 @@ fn paint_order(list: &StrokeList, range: &str) -> Result<Measurement, String> {
 fn rerender(
     list: &StrokeList,
     painting: ArrayView2<'_, f64>,
-    range: &str,
+    spec: &CheckSpec,
 ) -> Result<Measurement, String> {
+    let range = describe_range(spec);
     let ours = rgb_to_gray(&render(list)?);
     if ours.dim() != painting.dim() {
         return Err(format!(
@@ -985,7 +986,8 @@ fn rerender(
             "SSIM {:.4} between your painting.png and the reference renderer's painting of your strokes.json ({range}); the difference image shows where they disagree. A low value: paint every stroke of strokes.json, in its order, as a round-ended segment 2·radius wide in its colour on a white canvas, antialiased (with PIL: draw at 4× size, a line plus a disc at each end, then resize with Image.BOX).",
             map.mean
         ),
-        images: Some(images(ours.view(), painting, map.map.view())),
+        images: super::loses_points(spec, map.mean)
+            .then(|| images(ours.view(), painting, map.map.view())),
     })
 }
 
