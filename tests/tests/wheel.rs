@@ -7,7 +7,7 @@
 //! build uses the `wheel-test` profile (its own target folder, unoptimised), so it costs one
 //! unoptimised compile of the dependencies and never replaces the workspace's binaries: about
 //! 2.5 minutes on a fresh clone (2 cores), a fifth of the whole suite. So it is opt-in:
-//! `cargo test -p npar-tests --test wheel -- --ignored`, which `.ci/run` runs after the suite.
+//! `cargo test --workspace --test wheel -- --ignored`, which `.ci/run` runs after the suite.
 
 use npar_tests::{project_root, stdout};
 use std::path::Path;
@@ -47,7 +47,7 @@ fn in_venv(venv: &Path, cwd: &Path, script: &str) -> Output {
 }
 
 #[test]
-#[ignore = "builds the toolkit a second time (2.5 min cold): cargo test -p npar-tests --test wheel -- --ignored (.ci/run runs it)"]
+#[ignore = "builds the toolkit a second time (2.5 min cold): cargo test --workspace --test wheel -- --ignored (.ci/run runs it)"]
 fn pip_installed_wheel_puts_both_binaries_on_path() {
     if !has_maturin() {
         assert!(

@@ -292,8 +292,8 @@ fn schema(
 }
 
 /// The submitted strokes, validated against the photo and the grader's limits, parsed once per
-/// file and kept for the input's later checks ([`Files::derived`]), so that the file's JSON
-/// document (ten times the list's size) need not be.
+/// file and kept for the input's later checks ([`Files::derived`]), so that the file itself
+/// (about as large as the list) need not be.
 fn stroke_list(files: &mut dyn Files, name: &str) -> Result<Rc<StrokeList>, String> {
     let key = format!("stroke list of {name}");
     if let Some(kept) = files.derived(&key) {

@@ -228,7 +228,7 @@ fn height_error(
 fn canonical(files: &mut dyn Files) -> Result<(Array3<f64>, OilParams), String> {
     let not_json =
         |name: &str| format!("fixture problem, tell your instructor: {name} is not JSON");
-    // The document is dropped as soon as it is parsed: it is ten times the list's size.
+    // The file is dropped as soon as it is parsed: only the list is needed.
     let list = {
         let strokes = files.expected("strokes.json")?;
         let Loaded::Strokes(strokes) = &*strokes else {
