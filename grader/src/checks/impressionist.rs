@@ -165,7 +165,11 @@ fn input_size(files: &mut dyn Files) -> Result<(usize, usize), String> {
 
 /// The schema's validators: of the whole document, and of one stroke (the schema's `items` of
 /// `"strokes"`, with its `$defs`), for a [`StrokeDocument`] whose strokes are validated one by
-/// one.
+/// one. Compiled as draft 7, whose meaning of every keyword the schema uses (`type`, `const`,
+/// `required`, `properties`, `additionalProperties`, `items`, `minItems`, `maxItems`,
+/// `minimum`, `maximum`, `exclusiveMinimum`, `$ref` to a JSON pointer) is 2020-12's: compiling
+/// against the 2020-12 meta-schema costs 26 MB of heap for the process (heaptrack), more than
+/// the rest of grading a 512² photo; a test checks both drafts agree.
 struct Validators {
     document: jsonschema::Validator,
     stroke: jsonschema::Validator,
@@ -184,8 +188,8 @@ fn validators() -> Result<&'static Validators, String> {
             items.insert("$schema".into(), schema["$schema"].clone());
             items.insert("$defs".into(), schema["$defs"].clone());
             Ok(Validators {
-                document: jsonschema::draft202012::new(&schema).map_err(|e| e.to_string())?,
-                stroke: jsonschema::draft202012::new(&stroke).map_err(|e| e.to_string())?,
+                document: jsonschema::draft7::new(&schema).map_err(|e| e.to_string())?,
+                stroke: jsonschema::draft7::new(&stroke).map_err(|e| e.to_string())?,
             })
         })
         .as_ref()
@@ -1059,6 +1063,76 @@ mod tests {
         let m = schema(&document(&extra), "strokes.json", 4, 4, "r").unwrap();
         assert_eq!(m.value, 2.0, "{}", m.summary);
         assert!(m.summary.contains("at '/strokes/0'"), "{}", m.summary);
+    }
+
+    #[test]
+    fn the_draft_7_validators_agree_with_the_schemas_own_draft() {
+        let schema: serde_json::Value = serde_json::from_str(STROKES_SCHEMA).unwrap();
+        assert_eq!(
+            schema["$schema"],
+            "https://json-schema.org/draft/2020-12/schema"
+        );
+        let own = jsonschema::draft202012::new(&schema).unwrap();
+        let ours = validators().unwrap();
+        let good = serde_json::json!({"format": "npar-strokes", "version": 1, "width": 4, "height": 4,
+            "strokes": [{"centre": [1.5, 1.5], "endpoints": [[1.0, 1.5], [2.0, 1.5]], "radius": 1.5, "colour": [0.1, 0.2, 0.3]}]});
+        let stroke_bugs = [
+            ("colour", serde_json::json!([0.1, 2.0, 0.3])),
+            ("colour", serde_json::json!([0.1, 0.2])),
+            ("radius", serde_json::json!(0)),
+            ("radius", serde_json::json!("1")),
+            ("centre", serde_json::json!([1.5])),
+            ("centre", serde_json::json!(["1", 2])),
+            ("endpoints", serde_json::json!([[1.0, 1.5]])),
+            (
+                "endpoints",
+                serde_json::json!([[1.0, 1.5], [2.0, 1.5], [3.0, 1.0]]),
+            ),
+            ("width", serde_json::json!(2)),
+        ];
+        let mut documents = vec![good.clone()];
+        for (key, value) in stroke_bugs {
+            let mut d = good.clone();
+            d["strokes"][0][key] = value;
+            documents.push(d);
+        }
+        for (key, value) in [
+            ("format", serde_json::json!("strokes")),
+            ("version", serde_json::json!(2)),
+            ("width", serde_json::json!(0)),
+            ("height", serde_json::json!(2.5)),
+            ("painter", serde_json::json!("me")),
+            ("strokes", serde_json::json!({})),
+        ] {
+            let mut d = good.clone();
+            d[key] = value;
+            documents.push(d);
+        }
+        let mut without_radius = good.clone();
+        without_radius["strokes"][0]
+            .as_object_mut()
+            .unwrap()
+            .remove("radius");
+        documents.push(without_radius);
+        for d in &documents {
+            assert_eq!(own.is_valid(d), ours.document.is_valid(d), "{d}");
+            let own_count = own.iter_errors(d).count();
+            assert_eq!(own_count, ours.document.iter_errors(d).count(), "{d}");
+            if let Some(strokes) = d["strokes"].as_array() {
+                let per_stroke: usize = strokes
+                    .iter()
+                    .map(|s| ours.stroke.iter_errors(s).count())
+                    .sum();
+                let mut header = d.clone();
+                header["strokes"] = serde_json::json!([]);
+                assert_eq!(
+                    own_count,
+                    per_stroke + ours.document.iter_errors(&header).count(),
+                    "{d}"
+                );
+            }
+        }
+        assert_eq!(documents.iter().filter(|d| own.is_valid(d)).count(), 1);
     }
 
     #[test]
