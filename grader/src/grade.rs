@@ -454,15 +454,15 @@ impl Files for InputGrader<'_> {
     }
 
     fn expected(&mut self, name: &str) -> Result<Rc<Loaded>, String> {
+        // Read as the canonical submission, it passed the stricter declaration.
+        if let Some(file) = live(&self.canonical, name) {
+            return Ok(file);
+        }
         let spec = self
             .rubric
             .file(name)
             .cloned()
             .unwrap_or_else(|| spec_for(name));
-        // Read as the canonical submission, it passed the stricter declaration.
-        if let Some(file) = live(&self.canonical, name) {
-            return Ok(file);
-        }
         let (dir, height, width) = (&self.expected_dir, self.height, self.width);
         let shown = dir.path().join(name);
         cached(&mut self.expected, name, || {

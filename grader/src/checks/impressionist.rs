@@ -185,7 +185,6 @@ fn validators() -> Result<&'static Validators, String> {
             let Some(items) = stroke.as_object_mut() else {
                 return Err("the schema has no properties.strokes.items".into());
             };
-            items.insert("$schema".into(), schema["$schema"].clone());
             items.insert("$defs".into(), schema["$defs"].clone());
             Ok(Validators {
                 document: jsonschema::draft7::new(&schema).map_err(|e| e.to_string())?,

@@ -226,8 +226,6 @@ fn height_error(
 /// The canonical painting (re-rendered from the fixture's strokes, exactly its painting.png)
 /// and the canonical parameters.
 fn canonical(files: &mut dyn Files) -> Result<(Array3<f64>, OilParams), String> {
-    let not_json =
-        |name: &str| format!("fixture problem, tell your instructor: {name} is not JSON");
     // The file is dropped as soon as it is parsed: only the list is needed.
     let list = {
         let strokes = files.expected("strokes.json")?;
@@ -241,7 +239,7 @@ fn canonical(files: &mut dyn Files) -> Result<(Array3<f64>, OilParams), String> 
     };
     let params = files.expected("params.json")?;
     let Loaded::Json(params) = &*params else {
-        return Err(not_json("params.json"));
+        return Err("fixture problem, tell your instructor: params.json is not JSON".into());
     };
     let params = OilParams::deserialize(&params["parameters"])
         .map_err(|e| format!("fixture problem, tell your instructor: params.json: {e}"))?;
