@@ -184,10 +184,10 @@ struct CalibrateArgs {
     #[arg(long)]
     large: bool,
     /// Photos whose longer side exceeds PX are first resized to PX, as `npar-ref fixtures
-    /// --working-size PX` does (default: the course's working size, 256); 0 keeps the full
-    /// size.
-    #[arg(long, value_name = "PX", default_value_t = npar_ref::fixtures::WORKING_SIZE)]
-    working_size: u32,
+    /// --working-size PX` does (default: the course's working size, 256); 0 or "full" keeps
+    /// the full size.
+    #[arg(long, value_name = "PX", default_value_t = npar_ref::fixtures::WorkingSize::default())]
+    working_size: npar_ref::fixtures::WorkingSize,
     /// Only these cases (ids, comma-separated); the reference is always graded.
     #[arg(long, value_delimiter = ',')]
     cases: Vec<String>,
@@ -556,7 +556,7 @@ fn calibrate(sub: &ArgMatches) -> Result<ExitCode, String> {
         assignments,
         photos,
         large: args.large,
-        working_size: Some(args.working_size).filter(|&px| px > 0),
+        working_size: args.working_size.0,
         only_cases: args.cases,
         work: args
             .keep

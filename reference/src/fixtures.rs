@@ -26,6 +26,39 @@ use crate::formats::{json, png, FileError};
 /// ([`prepare_photo`]).
 pub const WORKING_SIZE: u32 = 256;
 
+/// The `--working-size PX` of `npar-ref fixtures` and `npar-grade calibrate`: `Some(PX)`, or
+/// `None` for `0` / `full` / `none` (keep every photo at full size).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct WorkingSize(pub Option<u32>);
+
+impl Default for WorkingSize {
+    fn default() -> Self {
+        Self(Some(WORKING_SIZE))
+    }
+}
+
+impl std::str::FromStr for WorkingSize {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim() {
+            "0" | "full" | "none" => Ok(Self(None)),
+            px => px.parse::<u32>().map(|v| Self(Some(v))).map_err(|_| {
+                format!("'{px}' is not a size in pixels: expected e.g. 256, or 0 / full to keep the full size")
+            }),
+        }
+    }
+}
+
+impl std::fmt::Display for WorkingSize {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self.0 {
+            Some(px) => write!(f, "{px}"),
+            None => f.write_str("full"),
+        }
+    }
+}
+
 /// What a fixture's photo went through, recorded as the top-level `"photo"` object of each of
 /// its `params.json` files when the photo is larger than [`WORKING_SIZE`] (resized or, with
 /// `--working-size 0`, kept at full size). Sizes are `[width, height]`.
@@ -87,19 +120,10 @@ pub fn prepare_photo(
         working_size: [w, h],
         resized: (w, h) != (width, height),
     };
-    let same = same_file(src, dst);
-    if !record.resized {
-        if !same {
-            if let Some(parent) = dst.parent() {
-                std::fs::create_dir_all(parent)
-                    .map_err(|e| FileError::new(parent, format!("cannot create folder: {e}")))?;
-            }
-            std::fs::copy(src, dst)
-                .map_err(|e| FileError::new(src, format!("cannot copy: {e}")))?;
+    if same_file(src, dst) {
+        if !record.resized {
+            return Ok(record);
         }
-        return Ok(record);
-    }
-    if same {
         return Err(FileError::new(
             src,
             format!(
@@ -111,12 +135,16 @@ pub fn prepare_photo(
             ),
         ));
     }
-    let rgb = png::read_rgb(src)?;
-    let small = resize_rgb(&rgb, w, h);
     if let Some(parent) = dst.parent() {
         std::fs::create_dir_all(parent)
             .map_err(|e| FileError::new(parent, format!("cannot create folder: {e}")))?;
     }
+    if !record.resized {
+        std::fs::copy(src, dst).map_err(|e| FileError::new(src, format!("cannot copy: {e}")))?;
+        return Ok(record);
+    }
+    let rgb = png::read_rgb(src)?;
+    let small = resize_rgb(&rgb, w, h);
     let gray = rgb
         .outer_iter()
         .all(|row| row.outer_iter().all(|px| px[0] == px[1] && px[1] == px[2]));
@@ -221,6 +249,16 @@ pub fn plan(root: &ProjectRoot, opts: &FixtureOptions) -> Result<Vec<FixtureJob>
     Ok(jobs)
 }
 
+/// What [`generate`] made.
+#[derive(Debug, Clone)]
+pub struct Generated {
+    /// The jobs, as [`plan`] listed them.
+    pub jobs: Vec<FixtureJob>,
+    /// Per photo as given (a job's `input`): the working-size photo its jobs ran on and what it
+    /// went through.
+    pub photos: BTreeMap<PathBuf, (PathBuf, PhotoRecord)>,
+}
+
 /// Runs every job of [`plan`] in parallel, calling `progress(job)` as each finishes.
 /// First each photo is put at the working size ([`prepare_photo`]): private photos into
 /// `<out>/inputs/`, the project's own ones where they are (which must then be at most the
@@ -230,7 +268,7 @@ pub fn generate(
     root: &ProjectRoot,
     opts: &FixtureOptions,
     progress: &(dyn Fn(&FixtureJob) + Sync),
-) -> Result<Vec<FixtureJob>, FileError> {
+) -> Result<Generated, FileError> {
     let jobs = plan(root, opts)?;
     let photos = prepare_inputs(opts, &jobs)?;
     jobs.par_iter().try_for_each(|job| {
@@ -250,7 +288,7 @@ pub fn generate(
         progress(job);
         Ok(())
     })?;
-    Ok(jobs)
+    Ok(Generated { jobs, photos })
 }
 
 /// Runs `assignment`'s reference on the working-size photo `photo` into `out`
@@ -305,12 +343,11 @@ pub fn check(
         out: scratch.path().to_path_buf(),
         ..opts.clone()
     };
-    let jobs = generate(root, &fresh_opts, progress)?;
+    let Generated { jobs, photos } = generate(root, &fresh_opts, progress)?;
     let mut differences = Vec::new();
     if opts.inputs.is_some() {
         // Private fixtures: the working-size photos are part of them.
-        let inputs: BTreeSet<&PathBuf> = jobs.iter().map(|j| &j.input).collect();
-        for input in inputs {
+        for input in photos.keys() {
             let name = input.file_name().unwrap_or_default();
             let rel = Path::new("inputs").join(name);
             let committed = opts.out.join(&rel);

@@ -13,7 +13,7 @@ use npar_ref::filters::{
     self, Boundary, FilterMode, GradientMethod, ImfilterOptions, Kernel, OutputSize, PadDirection,
     Shape,
 };
-use npar_ref::fixtures::{self, FixtureOptions};
+use npar_ref::fixtures::{self, FixtureOptions, WorkingSize};
 use npar_ref::formats::{self, npy};
 use npar_ref::halftone::{self, HalftoneParams};
 use npar_ref::impressionist::{self, ImpressionistParams};
@@ -95,8 +95,8 @@ enum Command {
         /// anything else; 0 or "full" keeps every photo at full size, where the rubrics were
         /// not calibrated (at 1-2 Mpx A5's Lloyd iterations stop unconverged and A2's dots carry
         /// too little ink, and the grader turns those checks neutral).
-        #[arg(long, value_name = "PX", default_value_t = WorkingSizeArg(Some(fixtures::WORKING_SIZE)))]
-        working_size: WorkingSizeArg,
+        #[arg(long, value_name = "PX", default_value_t = WorkingSize::default())]
+        working_size: WorkingSize,
     },
     /// Write the synthetic calibration photos (calibration/photos/LICENSES.md lists them).
     CalibrationPhotos {
@@ -1204,32 +1204,6 @@ fn run_all(input: Option<&Path>, out: &Path) -> Result<(), String> {
     Ok(())
 }
 
-/// `--working-size PX`: `Some(PX)`, or `None` for `0` / `full` (keep the full size).
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
-struct WorkingSizeArg(Option<u32>);
-
-impl std::str::FromStr for WorkingSizeArg {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim() {
-            "0" | "full" | "none" => Ok(Self(None)),
-            px => px.parse::<u32>().map(|v| Self(Some(v))).map_err(|_| {
-                format!("'{px}' is not a size in pixels: expected e.g. 256, or 0 / full to keep the full size")
-            }),
-        }
-    }
-}
-
-impl std::fmt::Display for WorkingSizeArg {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match self.0 {
-            Some(px) => write!(f, "{px}"),
-            None => f.write_str("full"),
-        }
-    }
-}
-
 fn fixtures_command(
     inputs: Option<PathBuf>,
     out: Option<PathBuf>,
@@ -1268,22 +1242,18 @@ fn fixtures_command(
         println!("{} files differ", differences.len());
         return Ok(ExitCode::from(1));
     }
-    let jobs = fixtures::generate(&root, &opts, &tick).map_err(|e| e.to_string())?;
+    let made = fixtures::generate(&root, &opts, &tick).map_err(|e| e.to_string())?;
     bar.finish_and_clear();
-    let photos: std::collections::BTreeSet<&PathBuf> = jobs.iter().map(|j| &j.input).collect();
-    for photo in photos {
-        let (w, h) = npar_ref::formats::png::read_dimensions(photo).map_err(|e| e.to_string())?;
-        let (sw, sh) = fixtures::working_dimensions(w, h, working_size);
-        if (sw, sh) != (w, h) {
-            println!(
-                "resized {} from {w}×{h} to {sw}×{sh} (the working size; recorded in params.json)",
-                photo.display()
-            );
-        }
+    for (photo, (_, record)) in made.photos.iter().filter(|(_, (_, r))| r.resized) {
+        let ([w, h], [sw, sh]) = (record.original_size, record.working_size);
+        println!(
+            "resized {} from {w}×{h} to {sw}×{sh} (the working size; recorded in params.json)",
+            photo.display()
+        );
     }
     println!(
         "wrote {} fixture folders under {}",
-        jobs.len(),
+        made.jobs.len(),
         opts.out.display()
     );
     Ok(ExitCode::SUCCESS)

@@ -44,6 +44,19 @@ pub fn run(name: &str, args: &[&str]) -> Output {
         .expect("binary runs")
 }
 
+/// [`run`], which must exit 0 (the failure shows the command and its stderr).
+pub fn run_ok(name: &str, args: &[&str]) -> Output {
+    let out = run(name, args);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{name} {}: {}",
+        args.join(" "),
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
 /// Stdout as text.
 pub fn stdout(o: &Output) -> String {
     String::from_utf8_lossy(&o.stdout).into_owned()

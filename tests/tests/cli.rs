@@ -3,7 +3,7 @@
 
 use ndarray::array;
 use npar_ref::formats::npy;
-use npar_tests::{project_root, run, stdout};
+use npar_tests::{project_root, run, run_ok, stdout};
 
 #[test]
 fn fixtures_regenerate_byte_identically() {
@@ -32,15 +32,9 @@ fn fixtures_check_names_every_file_that_differs() {
         inputs.path().to_str().unwrap(),
         out_dir.path().to_str().unwrap(),
     );
-    let made = run(
+    run_ok(
         "npar-ref",
         &["fixtures", "--inputs", i, "--out", o, "--assignment", "a1"],
-    );
-    assert_eq!(
-        made.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
     );
     assert!(out_dir.path().join("inputs/mug.png").is_file());
     let folder = out_dir.path().join("a1-filters/mug");

@@ -8,7 +8,7 @@
 use npar_ref::assignment::Assignment;
 use npar_ref::calibration::photos::SYNTHETIC;
 use npar_ref::formats::png;
-use npar_tests::{project_root, run, snapshot_tree, stdout};
+use npar_tests::{project_root, run, run_ok, snapshot_tree, stdout};
 use serde_json::Value;
 
 #[test]
@@ -29,13 +29,7 @@ fn a_large_photo_is_graded_at_the_working_size() {
         inputs.path().to_str().unwrap(),
         out.path().to_str().unwrap(),
     );
-    let made = run("npar-ref", &["fixtures", "--inputs", i, "--out", o]);
-    assert_eq!(
-        made.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
-    );
+    let made = run_ok("npar-ref", &["fixtures", "--inputs", i, "--out", o]);
     assert!(
         stdout(&made).contains("from 1200×900 to 256×192"),
         "{}",
@@ -62,7 +56,7 @@ fn a_large_photo_is_graded_at_the_working_size() {
         assert!(params["parameters"].is_object(), "{id}");
         // The canonical files graded against their own fixtures: full marks.
         let dir = out.path().join(&folder);
-        let graded = run(
+        let graded = run_ok(
             "npar-grade",
             &[
                 id,
@@ -72,12 +66,6 @@ fn a_large_photo_is_graded_at_the_working_size() {
                 "--format",
                 "json",
             ],
-        );
-        assert_eq!(
-            graded.status.code(),
-            Some(0),
-            "{id}: {}",
-            String::from_utf8_lossy(&graded.stderr)
         );
         let report: Value = serde_json::from_slice(&graded.stdout).unwrap();
         if report["score"] != report["max_score"] {
@@ -149,15 +137,9 @@ fn photos_at_the_working_size_keep_their_fixtures_and_full_size_is_recorded() {
         inputs.path().to_str().unwrap(),
         out.path().to_str().unwrap(),
     );
-    let made = run(
+    let made = run_ok(
         "npar-ref",
         &["fixtures", "--inputs", i, "--out", o, "--assignment", "a7"],
-    );
-    assert_eq!(
-        made.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
     );
     assert!(!stdout(&made).contains("resized"), "{}", stdout(&made));
     assert_eq!(
@@ -176,7 +158,7 @@ fn photos_at_the_working_size_keep_their_fixtures_and_full_size_is_recorded() {
     let inputs = tempfile::tempdir().unwrap();
     png::write_rgb(&inputs.path().join("wider.png"), &wider).unwrap();
     let out = tempfile::tempdir().unwrap();
-    let made = run(
+    run_ok(
         "npar-ref",
         &[
             "fixtures",
@@ -189,12 +171,6 @@ fn photos_at_the_working_size_keep_their_fixtures_and_full_size_is_recorded() {
             "--working-size",
             "0",
         ],
-    );
-    assert_eq!(
-        made.status.code(),
-        Some(0),
-        "{}",
-        String::from_utf8_lossy(&made.stderr)
     );
     assert_eq!(
         png::read_dimensions(&out.path().join("inputs/wider.png")).unwrap(),
