@@ -101,10 +101,8 @@ pub enum Work {
     Python {
         /// E.g. `{id}.py`.
         pattern: String,
-        /// Bytes each run may write; bytes of its output kept.
-        output_bytes: u64,
-        /// Bytes of stdout and stderr kept for the report.
-        log_bytes: usize,
+        /// The limits of each run; their time is each rubric's (`[run] time_limit`).
+        limits: Limits,
     },
 }
 
@@ -129,12 +127,7 @@ fn grade_modules(
     dir: &Path,
     work: &Work,
 ) -> Result<Option<Report>, GradeError> {
-    let Work::Python {
-        output_bytes,
-        log_bytes,
-        ..
-    } = work
-    else {
+    let Work::Python { limits, .. } = work else {
         return Ok(None);
     };
     let mut checks = Vec::new();
@@ -145,8 +138,7 @@ fn grade_modules(
         let rubric = Rubric::load(&ctx.root.manifest_path(assignment))?;
         let limits = Limits {
             time: time_limit(None, &rubric).map_err(GradeError)?,
-            output_bytes: *output_bytes,
-            log_bytes: *log_bytes,
+            ..*limits
         };
         let template = CommandTemplate::python(&PythonModule::new(&ctx.root, assignment, &module)?);
         let graded = grade_program(ctx, assignment, &template, &limits)?;

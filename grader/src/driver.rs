@@ -189,6 +189,8 @@ impl PythonModule {
     pub fn command(&self, staged_dir: &Path) -> Vec<String> {
         vec![
             self.python.display().to_string(),
+            // No `__pycache__` anywhere: not in the staged driver, not in the student's folder.
+            "-B".into(),
             staged_dir.join("drive.py").display().to_string(),
             "--driver".into(),
             staged_dir.join("driver.py").display().to_string(),

@@ -21,4 +21,5 @@ pub mod metrics;
 pub mod report;
 pub mod rubric;
 pub mod run;
+pub mod sandbox;
 pub mod submission;

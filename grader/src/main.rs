@@ -23,6 +23,7 @@ use npar_grade::report::{
 };
 use npar_grade::rubric::Rubric;
 use npar_grade::run::{grade_program, CommandTemplate, Limits};
+use npar_grade::sandbox::SandboxChoice;
 use npar_ref::assignment::{Assignment, ProjectRoot};
 
 /// What to grade and how to report it (the options of `npar-grade <assignment>` and `all`).
@@ -85,10 +86,21 @@ struct RunArgs {
     /// (with numpy and Pillow).
     #[arg(long, value_name = "MODULE.py", conflicts_with_all = ["dir", "run"])]
     python: Option<PathBuf>,
-    /// Wall-clock seconds each run may take; the program and its children are killed then
-    /// (default: the rubric's [run] time_limit, else 60).
+    /// CPU seconds each run may use, summed over the program and all its processes; it is
+    /// killed then, or after 3 times as much wall-clock time (default: the rubric's [run]
+    /// time_limit, else 60).
     #[arg(long, value_name = "SECONDS")]
     time_limit: Option<f64>,
+    /// Bytes of address space each process of a run may use (RLIMIT_AS).
+    #[arg(long, value_name = "BYTES", default_value_t = Limits::default().memory_bytes)]
+    memory_limit: u64,
+    /// Processes a run may have at once (RLIMIT_NPROC).
+    #[arg(long, value_name = "N", default_value_t = Limits::default().processes)]
+    process_limit: u64,
+    /// How each run is contained: auto (bubblewrap's namespaces when they work here, else the
+    /// fallback, said on stderr) or require (stop when bubblewrap cannot be used).
+    #[arg(long, value_name = "auto|require", default_value = "auto")]
+    sandbox: SandboxChoice,
     /// Bytes each run may write (files in its folders plus printed output).
     #[arg(long, value_name = "BYTES", default_value_t = Limits::default().output_bytes)]
     output_limit: u64,
@@ -129,6 +141,10 @@ struct BatchArgs {
     /// files: each is run through its assignment's driver under the rubric's time limit.
     #[arg(long, value_name = "PATTERN", num_args = 0..=1, default_missing_value = "{id}.py")]
     python: Option<String>,
+    /// How each student's runs are contained: auto or require (see the grading commands'
+    /// --sandbox).
+    #[arg(long, value_name = "auto|require", default_value = "auto")]
+    sandbox: SandboxChoice,
 }
 
 /// `npar-grade gradescope-bundle`.
@@ -513,8 +529,10 @@ fn batch(sub: &ArgMatches) -> Result<ExitCode, String> {
     let work = match args.python {
         Some(pattern) => batch::Work::Python {
             pattern,
-            output_bytes: Limits::default().output_bytes,
-            log_bytes: Limits::default().log_bytes,
+            limits: Limits {
+                sandbox: args.sandbox,
+                ..Limits::default()
+            },
         },
         None => batch::Work::Files,
     };
@@ -631,10 +649,14 @@ fn run_and_grade(
     let time = run_time(args.time_limit, ctx, assignment)?;
     let limits = Limits {
         time,
+        memory_bytes: args.memory_limit,
+        processes: args.process_limit,
         output_bytes: args.output_limit,
         log_bytes: args.log_limit,
+        sandbox: args.sandbox,
     };
     let graded = grade_program(ctx, assignment, &template, &limits).map_err(|e| e.to_string())?;
+    eprintln!("npar-grade: {}", graded.containment.describe());
     for (stem, outcome) in &graded.runs {
         eprintln!(
             "npar-grade: {stem}: {}",

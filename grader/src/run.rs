@@ -6,22 +6,28 @@
 //! intermediates the manifest hands out (`[fixtures] handout`), and an empty output folder.
 //! The command template is split into words the way a POSIX shell would (`shell-words`), the
 //! placeholders are substituted inside each word, and the program is executed directly: no
-//! shell ever sees a file name. Containment (Linux `prctl(2)`, `setrlimit(2)`, `kill(2)`):
+//! shell ever sees a file name. Containment:
 //!
-//! - every descendant is found and killed: the program runs under a supervisor process forked
-//!   from the grader that is a child subreaper (`PR_SET_CHILD_SUBREAPER`), so children that
-//!   `setsid` and double-fork stay below it; when the program exits or passes a limit the
-//!   grader kills every process below the supervisor (found in `/proc`), then the supervisor;
-//! - wall-clock time (`--time-limit`); bytes written (`--output-limit`): the bytes and entries
+//! - the sandbox of [`crate::sandbox`]: bubblewrap's namespaces (its own pid, network and
+//!   mount namespaces, nothing of the grader or the fixtures mounted), a uid of its own per
+//!   concurrent run when the grader is root (every process of it killed after the run), and
+//!   where bubblewrap cannot be used the supervisor below;
+//! - the supervisor (the fallback): a process forked from the grader that is a child
+//!   subreaper (`PR_SET_CHILD_SUBREAPER`), so children that `setsid` and double-fork stay
+//!   below it; when the program exits or passes a limit the grader kills every process below
+//!   the supervisor (found in `/proc`), then the supervisor;
+//! - CPU time (`--time-limit`, summed over the program's process tree, so a grade does not
+//!   depend on the machine's load) with a wall-clock guard of [`WALL_FACTOR`] times it;
+//!   address space (`--memory-limit`, `RLIMIT_AS`), processes (`--process-limit`,
+//!   `RLIMIT_NPROC`); bytes written (`--output-limit`): the bytes and entries
 //!   the program adds to its folders (each entry counts [`ENTRY_BYTES`], folders may nest
 //!   [`MAX_DEPTH`] levels) plus what it prints, and no single file beyond the limit
 //!   (`RLIMIT_FSIZE`); bytes of stdout and stderr kept (`--log-limit`), control bytes removed;
 //! - a scrubbed environment ([`Jail`]): `PATH` without the project's or fixtures' folders,
-//!   the locale, `HOME` and `TMPDIR` = its working folder, nothing else (no `NPAR_HOME`);
-//! - when the grader runs as root, the program runs as the unprivileged user `nobody`, and
-//!   while it runs the fixtures folder is closed to other users (its mode restored after):
-//!   it cannot read the canonical answers, write the rubric or the fixtures, or enter the
-//!   grader's private folder;
+//!   the locale, `HOME` and `TMPDIR` = its working folder, one thread for numpy's BLAS,
+//!   nothing else (no `NPAR_HOME`);
+//! - in the fallback as root, while the program runs the fixtures folder is also closed to
+//!   other users (its mode restored after);
 //! - the rubric is read and the fixtures copied into a private folder before the first run;
 //!   grading reads only those; after each run the originals are compared with the copy and
 //!   any change is reported and undone;
@@ -29,9 +35,7 @@
 //!   like an output never blocks or floods the grader), and `{outdir}` replaced by a link or
 //!   another folder is an error.
 //!
-//! This is containment, not a security sandbox: a program running as the grader's own user
-//! (a grader that is not root) can read what that user reads and kill its supervisor.
-//! Isolate the whole job (one CI container per student) when students are not trusted.
+//! The README's "Containment" table says which of these hold on which platform.
 
 use std::collections::hash_map::DefaultHasher;
 use std::collections::{BTreeMap, VecDeque};
@@ -52,6 +56,7 @@ use npar_ref::assignment::{Assignment, Manifest};
 use crate::grade::{fixture_inputs, grade_with, GradeContext, GradeError};
 use crate::report::{Report, Status};
 use crate::rubric::Rubric;
+use crate::sandbox::{Containment, Mounts, SandboxChoice, UidSlot};
 
 /// The parameters file of a fixture photo, handed to the program with the photo.
 pub const PARAMS: &str = "params.json";
@@ -127,6 +132,85 @@ impl CommandTemplate {
         self.instantiate_staged(input, outdir, Path::new(STAGED))
     }
 
+    /// What a sandbox mounts for this command besides its run's own folders: read-only, the
+    /// submission folder (`{submission}`, the module's folder for `--python`), the folders
+    /// its program needs ([`crate::sandbox::program_roots`]) and the folder of every file the
+    /// command names by its absolute path (none inside a hidden folder); after the masks, the staged
+    /// driver and the stub; hidden, the fixtures, the project's folders that hold answers
+    /// (`fixtures/`, `calibration/`, `reference/`, `grader/`, `target/`, `.git/`), the run's
+    /// own temporary folder and every grader binary (this one, and `npar-grade` / `npar-ref`
+    /// on the grader's `PATH`).
+    fn mounts(
+        &self,
+        ctx: &GradeContext,
+        run_root: &Path,
+        staged: &Path,
+        stub: &Path,
+        limits: &Limits,
+        user: Option<(u32, u32)>,
+    ) -> Mounts {
+        let mut read_only = vec![self.submission.clone()];
+        let places = [(SUBMISSION, self.submission.as_path()), (STAGED, staged)];
+        for (i, word) in self.words.iter().enumerate() {
+            let word = PathBuf::from(substitute(word, &places));
+            if i == 0 {
+                read_only.extend(crate::sandbox::program_roots(&word));
+            }
+            // A file the command names by its absolute path: its folder.
+            if word.is_absolute() && !word.starts_with(staged) {
+                if word.is_dir() {
+                    read_only.push(word);
+                } else if let Some(dir) = word.parent().filter(|_| word.is_file()) {
+                    read_only.push(dir.to_path_buf());
+                }
+            }
+        }
+
+        let project = ctx.root.path();
+        let mut hidden = vec![ctx.fixtures.clone(), run_root.to_path_buf()];
+        hidden.extend(
+            [
+                "fixtures",
+                "calibration",
+                "reference",
+                "grader",
+                "target",
+                ".git",
+            ]
+            .map(|d| project.join(d)),
+        );
+        hidden.extend(std::env::current_exe().ok());
+        if let Some(path) = std::env::var_os("PATH") {
+            for dir in std::env::split_paths(&path) {
+                hidden.extend(
+                    ["npar-grade", "npar-ref"]
+                        .map(|b| dir.join(b))
+                        .into_iter()
+                        .filter(|p| p.is_file()),
+                );
+            }
+        }
+        let canonical: Vec<PathBuf> = hidden
+            .iter()
+            .filter_map(|p| p.canonicalize().ok())
+            .collect();
+        hidden.extend(canonical);
+        hidden.sort();
+        hidden.dedup();
+        // bubblewrap runs as the program's user and refuses a folder that user cannot enter
+        // (pyenv's shims in /root, for a program run as a uid of its own): such a folder
+        // could not serve the program anyway.
+        read_only.retain(|dir| crate::sandbox::reachable_by(dir, user));
+        Mounts {
+            read_only,
+            staged: vec![staged.to_path_buf(), stub.to_path_buf()],
+            writable: Vec::new(),
+            hidden,
+            stub: Some(stub.to_path_buf()),
+            tmpfs_bytes: limits.output_bytes,
+        }
+    }
+
     /// [`Self::instantiate`] with `{staged}` replaced by `staged`.
     fn instantiate_staged(&self, input: &Path, outdir: &Path, staged: &Path) -> Vec<OsString> {
         let places = [
@@ -166,17 +250,36 @@ fn substitute(word: &str, places: &[(&str, &Path)]) -> OsString {
 /// The limits one run of the program is held to.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct Limits {
-    /// Wall-clock time (default 60 s).
+    /// CPU time of the program and all its processes (default 60 s); the run is also killed
+    /// after [`Limits::wall`] of wall-clock time.
     pub time: Duration,
+    /// Bytes of address space of each process (`RLIMIT_AS`, default 4 GiB).
+    pub memory_bytes: u64,
+    /// Processes the program may have at once (`RLIMIT_NPROC`, default 256).
+    pub processes: u64,
     /// Bytes the program may add to its folders (each entry counting at least
     /// [`ENTRY_BYTES`]) plus print (default 256 MiB).
     pub output_bytes: u64,
     /// Bytes of the end of stdout and of stderr kept for the report (default 4096).
     pub log_bytes: usize,
+    /// Whether the runs must be in bubblewrap or may fall back ([`crate::sandbox`]).
+    pub sandbox: SandboxChoice,
 }
 
-/// Seconds a run may take when neither the command line nor the rubric says.
+/// CPU seconds a run may take when neither the command line nor the rubric says.
 pub const DEFAULT_TIME_LIMIT: f64 = 60.0;
+
+/// The wall-clock guard: a run is killed after this many times its CPU-time limit even if it
+/// used little CPU (it sleeps, or waits for input that never comes). On a machine whose cores
+/// are all busy a program gets at least a third of one core, so load alone never reaches it.
+pub const WALL_FACTOR: u32 = 3;
+
+impl Limits {
+    /// The wall-clock time a run may take: [`WALL_FACTOR`] × [`Limits::time`].
+    pub fn wall(&self) -> Duration {
+        self.time.saturating_mul(WALL_FACTOR)
+    }
+}
 
 /// The time a run may take: `given` (`--time-limit`), else the rubric's `[run] time_limit`,
 /// else [`DEFAULT_TIME_LIMIT`].
@@ -194,8 +297,11 @@ impl Default for Limits {
     fn default() -> Self {
         Self {
             time: Duration::from_secs_f64(DEFAULT_TIME_LIMIT),
+            memory_bytes: 4 << 30,
+            processes: 256,
             output_bytes: 256 << 20,
             log_bytes: 4096,
+            sandbox: SandboxChoice::Auto,
         }
     }
 }
@@ -214,8 +320,12 @@ pub enum Ending {
     Exited(i32),
     /// A signal it did not catch ended it (`SIGSEGV` = 11, `SIGABRT` = 6, `SIGXFSZ` = 25, ...).
     Signalled(i32),
-    /// The grader killed it at the time limit.
-    TimedOut,
+    /// The grader killed it when it had used its CPU time.
+    CpuTime,
+    /// The grader killed it at the wall-clock guard ([`Limits::wall`]).
+    WallClock,
+    /// A signal to the grader (SIGINT, SIGTERM, SIGHUP) ended the grading.
+    Interrupted,
     /// The grader killed it when its files plus its printed output passed the output limit.
     OutputLimit,
     /// The grader killed it when its folders nested deeper than [`MAX_DEPTH`] levels.
@@ -231,6 +341,10 @@ pub struct RunOutcome {
     pub ending: Ending,
     /// Wall-clock seconds it ran.
     pub seconds: f64,
+    /// CPU seconds it and all its processes used.
+    pub cpu_seconds: f64,
+    /// The most processes it had at once, as seen every 100 ms.
+    pub processes: u64,
     /// The last [`Limits::log_bytes`] of stdout, lossily decoded, control bytes removed.
     pub stdout_tail: String,
     /// The last [`Limits::log_bytes`] of stderr, lossily decoded, control bytes removed.
@@ -244,7 +358,23 @@ pub struct RunOutcome {
     pub outdir_replaced: bool,
 }
 
+/// `bytes` as the largest binary unit that divides it (`4 GiB`, `256 MiB`), else in bytes.
+fn bytes_text(bytes: u64) -> String {
+    for (shift, unit) in [(30, "GiB"), (20, "MiB"), (10, "KiB")] {
+        if bytes >= 1 << shift && bytes % (1 << shift) == 0 {
+            return format!("{} {unit}", bytes >> shift);
+        }
+    }
+    format!("{bytes} bytes")
+}
+
 impl RunOutcome {
+    /// Whether the program ran a grader binary the sandbox replaced by its stub (its stderr
+    /// holds [`crate::sandbox::DENIED`]).
+    pub fn tried_grader(&self) -> bool {
+        self.stderr_tail.contains(crate::sandbox::DENIED)
+    }
+
     /// Whether the run counts: exit status 0, nothing written outside its folders, `{outdir}`
     /// still the grader's folder.
     pub fn succeeded(&self) -> bool {
@@ -260,10 +390,17 @@ impl RunOutcome {
             Ending::Signalled(signal) => {
                 format!("was ended by signal {signal} ({})", signal_name(*signal))
             }
-            Ending::TimedOut => format!(
-                "was killed at the time limit of {} s (it and all its children)",
+            Ending::CpuTime => format!(
+                "was killed at the CPU-time limit of {} s (it and all its children)",
                 limits.time.as_secs_f64()
             ),
+            Ending::WallClock => format!(
+                "was killed after {} s of wall-clock time ({WALL_FACTOR} times its CPU-time limit of {} s) having used only {:.1} s of CPU: it was waiting (sleeping, or reading input that never comes)",
+                limits.wall().as_secs_f64(),
+                limits.time.as_secs_f64(),
+                self.cpu_seconds
+            ),
+            Ending::Interrupted => "was ended when the grader was interrupted (SIGINT, SIGTERM or SIGHUP)".to_string(),
             Ending::OutputLimit => format!(
                 "was killed when its files and printed output passed the output limit of {} bytes (each file or folder counts at least {ENTRY_BYTES} bytes)",
                 limits.output_bytes
@@ -273,7 +410,29 @@ impl RunOutcome {
             }
             Ending::NotStarted(problem) => format!("could not be started: {problem}"),
         };
-        let mut text = format!("The program {ended} after {:.1} s.", self.seconds);
+        let mut text = format!(
+            "The program {ended} after {:.1} s ({:.1} s of CPU).",
+            self.seconds, self.cpu_seconds
+        );
+        if self.processes >= limits.processes.saturating_sub(2) && limits.processes > 2 {
+            text.push_str(&format!(
+                " It reached the limit of {} processes at once (further forks failed).",
+                limits.processes
+            ));
+        }
+        if self.stderr_tail.contains("MemoryError")
+            || self.stderr_tail.contains("Unable to allocate")
+        {
+            text.push_str(&format!(
+                " It ran out of memory: each process may use {} of address space.",
+                bytes_text(limits.memory_bytes)
+            ));
+        }
+        if self.tried_grader() {
+            text.push_str(
+                " It tried to run a program the sandbox withholds from graded runs (the grader or the reference); the attempt is recorded here.",
+            );
+        }
         if !self.outside.is_empty() {
             text.push_str(&format!(
                 " It wrote outside its folders ({}), so its output is not graded; write only into {OUTDIR} (and the scratch folder it runs in).",
@@ -311,23 +470,35 @@ fn signal_name(signal: i32) -> &'static str {
     }
 }
 
-/// What the program is given of the grader: its environment and, for a grader running as
-/// root, the unprivileged user it runs as.
+/// What the program is given of the grader: its environment, the user it runs as and its
+/// sandbox.
 #[derive(Debug, Clone, Default, PartialEq, Eq)]
 pub struct Jail {
     /// Its whole environment, besides `HOME` and `TMPDIR` (its working folder).
     pub env: Vec<(OsString, OsString)>,
     /// `(uid, gid)` it runs as (no supplementary groups); `None`: the grader's own user.
     pub user: Option<(u32, u32)>,
+    /// The `bwrap` binary and what it mounts besides the run's own folders; `None`: the
+    /// supervisor alone ([`crate::sandbox::Containment::Fallback`]).
+    pub sandbox: Option<(PathBuf, Mounts)>,
 }
 
 /// The variables a program keeps from the grader's environment (`PATH` is filtered).
 const KEPT_VARIABLES: [&str; 5] = ["PATH", "LANG", "LC_ALL", "LC_CTYPE", "TZ"];
 
+/// Set for every program: numpy's BLAS and OpenMP on one thread. Under a CPU-time limit more
+/// threads only spend it faster, and results of a reduction stay the same on any machine.
+const ONE_THREAD: [&str; 4] = [
+    "OMP_NUM_THREADS",
+    "OPENBLAS_NUM_THREADS",
+    "MKL_NUM_THREADS",
+    "NUMEXPR_NUM_THREADS",
+];
+
 impl Jail {
-    /// The jail for this grader: `PATH` without any folder inside `hidden` (the project, the
-    /// fixtures), the locale variables, nothing else; as root, the user `nobody` (uid and gid
-    /// from the password database, 65534 if it has none).
+    /// The environment for this grader: `PATH` without any folder inside `hidden` (the
+    /// project, the fixtures), the locale variables, [`ONE_THREAD`], nothing else; the
+    /// grader's own user and no sandbox ([`Self::with`] adds them).
     pub fn for_grader(hidden: &[&Path]) -> Self {
         let hidden: Vec<PathBuf> = hidden
             .iter()
@@ -351,41 +522,31 @@ impl Jail {
             };
             env.push((OsString::from(name), value));
         }
-        // SAFETY: geteuid(2) has no preconditions.
-        let root = unsafe { libc::geteuid() } == 0;
+        env.extend(ONE_THREAD.map(|name| (OsString::from(name), OsString::from("1"))));
         Self {
             env,
-            user: root.then(nobody),
+            user: None,
+            sandbox: None,
         }
     }
-}
 
-impl Jail {
-    /// This jail with the grader's own user (tests of the limits alone).
-    pub fn without_user(self) -> Self {
-        Self { user: None, ..self }
-    }
-}
-
-/// The uid and gid of `nobody`, or 65534 for both.
-fn nobody() -> (u32, u32) {
-    // SAFETY: getpwnam(3) with a NUL-terminated name; the entry is copied out at once (the
-    // grader reads it before any run, from one thread).
-    unsafe {
-        let entry = libc::getpwnam(c"nobody".as_ptr());
-        if entry.is_null() {
-            (65534, 65534)
-        } else {
-            ((*entry).pw_uid, (*entry).pw_gid)
+    /// This jail with a user and a sandbox.
+    pub fn with(self, user: Option<(u32, u32)>, sandbox: Option<(PathBuf, Mounts)>) -> Self {
+        Self {
+            user,
+            sandbox,
+            ..self
         }
     }
 }
 
 /// Runs `argv` in `cwd` under `limits`, measuring `folders` for the output limit, in `jail`.
 /// The program gets its own process group, stdin from `/dev/null`, the jail's environment with
-/// `TMPDIR` and `HOME` set to `cwd`, no core dumps and `RLIMIT_FSIZE` = the output limit. It
-/// runs below a supervisor process (see the module doc); when it exits or passes a limit every
-/// process below the supervisor is killed with `SIGKILL`, then the supervisor.
+/// `TMPDIR` and `HOME` set to `cwd`, no core dumps, `RLIMIT_FSIZE` = the output limit,
+/// `RLIMIT_AS` and `RLIMIT_NPROC` from `limits`. Inside the jail's bubblewrap sandbox `folders`
+/// are its writable mounts and the program's whole process tree dies with `bwrap`; without
+/// one it runs below a supervisor (see the module doc). When it exits or passes a limit every
+/// process of it is killed with `SIGKILL`.
 pub fn run_program(
     argv: &[OsString],
     cwd: &Path,
@@ -398,6 +559,8 @@ pub fn run_program(
     let outcome = |ending, stdout_tail: String, stderr_tail: String| RunOutcome {
         ending,
         seconds: start.elapsed().as_secs_f64(),
+        cpu_seconds: 0.0,
+        processes: 0,
         stdout_tail,
         stderr_tail,
         written: measure_all(folders, u64::MAX)
@@ -423,9 +586,23 @@ pub fn run_program(
             )
         }
     };
-    let mut command = Command::new(program);
+    let mut command = match &jail.sandbox {
+        Some((bwrap, mounts)) => {
+            let mounts = Mounts {
+                writable: folders.iter().map(|f| f.to_path_buf()).collect(),
+                ..mounts.clone()
+            };
+            let mut command = Command::new(bwrap);
+            command.args(mounts.bwrap_args(cwd)).arg(program).args(args);
+            command
+        }
+        None => {
+            let mut command = Command::new(program);
+            command.args(args);
+            command
+        }
+    };
     command
-        .args(args)
         .current_dir(cwd)
         .env_clear()
         .envs(jail.env.iter().map(|(k, v)| (k, v)))
@@ -435,28 +612,41 @@ pub fn run_program(
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
         .process_group(0);
-    let file_limit = limits.output_bytes;
+    let rlimits = [
+        (libc::RLIMIT_FSIZE, limits.output_bytes),
+        (libc::RLIMIT_CORE, 0),
+        (libc::RLIMIT_AS, limits.memory_bytes),
+        (libc::RLIMIT_NPROC, process_allowance(limits, jail)),
+    ];
     let user = jail.user;
+    let supervised = jail.sandbox.is_none();
     let status_fd = status_write.as_raw_fd();
     // SAFETY: the closure runs in the child between fork and exec; it calls only
     // async-signal-safe functions (setrlimit, prctl, fork, setgroups, setgid, setuid, close,
     // waitpid, write, _exit) and touches no memory shared with the parent.
     unsafe {
         command.pre_exec(move || {
-            let fsize = libc::rlimit {
-                rlim_cur: file_limit as libc::rlim_t,
-                rlim_max: file_limit as libc::rlim_t,
-            };
-            let no_core = libc::rlimit {
-                rlim_cur: 0,
-                rlim_max: 0,
-            };
-            if libc::setrlimit(libc::RLIMIT_FSIZE, &fsize) != 0
-                || libc::setrlimit(libc::RLIMIT_CORE, &no_core) != 0
-            {
+            for (resource, value) in rlimits {
+                let limit = libc::rlimit {
+                    rlim_cur: value as libc::rlim_t,
+                    rlim_max: value as libc::rlim_t,
+                };
+                if libc::setrlimit(resource, &limit) != 0 {
+                    return Err(std::io::Error::last_os_error());
+                }
+            }
+            // The grader's thread that forked it dies: so does it (bubblewrap then takes its
+            // whole namespace with it).
+            #[cfg(target_os = "linux")]
+            if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL, 0, 0, 0) != 0 {
                 return Err(std::io::Error::last_os_error());
             }
-            become_supervisor(status_fd, user)
+            if supervised {
+                become_supervisor(status_fd, user)
+            } else {
+                close_fd(status_fd);
+                crate::sandbox::drop_to(user)
+            }
         });
     }
     let spawned = command.spawn();
@@ -464,7 +654,10 @@ pub fn run_program(
     let mut child = match spawned {
         Ok(child) => child,
         Err(e) => {
-            let name = program.to_string_lossy();
+            let name = match &jail.sandbox {
+                Some((bwrap, _)) => format!("{} (the sandbox)", bwrap.display()),
+                None => program.to_string_lossy().into_owned(),
+            };
             return outcome(
                 Ending::NotStarted(format!("{name}: {e}")),
                 String::new(),
@@ -472,7 +665,12 @@ pub fn run_program(
             );
         }
     };
-    let status = program_status(status_read);
+    let status = if supervised {
+        program_status(status_read)
+    } else {
+        drop(status_read);
+        sandbox_status(&child)
+    };
     let printed = Arc::new(AtomicU64::new(0));
     let (done_tx, done_rx) = mpsc::channel();
     let stdout = drain(
@@ -482,16 +680,90 @@ pub fn run_program(
         done_tx.clone(),
     );
     let stderr = drain(child.stderr.take(), limits.log_bytes, &printed, done_tx);
-    let ending = supervise(&status, folders, baseline, limits, &printed, start);
-    end_all(&mut child);
+    let watched = Watched {
+        status: &status,
+        root: libc::pid_t::try_from(child.id()).unwrap_or(0),
+        folders,
+        baseline,
+        printed: &printed,
+        start,
+    };
+    let (ending, usage) = supervise(&watched, limits);
+    end_all(&mut child, !supervised);
     // Both readers end when the last holder of the pipes is gone: every holder was below the
-    // supervisor and is dead now, so this takes a moment at most.
+    // supervisor (or in the sandbox) and is dead now, so this takes a moment at most.
     for _ in 0..2 {
         if done_rx.recv_timeout(Duration::from_secs(1)).is_err() {
             break;
         }
     }
-    outcome(ending, tail_text(&stdout), tail_text(&stderr))
+    RunOutcome {
+        cpu_seconds: usage.cpu_seconds,
+        processes: usage.processes,
+        ..outcome(ending, tail_text(&stdout), tail_text(&stderr))
+    }
+}
+
+/// `RLIMIT_NPROC` for the program: [`Limits::processes`] for a uid of its own; for the
+/// grader's own user, whose every process counts, that many more than it has now.
+fn process_allowance(limits: &Limits, jail: &Jail) -> u64 {
+    if jail.user.is_some() {
+        limits.processes
+    } else {
+        crate::sandbox::own_processes().saturating_add(limits.processes)
+    }
+}
+
+/// Closes one descriptor (the status pipe, which a sandboxed program does not get).
+///
+/// # Safety
+/// Between fork and exec only.
+unsafe fn close_fd(fd: libc::c_int) {
+    libc::close(fd);
+}
+
+/// Waits for `bwrap` on a thread: its wait status (the program's exit status, or 128 + the
+/// signal that ended it, which bubblewrap passes on as a status) once it has ended.
+fn sandbox_status(child: &Child) -> mpsc::Receiver<Option<libc::c_int>> {
+    let (tx, rx) = mpsc::channel();
+    let pid = libc::pid_t::try_from(child.id()).unwrap_or(0);
+    std::thread::spawn(move || {
+        let status;
+        loop {
+            // SAFETY: waitid(2) with WNOWAIT leaves the child to `Child::wait`; it only
+            // writes into `info`.
+            let mut info: libc::siginfo_t = unsafe { std::mem::zeroed() };
+            let r = unsafe {
+                libc::waitid(
+                    libc::P_PID,
+                    pid as libc::id_t,
+                    &mut info,
+                    libc::WEXITED | libc::WNOWAIT,
+                )
+            };
+            if r == 0 {
+                // SAFETY: waitid filled a CLD_* siginfo for this child.
+                let (code, value) = unsafe { (info.si_code, info.si_status()) };
+                status = if code == libc::CLD_EXITED {
+                    if (129..=128 + 64).contains(&value) {
+                        // bubblewrap reports a program ended by signal N as status 128 + N.
+                        value - 128
+                    } else {
+                        (value & 0xff) << 8
+                    }
+                } else {
+                    value & 0x7f
+                };
+                break;
+            }
+            if std::io::Error::last_os_error().raw_os_error() != Some(libc::EINTR) {
+                let _ = tx.send(None);
+                return;
+            }
+        }
+        let _ = tx.send(Some(status));
+    });
+    rx
 }
 
 /// A pipe whose both ends close on exec, for the supervisor to report the program's wait
@@ -531,15 +803,12 @@ unsafe fn become_supervisor(
         return Err(std::io::Error::last_os_error());
     }
     if program == 0 {
-        if let Some((uid, gid)) = user {
-            if libc::setgroups(0, std::ptr::null()) != 0
-                || libc::setgid(gid) != 0
-                || libc::setuid(uid) != 0
-            {
-                return Err(std::io::Error::last_os_error());
-            }
+        // The program dies with its supervisor.
+        #[cfg(target_os = "linux")]
+        if libc::prctl(libc::PR_SET_PDEATHSIG, libc::SIGKILL, 0, 0, 0) != 0 {
+            return Err(std::io::Error::last_os_error());
         }
-        return Ok(());
+        return crate::sandbox::drop_to(user);
     }
     close_all_but(status_fd);
     loop {
@@ -596,58 +865,96 @@ fn program_status(mut pipe: std::fs::File) -> mpsc::Receiver<Option<libc::c_int>
     rx
 }
 
-/// Waits for the program, polling its end, the clock, and the bytes written and printed.
-fn supervise(
-    status: &mpsc::Receiver<Option<libc::c_int>>,
-    folders: &[&Path],
+/// What [`supervise`] watches: the program's wait status, the root of its process tree, its
+/// folders and what it printed.
+struct Watched<'a> {
+    status: &'a mpsc::Receiver<Option<libc::c_int>>,
+    root: libc::pid_t,
+    folders: &'a [&'a Path],
     baseline: Usage,
-    limits: &Limits,
-    printed: &AtomicU64,
+    printed: &'a AtomicU64,
     start: Instant,
-) -> Ending {
+}
+
+/// CPU time and processes of the program's tree, as last seen.
+#[derive(Debug, Clone, Copy, Default)]
+struct TreeUsage {
+    cpu_seconds: f64,
+    processes: u64,
+}
+
+/// Waits for the program, polling its end, its CPU time (every 100 ms, over the whole tree
+/// from `root`, the sandbox or the supervisor), the clock, and the bytes written and printed.
+fn supervise(w: &Watched, limits: &Limits) -> (Ending, TreeUsage) {
     let mut next_measure = Instant::now();
     let mut written = 0;
+    let mut usage = TreeUsage::default();
+    let wall = limits.wall();
     loop {
-        match status.try_recv() {
+        let ended = match w.status.try_recv() {
             Ok(Some(status)) if libc::WIFEXITED(status) => {
-                return Ending::Exited(libc::WEXITSTATUS(status))
+                Some(Ending::Exited(libc::WEXITSTATUS(status)))
             }
             Ok(Some(status)) if libc::WIFSIGNALED(status) => {
-                return Ending::Signalled(libc::WTERMSIG(status))
+                Some(Ending::Signalled(libc::WTERMSIG(status)))
             }
-            Ok(_) | Err(mpsc::TryRecvError::Disconnected) => return Ending::Exited(-1),
-            Err(mpsc::TryRecvError::Empty) => {}
+            Ok(_) | Err(mpsc::TryRecvError::Disconnected) => Some(Ending::Exited(-1)),
+            Err(mpsc::TryRecvError::Empty) => None,
+        };
+        if Instant::now() >= next_measure || ended.is_some() {
+            let below = descendants(w.root);
+            usage.processes = usage.processes.max(below.len() as u64);
+            let seen = crate::sandbox::tree_cpu_seconds(w.root, &below);
+            usage.cpu_seconds = usage.cpu_seconds.max(seen);
         }
-        if start.elapsed() >= limits.time {
-            return Ending::TimedOut;
+        if let Some(ending) = ended {
+            return (ending, usage);
+        }
+        if crate::sandbox::interrupted() {
+            return (Ending::Interrupted, usage);
+        }
+        if usage.cpu_seconds >= limits.time.as_secs_f64() {
+            return (Ending::CpuTime, usage);
+        }
+        if w.start.elapsed() >= wall {
+            return (Ending::WallClock, usage);
         }
         if Instant::now() >= next_measure {
-            let most = baseline
+            let most = w
+                .baseline
                 .entries
                 .saturating_add(limits.output_bytes / ENTRY_BYTES)
                 .saturating_add(1);
-            let usage = measure_all(folders, most);
-            if usage.too_deep {
-                return Ending::TooDeep;
+            let measured = measure_all(w.folders, most);
+            if measured.too_deep {
+                return (Ending::TooDeep, usage);
             }
-            written = usage.charge(&baseline);
+            written = measured.charge(&w.baseline);
             next_measure = Instant::now() + Duration::from_millis(100);
         }
-        if printed.load(Ordering::Relaxed).saturating_add(written) > limits.output_bytes {
-            return Ending::OutputLimit;
+        if w.printed.load(Ordering::Relaxed).saturating_add(written) > limits.output_bytes {
+            return (Ending::OutputLimit, usage);
         }
         std::thread::sleep(Duration::from_millis(10));
     }
 }
 
-/// Kills every process below the supervisor `child` (repeatedly: one that forks while being
-/// killed leaves orphans the supervisor inherits), then the supervisor and its process group,
-/// and reaps it. Gives up on stragglers after 5 s.
-fn end_all(child: &mut Child) {
-    if let Ok(supervisor) = libc::pid_t::try_from(child.id()) {
+/// Kills every process of the program and reaps `child`. A sandbox (`bwrap`) is killed
+/// first: its namespace, and every process in it, dies with it. Below a supervisor every
+/// process is killed (repeatedly: one that forks while being killed leaves orphans the
+/// supervisor inherits), then the supervisor and its process group; stragglers are given up
+/// on after 5 s (a grader running as root then kills its uid, [`UidSlot::clean`]).
+fn end_all(child: &mut Child, sandboxed: bool) {
+    if let Ok(root) = libc::pid_t::try_from(child.id()) {
+        if sandboxed {
+            // SAFETY: kill(2) on our own child, not yet reaped.
+            unsafe {
+                libc::kill(root, libc::SIGKILL);
+            }
+        }
         let give_up = Instant::now() + Duration::from_secs(5);
         loop {
-            let below = descendants(supervisor);
+            let below = descendants(root);
             if below.is_empty() || Instant::now() > give_up {
                 break;
             }
@@ -661,8 +968,8 @@ fn end_all(child: &mut Child) {
         }
         // SAFETY: kill(2) with a negative pid signals the process group; no memory involved.
         unsafe {
-            libc::kill(-supervisor, libc::SIGKILL);
-            libc::kill(supervisor, libc::SIGKILL);
+            libc::kill(-root, libc::SIGKILL);
+            libc::kill(root, libc::SIGKILL);
         }
     }
     let _ = child.wait();
@@ -1054,6 +1361,8 @@ pub struct ProgramGrade {
     pub report: Report,
     /// Each fixture input's run, in input order.
     pub runs: Vec<(String, RunOutcome)>,
+    /// How the runs were contained.
+    pub containment: Containment,
 }
 
 /// Runs the student's program once per fixture input of `assignment` (the subfolders of
@@ -1099,26 +1408,49 @@ pub fn grade_program(
         (ctx.fixtures.join("inputs"), snapshot.join("inputs")),
         (manifest_path, private.join("assignment.toml")),
     ])?;
-    let jail = Jail::for_grader(&[ctx.root.path(), &ctx.fixtures]);
-    let _shield = match jail.user {
-        Some((_, gid)) => Shield::close(&ctx.fixtures, gid)?,
-        None => None,
+    crate::sandbox::catch_signals();
+    let slot = UidSlot::take().map_err(GradeError)?;
+    let containment = crate::sandbox::containment(slot.as_ref());
+    if let (SandboxChoice::Require, Containment::Fallback(why)) = (limits.sandbox, &containment) {
+        return Err(GradeError(format!(
+            "--sandbox require: bubblewrap cannot be used here: {why}"
+        )));
+    }
+    let user = slot.as_ref().map(UidSlot::ids);
+    let _shield = match (&containment, user) {
+        (Containment::Fallback(_), Some((_, gid))) => Shield::close(&ctx.fixtures, gid)?,
+        _ => None,
     };
     set_mode(&private, 0o700)?;
     set_mode(root, 0o711)?;
     // The command's own files (the Python driver), readable by the program's user.
     let staged = root.join("staged");
-    if !template.staged.is_empty() {
-        make_dir(&staged, 0o755)?;
-        for (name, contents) in &template.staged {
-            let path = staged.join(name);
-            std::fs::write(&path, contents)
-                .map_err(|e| GradeError(format!("{}: cannot write: {e}", path.display())))?;
-            set_mode(&path, 0o644)?;
-        }
+    make_dir(&staged, 0o755)?;
+    for (name, contents) in &template.staged {
+        let path = staged.join(name);
+        std::fs::write(&path, contents)
+            .map_err(|e| GradeError(format!("{}: cannot write: {e}", path.display())))?;
+        set_mode(&path, 0o644)?;
     }
+    let stub = root.join("stub");
+    std::fs::write(&stub, crate::sandbox::stub_script())
+        .map_err(|e| GradeError(format!("{}: cannot write: {e}", stub.display())))?;
+    set_mode(&stub, 0o755)?;
+    let sandbox = match &containment {
+        Containment::Namespaces(bwrap) => Some((
+            bwrap.clone(),
+            template.mounts(ctx, root, &staged, &stub, limits, user),
+        )),
+        Containment::Fallback(_) => None,
+    };
+    let jail = Jail::for_grader(&[ctx.root.path(), &ctx.fixtures]).with(user, sandbox);
     let mut runs = Vec::new();
     for stem in &inputs {
+        if crate::sandbox::interrupted() {
+            return Err(GradeError(
+                "interrupted (SIGINT, SIGTERM or SIGHUP): grading stopped, the runs' folders removed".into(),
+            ));
+        }
         let work = root.join("work").join(stem);
         let outdir = root.join("out").join(stem);
         for dir in [&work, &outdir] {
@@ -1164,6 +1496,9 @@ pub fn grade_program(
             .ok();
         let argv = template.instantiate_staged(&input, &outdir, &staged);
         let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits, &jail);
+        if let Some(slot) = &slot {
+            slot.clean();
+        }
         let after_root = fingerprint(root, &own);
         outcome.outside = changed(&before_root, &after_root)
             .into_iter()
@@ -1185,13 +1520,18 @@ pub fn grade_program(
         }
         for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
             let name = entry.file_name();
-            if !["work", "out", "private", "staged"]
+            if !["work", "out", "private", "staged", "stub"]
                 .iter()
                 .any(|own| name == *own)
             {
                 let path = entry.path();
                 let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
             }
+        }
+        if outcome.ending == Ending::Interrupted {
+            return Err(GradeError(
+                "interrupted (SIGINT, SIGTERM or SIGHUP): grading stopped, the runs' folders removed".into(),
+            ));
         }
         runs.push((stem.clone(), outcome));
     }
@@ -1252,7 +1592,11 @@ pub fn grade_program(
     }
     let mut report = Report::new(report.assignment, report.checks);
     report.group_errors();
-    Ok(ProgramGrade { report, runs })
+    Ok(ProgramGrade {
+        report,
+        runs,
+        containment,
+    })
 }
 
 fn make_dir(dir: &Path, mode: u32) -> Result<(), GradeError> {
@@ -1338,7 +1682,7 @@ mod tests {
             dir.path(),
             &[dir.path()],
             &limits,
-            &Jail::for_grader(&[]).without_user(),
+            &Jail::for_grader(&[]),
         );
         assert_eq!(out.ending, Ending::Exited(3));
         assert_eq!(out.stdout_tail, "ello\n");
@@ -1359,9 +1703,9 @@ mod tests {
             dir.path(),
             &[dir.path()],
             &limits,
-            &Jail::for_grader(&[]).without_user(),
+            &Jail::for_grader(&[]),
         );
-        assert_eq!(out.ending, Ending::TimedOut);
+        assert_eq!(out.ending, Ending::WallClock);
         assert!(out.seconds < 5.0, "{}", out.seconds);
     }
 
@@ -1374,7 +1718,7 @@ mod tests {
             dir.path(),
             &[dir.path()],
             &Limits::default(),
-            &Jail::for_grader(&[]).without_user(),
+            &Jail::for_grader(&[]),
         );
         assert!(
             matches!(out.ending, Ending::NotStarted(_)),

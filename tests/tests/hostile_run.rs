@@ -39,8 +39,12 @@ impl Program {
             dir.path().join("hostile.py"),
         )
         .unwrap();
+        // The reference, for a program that writes correct files before it misbehaves: a
+        // copy beside it (the sandbox mounts the program's folder, never the project's target/).
+        std::fs::copy(bin("npar-ref"), dir.path().join("npar-ref")).unwrap();
         chmod(dir.path(), "755");
         chmod(&dir.path().join("hostile.py"), "644");
+        chmod(&dir.path().join("npar-ref"), "755");
         Self { dir }
     }
 
@@ -49,7 +53,7 @@ impl Program {
         format!(
             "python3 '{}' {mode} '{}' {{input}} {{outdir}} '{arg}'",
             self.dir.path().join("hostile.py").display(),
-            bin("npar-ref").display()
+            self.dir.path().join("npar-ref").display()
         )
     }
 }
