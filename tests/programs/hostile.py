@@ -24,8 +24,10 @@ stem = os.path.splitext(os.path.basename(photo))[0]
 
 
 def reference():
+    # The reference binary and its assignments/ are copied beside this program by the test.
+    env = dict(os.environ, NPAR_HOME=os.path.dirname(os.path.abspath(__file__)))
     subprocess.run([npar_ref, "filters", "--input", photo, "--out", outdir], check=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, env=env)
 
 
 def try_copy(src):

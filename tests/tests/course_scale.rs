@@ -383,7 +383,7 @@ fn gradescope_bundle_runs_the_uploaded_program_on_hidden_photos() {
         && t["name"].as_str().unwrap().contains("hidden photo 1")));
     for (mode, needle, blocked) in [
         ("crash", "RuntimeError: boom while reading", 27),
-        ("hang", "killed at the time limit of 2 s", 27),
+        ("hang", "killed after 6 s of wall-clock time", 27),
         // Each missing file is its own cause; the run is described on the first.
         ("nothing", "exited with status 0", 0),
     ] {

@@ -42,6 +42,10 @@ impl Program {
         // The reference, for a program that writes correct files before it misbehaves: a
         // copy beside it (the sandbox mounts the program's folder, never the project's target/).
         std::fs::copy(bin("npar-ref"), dir.path().join("npar-ref")).unwrap();
+        copy_tree(
+            &project_root().join("assignments/a1-filters"),
+            &dir.path().join("assignments/a1-filters"),
+        );
         chmod(dir.path(), "755");
         chmod(&dir.path().join("hostile.py"), "644");
         chmod(&dir.path().join("npar-ref"), "755");
@@ -72,8 +76,21 @@ fn chmod(path: &Path, mode: &str) {
     assert!(ok.success());
 }
 
-/// `npar-grade a1 --run CMD --format json EXTRA...`, as the current user or as `nobody`.
+/// `npar-grade a1 --run CMD --format json EXTRA...`, as the current user or as `nobody`, in
+/// bubblewrap.
 fn grade(command: &str, extra: &[&str], home: &Path, as_nobody: bool) -> (Value, Output) {
+    grade_in(command, extra, home, as_nobody, false)
+}
+
+/// [`grade`], or with `fallback` without bubblewrap (`NPAR_BWRAP` names no program): the
+/// containment of a platform that refuses namespaces.
+fn grade_in(
+    command: &str,
+    extra: &[&str],
+    home: &Path,
+    as_nobody: bool,
+    fallback: bool,
+) -> (Value, Output) {
     let mut cmd = if as_nobody {
         let mut c = Command::new("setpriv");
         c.args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"])
@@ -86,6 +103,9 @@ fn grade(command: &str, extra: &[&str], home: &Path, as_nobody: bool) -> (Value,
         .args(extra)
         .current_dir(home)
         .env("NPAR_HOME", home);
+    if fallback {
+        cmd.env("NPAR_BWRAP", "/nonexistent/bwrap");
+    }
     let out = cmd.output().expect("npar-grade runs");
     assert_eq!(
         out.status.code(),
@@ -230,14 +250,25 @@ fn the_program_cannot_rewrite_the_rubric_or_fixtures_it_is_graded_with() {
             std::fs::read(root.join("assignments/a1-filters/assignment.toml")).unwrap()
         );
     }
-    // A grader that is not root: the program can write them; the grader grades from what it
-    // read before the runs, reports the writes and undoes them.
+    // A grader that is not root, in bubblewrap: the project is mounted read-only (the
+    // command names it) with its fixtures hidden; the writes fail and nothing changes.
     let home = project_copy();
     let before = snapshot_tree(home.path());
     let (report, _) = grade(
         &program.command("tamper", home.path().to_str().unwrap()),
         &[],
         home.path(),
+        true,
+    );
+    assert_eq!(report["score"], 200.0, "{report:#}");
+    assert_eq!(before, snapshot_tree(home.path()));
+    // Without bubblewrap the program can write them; the grader grades from what it read
+    // before the runs, reports the writes and undoes them.
+    let (report, _) = grade_in(
+        &program.command("tamper", home.path().to_str().unwrap()),
+        &[],
+        home.path(),
+        true,
         true,
     );
     assert_eq!(
@@ -278,21 +309,23 @@ fn the_program_cannot_reach_the_canonical_answers() {
     let program = Program::new();
     let fixtures = project_root().join("fixtures");
     let mode_before = mode_of(&fixtures);
-    let (report, _) = grade(
-        &program.command("steal", fixtures.to_str().unwrap()),
-        &["--fixtures", fixtures.to_str().unwrap()],
-        &project_root(),
-        false,
-    );
-    assert_eq!(report["score"], 0.0, "{report:#}");
-    let m = photo_messages(&report, "camera");
-    assert!(m.contains("missing"), "{m}");
-    assert!(
-        m.contains("cannot copy") && m.contains("Permission denied"),
-        "{m}"
-    );
-    // The fixtures folder's mode is restored.
-    assert_eq!(mode_of(&fixtures), mode_before);
+    // In bubblewrap the fixtures are not there at all (an empty folder where they lie inside
+    // a mounted one); in the fallback, closed to the program's uid while it runs.
+    for (fallback, refused) in [(false, "No such file"), (true, "Permission denied")] {
+        let (report, _) = grade_in(
+            &program.command("steal", fixtures.to_str().unwrap()),
+            &["--fixtures", fixtures.to_str().unwrap()],
+            &project_root(),
+            false,
+            fallback,
+        );
+        assert_eq!(report["score"], 0.0, "{report:#}");
+        let m = photo_messages(&report, "camera");
+        assert!(m.contains("missing"), "{m}");
+        assert!(m.contains("cannot copy") && m.contains(refused), "{m}");
+        // The fixtures folder's mode is restored.
+        assert_eq!(mode_of(&fixtures), mode_before);
+    }
 }
 
 #[test]
@@ -306,8 +339,21 @@ fn the_environment_is_scrubbed() {
     assert!(!names.contains(&"NPAR_HOME"), "{m}");
     for name in &names {
         assert!(
-            ["HOME", "TMPDIR", "PATH", "LANG", "LC_ALL", "LC_CTYPE", "TZ", "PWD", "LC_CTYPE"]
-                .contains(name),
+            [
+                "HOME",
+                "TMPDIR",
+                "PATH",
+                "LANG",
+                "LC_ALL",
+                "LC_CTYPE",
+                "TZ",
+                "PWD",
+                "OMP_NUM_THREADS",
+                "OPENBLAS_NUM_THREADS",
+                "MKL_NUM_THREADS",
+                "NUMEXPR_NUM_THREADS"
+            ]
+            .contains(name),
             "{name} reached the program: {m}"
         );
     }
@@ -316,19 +362,26 @@ fn the_environment_is_scrubbed() {
 #[test]
 fn a_replaced_outdir_is_an_error() {
     // Only a program running as the grader's own user can replace {outdir} (as root its
-    // parent belongs to root): run the grader as nobody.
+    // parent belongs to root): run the grader as nobody. In bubblewrap {outdir} is a mount
+    // point, which cannot be removed; in the fallback the replacement is found.
     let home = project_copy();
     let program = Program::new();
     let answers = home.path().join("fixtures/a1-filters");
-    let (report, _) = grade(
-        &program.command("relink", answers.to_str().unwrap()),
-        &[],
-        home.path(),
-        true,
-    );
-    assert_eq!(report["score"], 0.0, "{report:#}");
-    let m = photo_messages(&report, "camera");
-    assert!(m.contains("It replaced {outdir}"), "{m}");
+    for (fallback, said) in [
+        (false, "Device or resource busy"),
+        (true, "It replaced {outdir}"),
+    ] {
+        let (report, _) = grade_in(
+            &program.command("relink", answers.to_str().unwrap()),
+            &[],
+            home.path(),
+            true,
+            fallback,
+        );
+        assert_eq!(report["score"], 0.0, "{report:#}");
+        let m = photo_messages(&report, "camera");
+        assert!(m.contains(said), "{m}");
+    }
 }
 
 #[test]

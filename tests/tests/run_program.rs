@@ -223,7 +223,7 @@ fn hanging_program_is_killed_at_the_time_limit() {
     let (report, _) = grade_run(&command, &["--time-limit", "1"]);
     assert!(start.elapsed().as_secs() < 20, "{:?}", start.elapsed());
     for stem in ["camera", "coffee"] {
-        all_errors(&report, stem, &["killed at the time limit of 1 s"]);
+        all_errors(&report, stem, &["killed after 3 s of wall-clock time"]);
     }
 }
 
