@@ -337,6 +337,12 @@ fn main() -> ExitCode {
     let matches = cli().get_matches();
     match run(&matches) {
         Ok(code) => code,
+        // A signal stopped the grading (`npar_grade::sandbox::catch_signals`): 128 + SIGINT,
+        // as a shell reports an interrupted command.
+        Err(message) if npar_grade::sandbox::interrupted() => {
+            eprintln!("npar-grade: {message}");
+            ExitCode::from(130)
+        }
         Err(message) => {
             eprintln!("npar-grade: error: {message}");
             ExitCode::from(2)

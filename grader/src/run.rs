@@ -697,10 +697,19 @@ pub fn run_program(
             break;
         }
     }
+    let stderr = tail_text(&stderr);
+    // bubblewrap could not execute the program (no such file, not executable): its last
+    // words, `bwrap: execvp PROGRAM: REASON`, say so.
+    let ending = match stderr.trim_end().strip_prefix("bwrap: execvp ") {
+        Some(problem) if ending == Ending::Exited(1) && !supervised => {
+            Ending::NotStarted(problem.to_string())
+        }
+        _ => ending,
+    };
     RunOutcome {
         cpu_seconds: usage.cpu_seconds,
         processes: usage.processes,
-        ..outcome(ending, tail_text(&stdout), tail_text(&stderr))
+        ..outcome(ending, tail_text(&stdout), stderr)
     }
 }
 

@@ -255,18 +255,22 @@ impl Mounts {
         }
         let mut masked: Vec<&Path> = Vec::new();
         for hidden in hidden_order {
-            // Inside nothing mounted, or inside a folder masked already: nothing to hide.
-            if !mounted.iter().any(|m| hidden.starts_with(m))
-                || masked.iter().any(|m| hidden.starts_with(m))
-            {
+            // Inside a folder masked already: hidden with it.
+            if masked.iter().any(|m| hidden.starts_with(m)) {
                 continue;
             }
-            masked.push(hidden);
+            let inside = mounted.iter().any(|m| hidden.starts_with(m));
             match std::fs::metadata(hidden) {
+                // A folder inside nothing mounted is not there at all.
+                Ok(m) if m.is_dir() && !inside => {}
                 Ok(m) if m.is_dir() => {
+                    masked.push(hidden);
                     args.extend([OsString::from("--tmpfs"), hidden.into()]);
                     args.extend([OsString::from("--remount-ro"), hidden.into()]);
                 }
+                // A file (a grader binary) is replaced by the stub, or put there as the stub
+                // when nothing mounted holds it: a program that runs it is told, and the run
+                // records the attempt.
                 Ok(_) => match &self.stub {
                     Some(stub) => {
                         args.extend([OsString::from("--ro-bind"), stub.into(), hidden.into()])
@@ -286,6 +290,9 @@ impl Mounts {
         for dir in &self.writable {
             args.extend([OsString::from("--bind"), dir.into(), dir.into()]);
         }
+        // The sandbox's own root (a tmpfs of bubblewrap's, unbounded) is read-only: the program
+        // writes only into its folders and the bounded /tmp, /var/tmp and /dev/shm.
+        args.extend(["--remount-ro", "/"].map(OsString::from));
         args.extend([OsString::from("--chdir"), cwd.into()]);
         args.push("--".into());
         args

@@ -103,3 +103,46 @@ fn walk(root: &Path, dir: &Path, out: &mut BTreeMap<PathBuf, Vec<u8>>) {
         }
     }
 }
+
+/// A copy of the reference binary with the project's `assignments/` beside it, in a new
+/// temporary folder that every user can read: the tests' stand-in for a student's correct
+/// program, which runs it with `NPAR_HOME` set to the copy's folder. A graded run sees only
+/// what its command names (the sandbox never mounts the project's `target/`), so such a
+/// program is handed the copy's path.
+pub fn reference_copy() -> (tempfile::TempDir, PathBuf) {
+    use std::os::unix::fs::PermissionsExt;
+    let dir = tempfile::tempdir().expect("temporary folder");
+    copy_tree(
+        &project_root().join("assignments"),
+        &dir.path().join("assignments"),
+    );
+    let binary = dir.path().join("npar-ref");
+    std::fs::copy(bin("npar-ref"), &binary).expect("copy npar-ref");
+    let status = Command::new("chmod")
+        .args(["-R", "a+rX"])
+        .arg(dir.path())
+        .status()
+        .expect("chmod runs");
+    assert!(status.success());
+    std::fs::set_permissions(&binary, std::fs::Permissions::from_mode(0o755)).expect("chmod");
+    (dir, binary)
+}
+
+/// Live processes (not zombies) whose command line holds `marker`.
+pub fn processes_with(marker: &str) -> Vec<u32> {
+    let mut found = Vec::new();
+    for entry in std::fs::read_dir("/proc").expect("/proc").flatten() {
+        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
+            continue;
+        };
+        let cmdline = std::fs::read(entry.path().join("cmdline")).unwrap_or_default();
+        let stat = std::fs::read_to_string(entry.path().join("stat")).unwrap_or_default();
+        let zombie = stat
+            .rsplit_once(')')
+            .is_some_and(|(_, rest)| rest.trim_start().starts_with(['Z', 'X']));
+        if !zombie && String::from_utf8_lossy(&cmdline).contains(marker) {
+            found.push(pid);
+        }
+    }
+    found
+}

@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use npar_tests::{bin, copy_tree, project_root, snapshot_tree};
+use npar_tests::{bin, copy_tree, processes_with, project_root, snapshot_tree};
 use serde_json::Value;
 
 /// Far more than any of these gradings takes (2-20 s in the debug build, under load), far
@@ -137,26 +137,6 @@ fn message<'a>(report: &'a Value, id: &str) -> &'a str {
         .unwrap_or_else(|| panic!("no check {id}"))["message"]
         .as_str()
         .unwrap()
-}
-
-/// Live processes whose command line holds `marker`.
-fn processes_with(marker: &str) -> Vec<u32> {
-    let mut found = Vec::new();
-    for entry in std::fs::read_dir("/proc").unwrap().flatten() {
-        let Ok(pid) = entry.file_name().to_string_lossy().parse::<u32>() else {
-            continue;
-        };
-        let cmdline = std::fs::read(entry.path().join("cmdline")).unwrap_or_default();
-        let stat = std::fs::read_to_string(entry.path().join("stat")).unwrap_or_default();
-        let zombie = stat
-            .rsplit(')')
-            .next()
-            .is_some_and(|r| r.trim_start().starts_with(['Z', 'X']));
-        if !zombie && String::from_utf8_lossy(&cmdline).contains(marker) {
-            found.push(pid);
-        }
-    }
-    found
 }
 
 /// A copy of the project's A1 rubric and fixtures owned by `nobody`, for a grader that is not

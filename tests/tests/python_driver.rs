@@ -208,7 +208,10 @@ fn a_function_running_at_the_time_limit_is_named_and_earlier_files_are_graded() 
         assert_eq!(grading::check(&report, &gray)["status"], "passed", "{gray}");
         let edge = grading::cause(&report, &format!("{stem}/edge_sobel"));
         assert!(edge.contains("a1.edge did not return"), "{edge}");
-        assert!(edge.contains("killed at the CPU-time limit of 4 s"), "{edge}");
+        assert!(
+            edge.contains("killed at the CPU-time limit of 4 s"),
+            "{edge}"
+        );
         let conv = grading::cause(&report, &format!("{stem}/conv2_full"));
         assert!(conv.contains("defines no function conv2"), "{conv}");
     }

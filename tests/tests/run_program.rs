@@ -23,7 +23,8 @@ if not os.path.isfile(os.path.join(os.path.dirname(photo), "kernel.npy")):
     sys.exit("kernel.npy was not handed out beside " + photo)
 if os.listdir(outdir):
     sys.exit("outdir is not empty")
-subprocess.run([npar_ref, "filters", "--input", photo, "--out", outdir], check=True)
+env = dict(os.environ, NPAR_HOME=os.path.dirname(npar_ref))
+subprocess.run([npar_ref, "filters", "--input", photo, "--out", outdir], check=True, env=env)
 "#;
 
 /// Writes a little, then fails: an exception on camera, a segmentation fault on coffee.
@@ -53,14 +54,11 @@ with open(os.path.join(outdir, "gray.npy"), "w") as f:
 "#;
 
 /// Runs the correct program, then leaves a grandchild behind (holding stdout open) that would
-/// sleep for ten minutes; its pid goes to the file named by argv[5] (the program's environment
-/// holds nothing of the grader's).
+/// sleep for ten minutes, with argv[5] (a marker) on its command line.
 const FORK: &str = r#"
 import os, subprocess, sys
 subprocess.run([sys.executable, sys.argv[1]] + sys.argv[2:5], check=True)
-child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)"])
-with open(sys.argv[5], "a") as f:
-    f.write(f"{child.pid}\n")
+child = subprocess.Popen([sys.executable, "-c", "import time; time.sleep(600)", sys.argv[5]])
 "#;
 
 /// Runs the correct program, then writes one file outside its folders: the path is argv[5].
@@ -74,6 +72,8 @@ with open(target, "wb") as f:
 
 struct Programs {
     dir: tempfile::TempDir,
+    /// The reference copy the correct program runs ([`npar_tests::reference_copy`]).
+    reference: (tempfile::TempDir, PathBuf),
 }
 
 impl Programs {
@@ -91,7 +91,15 @@ impl Programs {
         }
         // A grader running as root runs the program as `nobody`, who must read them.
         world(dir.path(), 0o755);
-        Self { dir }
+        Self {
+            dir,
+            reference: npar_tests::reference_copy(),
+        }
+    }
+
+    /// The reference binary's copy.
+    fn npar_ref(&self) -> String {
+        self.reference.1.display().to_string()
     }
 
     fn path(&self, name: &str) -> String {
@@ -103,7 +111,7 @@ impl Programs {
         format!(
             "python3 '{}' '{}' {{input}} {{outdir}}",
             self.path("correct.py"),
-            bin("npar-ref").display()
+            self.npar_ref()
         )
     }
 }
@@ -126,14 +134,22 @@ fn root() -> bool {
         .is_ok_and(|o| String::from_utf8_lossy(&o.stdout).trim() == "0")
 }
 
-/// `npar-grade a1 --run CMD --format json EXTRA...` from the project root.
+/// `npar-grade a1 --run CMD --format json EXTRA...` from the project root, in bubblewrap.
 fn grade_run(command: &str, extra: &[&str]) -> (Value, Output) {
+    grade_run_in(command, extra, false)
+}
+
+/// [`grade_run`], or with `fallback` without bubblewrap (`NPAR_BWRAP` names no program).
+fn grade_run_in(command: &str, extra: &[&str], fallback: bool) -> (Value, Output) {
     let mut cmd = Command::new(bin("npar-grade"));
     cmd.args(["a1", "--run", command, "--format", "json"])
         .args(extra)
         .current_dir(project_root())
         .env("NO_COLOR", "1")
         .env("NPAR_HOME", project_root());
+    if fallback {
+        cmd.env("NPAR_BWRAP", "/nonexistent/bwrap");
+    }
     let out = cmd.output().expect("npar-grade runs");
     assert_eq!(
         out.status.code(),
@@ -255,44 +271,28 @@ fn flooding_program_is_killed_at_the_output_limit() {
     );
 }
 
-/// Whether `pid` is gone or a zombie (killed, not yet reaped by init).
-fn dead(pid: u32) -> bool {
-    match std::fs::read_to_string(format!("/proc/{pid}/stat")) {
-        Err(_) => true,
-        Ok(stat) => stat
-            .rsplit(')')
-            .next()
-            .is_some_and(|rest| rest.trim_start().starts_with(['Z', 'X'])),
-    }
-}
-
 #[test]
 fn children_left_behind_are_killed_and_the_output_graded() {
     let programs = Programs::new();
-    let pids = tempfile::tempdir().unwrap();
-    world(pids.path(), 0o777);
-    let pid_file = pids.path().join("pids");
-    let command = format!(
-        "python3 {} {} {} {{input}} {{outdir}} {}",
-        programs.path("fork.py"),
-        programs.path("correct.py"),
-        bin("npar-ref").display(),
-        pid_file.display()
-    );
-    let start = Instant::now();
-    let (report, _) = grade_run(&command, &[]);
-    assert!(start.elapsed().as_secs() < 30, "{:?}", start.elapsed());
-    assert_eq!(report["score"], 200.0, "{report:#}");
-    let pids: Vec<u32> = std::fs::read_to_string(&pid_file)
-        .unwrap()
-        .lines()
-        .map(|l| l.parse().unwrap())
-        .collect();
-    assert_eq!(pids.len(), 2);
-    // The kill is immediate, but give the kernel a moment to finish it.
-    std::thread::sleep(std::time::Duration::from_millis(200));
-    for pid in pids {
-        assert!(dead(pid), "grandchild {pid} still running");
+    for fallback in [false, true] {
+        let marker = format!("left-behind-{}-{fallback}", std::process::id());
+        let command = format!(
+            "python3 {} {} {} {{input}} {{outdir}} {marker}",
+            programs.path("fork.py"),
+            programs.path("correct.py"),
+            programs.npar_ref(),
+        );
+        let start = Instant::now();
+        let (report, _) = grade_run_in(&command, &[], fallback);
+        assert!(start.elapsed().as_secs() < 30, "{:?}", start.elapsed());
+        assert_eq!(report["score"], 200.0, "{report:#}");
+        // The kill is immediate, but give the kernel a moment to finish it.
+        std::thread::sleep(std::time::Duration::from_millis(200));
+        let left = npar_tests::processes_with(&marker);
+        assert!(
+            left.is_empty(),
+            "fallback {fallback}: grandchildren {left:?} still running"
+        );
     }
 }
 
@@ -334,11 +334,15 @@ fn writing_beside_its_folders_voids_the_run() {
         "python3 {} {} {} {{input}} {{outdir}} OUTDIR/../../escaped.txt",
         programs.path("outside.py"),
         programs.path("correct.py"),
-        bin("npar-ref").display()
+        programs.npar_ref()
     );
+    // In bubblewrap the folders beside {outdir} are the sandbox's own (in its private /tmp,
+    // gone with it): the write harms nothing and the run is graded.
     let (report, _) = grade_run(&command, &[]);
+    assert_eq!(report["score"], 200.0, "{report:#}");
+    let (report, _) = grade_run_in(&command, &[], true);
     if root() {
-        // As nobody the program cannot write beside its folders: the write fails.
+        // As a uid of its own the program cannot write beside its folders: the write fails.
         for stem in ["camera", "coffee"] {
             all_errors(
                 &report,
@@ -387,13 +391,22 @@ fn tampering_with_the_fixtures_voids_the_run() {
         "python3 {} {} {} {{input}} {{outdir}} '{}'",
         programs.path("outside.py"),
         programs.path("correct.py"),
-        bin("npar-ref").display(),
+        programs.npar_ref(),
         target.display()
     );
     let before = std::fs::read(&target).unwrap();
-    let (report, _) = grade_run(&command, &["--fixtures", fixtures.path().to_str().unwrap()]);
-    // As nobody the program cannot write into the fixtures; as the grader's own user it can,
-    // and the grader reports the write and undoes it.
+    let fixtures_arg = ["--fixtures", fixtures.path().to_str().unwrap()];
+    // In bubblewrap the fixtures are not there at all.
+    let (report, _) = grade_run(&command, &fixtures_arg);
+    all_errors(
+        &report,
+        "secret",
+        &["No such file or directory", "conv2_full.npy"],
+    );
+    assert_eq!(std::fs::read(&target).unwrap(), before);
+    // Without it, as a uid of its own the program cannot write into the fixtures; as the
+    // grader's own user it can, and the grader reports the write and undoes it.
+    let (report, _) = grade_run_in(&command, &fixtures_arg, true);
     let found = if root() {
         ["Permission denied", "conv2_full.npy"]
     } else {
