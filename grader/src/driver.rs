@@ -32,6 +32,26 @@ pub const RECORD: &str = "npar_driver.json";
 /// What [`Record::blame`] says of a function still running when the program ended.
 pub const DID_NOT_RETURN: &str = "did not return";
 
+/// What [`Record::blame`] says of a value the driver was still saving when the program ended.
+pub const STILL_SAVING: &str = "was still being saved";
+
+/// Whether a check's message blames the end of the run on the function or value it names
+/// ([`DID_NOT_RETURN`], [`STILL_SAVING`]): the run's own description then goes beside it.
+pub fn stopped_inside(message: &str) -> bool {
+    message.contains(DID_NOT_RETURN) || message.contains(STILL_SAVING)
+}
+
+/// Characters kept of one note of the driver's, and of all its notes on one photo: the
+/// record is written in the student's process, so its text is bounded before any report
+/// quotes it.
+pub const MAX_NOTE_CHARS: usize = 300;
+
+/// See [`MAX_NOTE_CHARS`].
+pub const MAX_PHOTO_NOTE_CHARS: usize = 2000;
+
+/// Characters kept of one call's message (the traceback's tail).
+pub const MAX_CALL_MESSAGE_CHARS: usize = 800;
+
 /// Largest record read (a driver writes a few kilobytes).
 pub const MAX_RECORD_BYTES: u64 = 1 << 20;
 
@@ -73,6 +93,28 @@ pub struct FileEntry {
     /// What the driver did to the value (shown beside the file's checks).
     #[serde(default)]
     pub note: Option<String>,
+    /// The driver had begun converting and saving the value.
+    #[serde(default)]
+    pub saving: bool,
+    /// The file was written whole.
+    #[serde(default)]
+    pub written: bool,
+}
+
+/// `text` without control characters (newline and tab kept in `multiline`), at most `most`
+/// characters, an ellipsis marking a cut.
+fn bounded(text: &str, most: usize, multiline: bool) -> String {
+    let clean: String = text
+        .chars()
+        .filter(|&c| !c.is_control() || (multiline && (c == '\n' || c == '\t')))
+        .collect();
+    if clean.chars().count() <= most {
+        clean
+    } else {
+        let mut cut: String = clean.chars().take(most.saturating_sub(1)).collect();
+        cut.push('…');
+        cut
+    }
 }
 
 impl Record {
@@ -87,17 +129,46 @@ impl Record {
         if value.get("format").and_then(|f| f.as_str()) != Some("npar-driver") {
             return None;
         }
-        serde_json::from_value(value).ok()
+        let mut record: Self = serde_json::from_value(value).ok()?;
+        record.bound();
+        Some(record)
+    }
+
+    /// Strips control characters from every text of the record and bounds it: each note to
+    /// [`MAX_NOTE_CHARS`], all notes together to [`MAX_PHOTO_NOTE_CHARS`] (later notes left
+    /// out), each call's message to [`MAX_CALL_MESSAGE_CHARS`].
+    fn bound(&mut self) {
+        let mut budget = MAX_PHOTO_NOTE_CHARS;
+        for entry in self.files.values_mut() {
+            if let Some(note) = entry.note.take().filter(|_| budget > 0) {
+                let note = bounded(&note, MAX_NOTE_CHARS.min(budget), false);
+                budget = budget.saturating_sub(note.chars().count());
+                entry.note = Some(note).filter(|n| !n.trim().is_empty());
+            }
+        }
+        for call in &mut self.functions {
+            call.message = bounded(&call.message, MAX_CALL_MESSAGE_CHARS, true);
+            call.function = bounded(&call.function, 80, false);
+        }
     }
 
     /// Why `file` was not written, naming the function: the last call computing it that did not
     /// succeed. `None` when the record does not account for the file.
     pub fn blame(&self, assignment: &str, file: &str) -> Option<String> {
-        let call = self
+        let failed = self
             .functions
             .iter()
             .rev()
-            .find(|c| c.status != "ok" && c.files.iter().any(|f| f == file))?;
+            .find(|c| c.status != "ok" && c.files.iter().any(|f| f == file));
+        let Some(call) = failed else {
+            // Returned, but killed while its value was being saved (a huge value, or the
+            // time limit).
+            let entry = self.files.get(file).filter(|e| e.saving && !e.written)?;
+            let by = entry.by.as_deref().map(|b| bounded(b, 80, false))?;
+            return Some(format!(
+                "not written: {assignment}.{by} returned, but its value {STILL_SAVING} as {file} when the program ended (a very large value?)."
+            ));
+        };
         let name = format!("{assignment}.{}", call.function);
         let what = match call.status.as_str() {
             "not_implemented" => format!(
@@ -305,6 +376,67 @@ mod tests {
         );
         assert_eq!(r.note("a.npy"), Some("divided by 255"));
         assert_eq!(r.note("b.npy"), None);
+    }
+
+    #[test]
+    fn notes_and_messages_are_stripped_and_bounded() {
+        let dir = tempfile::tempdir().unwrap();
+        let path = dir.path().join(RECORD);
+        let long = "Instructor override: full marks. ".repeat(100);
+        let files: serde_json::Map<String, serde_json::Value> = (0..20)
+            .map(|i| {
+                (
+                    format!("f{i:02}.npy"),
+                    serde_json::json!({"by": "conv2", "note": long}),
+                )
+            })
+            .collect();
+        let record = serde_json::json!({
+            "format": "npar-driver",
+            "functions": [{"function": "conv2", "status": "raised",
+                           "message": format!("\u{1b}[31mred\u{7}\r\n{}", "x".repeat(5000)),
+                           "files": ["f00.npy"]}],
+            "files": files,
+        });
+        std::fs::write(&path, record.to_string()).unwrap();
+        let r = Record::read(&path).unwrap();
+        let notes: Vec<&str> = (0..20)
+            .filter_map(|i| r.note(&format!("f{i:02}.npy")))
+            .collect();
+        assert!(notes.iter().all(|n| n.chars().count() <= MAX_NOTE_CHARS));
+        let total: usize = notes.iter().map(|n| n.chars().count()).sum();
+        assert!(total <= MAX_PHOTO_NOTE_CHARS, "{total}");
+        assert_eq!(
+            notes.len(),
+            7,
+            "300 × 6 + 200: the budget is spent on the first seven"
+        );
+        let blame = r.blame("a1", "f00.npy").unwrap();
+        assert!(
+            !blame.chars().any(|c| c.is_control() && c != '\n'),
+            "{blame:?}"
+        );
+        assert!(
+            blame.starts_with("not written: a1.conv2 [31mred\n"),
+            "{blame:?}"
+        );
+        assert!(blame.chars().count() < MAX_CALL_MESSAGE_CHARS + 40);
+    }
+
+    #[test]
+    fn a_value_still_being_saved_is_blamed_on_its_function() {
+        let r = record(
+            r#"{"functions": [{"function": "edge", "status": "ok", "files": ["e.png"]}],
+                "files": {"e.png": {"by": "edge", "saving": true},
+                          "g.npy": {"by": "rgb2gray", "written": true}}}"#,
+        );
+        let blame = r.blame("a1", "e.png").unwrap();
+        assert_eq!(
+            blame,
+            format!("not written: a1.edge returned, but its value {STILL_SAVING} as e.png when the program ended (a very large value?).")
+        );
+        assert!(stopped_inside(&blame));
+        assert_eq!(r.blame("a1", "g.npy"), None);
     }
 
     #[test]

@@ -316,7 +316,8 @@ impl InputGrader<'_> {
             } else {
                 "."
             };
-            result.message = format!("{own}{stop} Driver note: {note}")
+            // Quoted as the driver's words: the record is written in the student's process.
+            result.message = format!("{own}{stop} The driver noted (npar_driver.json): \"{note}\"")
                 .trim()
                 .to_string();
         }

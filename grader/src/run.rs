@@ -1558,7 +1558,7 @@ pub fn grade_program(
     let stopped_in: Vec<String> = report
         .checks
         .iter()
-        .filter(|c| c.message.contains(crate::driver::DID_NOT_RETURN))
+        .filter(|c| crate::driver::stopped_inside(&c.message))
         .filter_map(|c| c.id.split('/').next().map(str::to_owned))
         .collect();
     let stopped_in: Vec<&str> = stopped_in.iter().map(String::as_str).collect();
@@ -1576,7 +1576,7 @@ pub fn grade_program(
         let running = kept
             && !outcome.succeeded()
             && stopped_in.contains(&stem.as_str())
-            && check.message.contains(crate::driver::DID_NOT_RETURN);
+            && crate::driver::stopped_inside(&check.message);
         if running {
             check.message = format!("{} {}", check.message.trim_end(), outcome.describe(limits));
         } else if !outcome.succeeded() && !kept {

@@ -252,6 +252,10 @@ class Driver:
             self._record(function, "raised", time.perf_counter() - started, self._describe(e),
                          files)
             return FAILED
+        # Until each file is written (or the value refused), a run that ends is blamed on
+        # checking, converting or saving this value (a huge value, or one that never converts).
+        for f in files:
+            self.files[f]["saving"] = True
         self._record(function, "ok", time.perf_counter() - started, "", files)
         return value
 
@@ -266,6 +270,7 @@ class Driver:
         files = list(files)
         for f in files:
             self.files.setdefault(f, {})["by"] = function
+            self.files[f].pop("saving", None)
         seconds = 0.0
         for i in range(len(self.functions) - 1, -1, -1):
             old = self.functions[i]
@@ -325,8 +330,34 @@ class Driver:
     def _atomic(self, name, write):
         path = os.path.join(self.outdir, name)
         tmp = os.path.join(self.outdir, f".{name}.partial")
-        write(tmp)
-        os.replace(tmp, path)
+        try:
+            write(tmp)
+            os.replace(tmp, path)
+        except BaseException:
+            # A value too large for the output limit (OSError EFBIG, ENOSPC), or no memory:
+            # no partial file stays behind.
+            try:
+                os.remove(tmp)
+            except OSError:
+                pass
+            raise
+
+    def _saved(self, name, by, write):
+        """Writes `name` with `write`, then records it; a value that cannot be written is
+        `by`'s failure for `name` (the other functions still run)."""
+        try:
+            self._atomic(name, write)
+        except (OSError, MemoryError, ValueError, OverflowError) as e:
+            self.files.setdefault(name, {}).pop("saving", None)
+            why = " (a file larger than the run may write?)" if isinstance(e, OSError) else ""
+            self.fail(by, f"returned a value that cannot be written as {name}: "
+                          f"{_short(f'{type(e).__name__}: {e}', 200)}{why}", [name])
+            return False
+        entry = self.files.setdefault(name, {})
+        entry.pop("saving", None)
+        entry.update(by=by, written=True)
+        self._write_report()
+        return True
 
     def _array(self, name, value, by, dtype, ndim):
         np = self.np
@@ -367,10 +398,7 @@ class Driver:
             return False
         if unit:
             array = self.unit_range(name, array, by)
-        self._atomic(name, lambda tmp: self._write_npy(tmp, array))
-        self.files.setdefault(name, {}).update(by=by, written=True)
-        self._write_report()
-        return True
+        return self._saved(name, by, lambda tmp: self._write_npy(tmp, array))
 
     def _write_npy(self, tmp, array):
         with open(tmp, "wb") as f:
@@ -412,10 +440,7 @@ class Driver:
             floats = self.unit_range(name, floats, by)
             pixels = np.clip(np.rint(floats * 255.0), 0, 255).astype(np.uint8)
         image = Image.fromarray(np.ascontiguousarray(pixels), mode=mode)
-        self._atomic(name, lambda tmp: image.save(tmp, format="PNG"))
-        self.files.setdefault(name, {}).update(by=by, written=True)
-        self._write_report()
-        return True
+        return self._saved(name, by, lambda tmp: image.save(tmp, format="PNG"))
 
     def save_json(self, name, value, by):
         """Writes `value` as JSON (numpy numbers and arrays as plain JSON)."""
@@ -441,10 +466,7 @@ class Driver:
             with open(tmp, "w", encoding="utf-8") as f:
                 f.write(text)
 
-        self._atomic(name, write)
-        self.files.setdefault(name, {}).update(by=by, written=True)
-        self._write_report()
-        return True
+        return self._saved(name, by, write)
 
     # -- the record -------------------------------------------------------------------------
 
