@@ -246,52 +246,47 @@ const SLOW_HONEST: &str = "import time\ntime.sleep(1)\n";
 
 #[test]
 fn two_graders_on_one_fixtures_folder_leak_nothing() {
-    if !is_root() {
-        eprintln!("skipped: the fixtures are only closed to a program of another user");
-        return;
-    }
     let programs = readable(&[("steal.py", STEAL), ("slow.py", SLOW_HONEST)]);
     let fixtures = project_root().join("fixtures");
     let mode_before = std::fs::metadata(&fixtures).unwrap().permissions().mode();
     // In bubblewrap the fixtures are not mounted at all. (Without namespaces the fixtures
     // folder is closed by a per-process chmod while the runs last, which a second grader on
     // the same folder can reopen too early: the README's containment table says so.)
-    for fallback in [false] {
-        let slow = format!(
-            "python3 {} {{input}} {{outdir}}",
-            programs.path().join("slow.py").display()
-        );
-        let steal = format!(
-            "python3 {} {{input}} {{outdir}} {}",
-            programs.path().join("steal.py").display(),
-            fixtures.display()
-        );
-        // The first grader's runs end while the second's still run (the race of a
-        // per-process chmod shield).
-        let first = grader(&["a1", "--run", &slow], false, fallback)
-            .stdout(Stdio::null())
-            .stderr(Stdio::null())
-            .spawn()
-            .unwrap();
-        std::thread::sleep(Duration::from_millis(300));
-        let second = grader(
-            &["a1", "--run", &steal, "--time-limit", "6"],
-            false,
-            fallback,
-        )
-        .output()
+    let fallback = false;
+    let slow = format!(
+        "python3 {} {{input}} {{outdir}}",
+        programs.path().join("slow.py").display()
+    );
+    let steal = format!(
+        "python3 {} {{input}} {{outdir}} {}",
+        programs.path().join("steal.py").display(),
+        fixtures.display()
+    );
+    // The first grader's runs end while the second's still run (the race of a
+    // per-process chmod shield).
+    let first = grader(&["a1", "--run", &slow], false, fallback)
+        .stdout(Stdio::null())
+        .stderr(Stdio::null())
+        .spawn()
         .unwrap();
-        let mut first = first;
-        first.wait().unwrap();
-        let report = report_of(&second);
-        assert_eq!(report["score"], 0.0, "fallback {fallback}: {report:#}");
-        assert!(!messages(&report).contains("copied"), "fallback {fallback}");
-        assert_eq!(
-            std::fs::metadata(&fixtures).unwrap().permissions().mode(),
-            mode_before,
-            "fallback {fallback}: the fixtures' mode was left changed"
-        );
-    }
+    std::thread::sleep(Duration::from_millis(300));
+    let second = grader(
+        &["a1", "--run", &steal, "--time-limit", "6"],
+        false,
+        fallback,
+    )
+    .output()
+    .unwrap();
+    let mut first = first;
+    first.wait().unwrap();
+    let report = report_of(&second);
+    assert_eq!(report["score"], 0.0, "fallback {fallback}: {report:#}");
+    assert!(!messages(&report).contains("copied"), "fallback {fallback}");
+    assert_eq!(
+        std::fs::metadata(&fixtures).unwrap().permissions().mode(),
+        mode_before,
+        "fallback {fallback}: the fixtures' mode was left changed"
+    );
 }
 
 /// Forks, lets the child setsid and fork again, exits: a process that keeps changing its pid
