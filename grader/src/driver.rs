@@ -274,15 +274,16 @@ impl PythonModule {
 }
 
 /// The interpreter: `$NPAR_PYTHON`, else the first `python3` on `PATH`. A grader running as
-/// root runs the program as `nobody` ([`crate::run::Jail`]), who must be able to execute it:
+/// root runs the program as an unprivileged uid of its own ([`crate::sandbox::UidSlot`]), which
+/// must be able to execute it:
 /// an interpreter under a private folder (pyenv's in `/root`) is passed over for the system's
 /// `/usr/bin/python3`, `/usr/local/bin/python3`.
 ///
 /// Errors: none found, or `$NPAR_PYTHON` not usable, with what to do.
 fn python_interpreter() -> Result<PathBuf, String> {
     // SAFETY: geteuid has no preconditions and cannot fail.
-    let as_nobody = unsafe { libc::geteuid() } == 0;
-    let usable = |p: &Path| p.is_file() && (!as_nobody || reachable_by_others(p));
+    let as_other = unsafe { libc::geteuid() } == 0;
+    let usable = |p: &Path| p.is_file() && (!as_other || reachable_by_others(p));
     if let Some(p) = std::env::var_os("NPAR_PYTHON").filter(|p| !p.is_empty()) {
         let p = PathBuf::from(p);
         return if usable(&p) {
@@ -291,8 +292,8 @@ fn python_interpreter() -> Result<PathBuf, String> {
             Err(format!(
                 "NPAR_PYTHON={}: not an interpreter {}",
                 p.display(),
-                if as_nobody {
-                    "the unprivileged user the program runs as (nobody) can execute"
+                if as_other {
+                    "the unprivileged user the program runs as can execute"
                 } else {
                     "(no such file)"
                 }
@@ -316,8 +317,8 @@ fn python_interpreter() -> Result<PathBuf, String> {
         .find(|p| usable(p))
         .cloned()
         .ok_or_else(|| {
-            if as_nobody && on_path.iter().any(|p| p.is_file()) {
-                "--python: the python3 on PATH is in a folder the unprivileged user the program runs as (nobody) cannot enter; set NPAR_PYTHON to a system interpreter with numpy and Pillow (e.g. /usr/bin/python3 with Debian's python3-numpy and python3-pil)".to_string()
+            if as_other && on_path.iter().any(|p| p.is_file()) {
+                "--python: the python3 on PATH is in a folder the unprivileged user the program runs as cannot enter; set NPAR_PYTHON to a system interpreter with numpy and Pillow (e.g. /usr/bin/python3 with Debian's python3-numpy and python3-pil)".to_string()
             } else {
                 "--python: no python3 on PATH (set NPAR_PYTHON to the interpreter that has numpy and Pillow)".to_string()
             }
