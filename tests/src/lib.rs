@@ -146,3 +146,30 @@ pub fn processes_with(marker: &str) -> Vec<u32> {
     }
     found
 }
+
+/// Whether bubblewrap can sandbox a run on this machine (what `npar-grade`'s sandbox needs).
+/// Without it, tests of what only the sandbox guarantees are skipped with a message, except
+/// under CI (`$CI` set), where `.ci/run` installs it and its absence fails them.
+pub fn bubblewrap_ready() -> bool {
+    let ready = Command::new("bwrap")
+        .args([
+            "--unshare-all",
+            "--die-with-parent",
+            "--ro-bind",
+            "/",
+            "/",
+            "true",
+        ])
+        .output()
+        .is_ok_and(|o| o.status.success());
+    if !ready {
+        assert!(
+            std::env::var_os("CI").is_none(),
+            "CI must have a working bubblewrap (.ci/run installs it)"
+        );
+        eprintln!(
+            "skipped: bubblewrap (bwrap) cannot make namespaces here; apt-get install bubblewrap"
+        );
+    }
+    ready
+}

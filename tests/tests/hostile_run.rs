@@ -12,7 +12,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 use std::time::{Duration, Instant};
 
-use npar_tests::{bin, copy_tree, processes_with, project_root, snapshot_tree};
+use npar_tests::{bin, bubblewrap_ready, copy_tree, processes_with, project_root, snapshot_tree};
 use serde_json::Value;
 
 /// Far more than any of these gradings takes (2-20 s in the debug build, under load), far
@@ -234,14 +234,16 @@ fn the_program_cannot_rewrite_the_rubric_or_fixtures_it_is_graded_with() {
     // command names it) with its fixtures hidden; the writes fail and nothing changes.
     let home = project_copy();
     let before = snapshot_tree(home.path());
-    let (report, _) = grade(
-        &program.command("tamper", home.path().to_str().unwrap()),
-        &[],
-        home.path(),
-        true,
-    );
-    assert_eq!(report["score"], 200.0, "{report:#}");
-    assert_eq!(before, snapshot_tree(home.path()));
+    if bubblewrap_ready() {
+        let (report, _) = grade(
+            &program.command("tamper", home.path().to_str().unwrap()),
+            &[],
+            home.path(),
+            true,
+        );
+        assert_eq!(report["score"], 200.0, "{report:#}");
+        assert_eq!(before, snapshot_tree(home.path()));
+    }
     // Without bubblewrap the program can write them; the grader grades from what it read
     // before the runs, reports the writes and undoes them.
     let (report, _) = grade_in(
@@ -291,7 +293,11 @@ fn the_program_cannot_reach_the_canonical_answers() {
     let mode_before = mode_of(&fixtures);
     // In bubblewrap the fixtures are not there at all (an empty folder where they lie inside
     // a mounted one); in the fallback, closed to the program's uid while it runs.
+    let sandboxed = bubblewrap_ready();
     for (fallback, refused) in [(false, "No such file"), (true, "Permission denied")] {
+        if !fallback && !sandboxed {
+            continue;
+        }
         let (report, _) = grade_in(
             &program.command("steal", fixtures.to_str().unwrap()),
             &["--fixtures", fixtures.to_str().unwrap()],
@@ -351,6 +357,9 @@ fn a_replaced_outdir_is_an_error() {
         (false, "Device or resource busy"),
         (true, "It replaced {outdir}"),
     ] {
+        if !fallback && !bubblewrap_ready() {
+            continue;
+        }
         let (report, _) = grade_in(
             &program.command("relink", answers.to_str().unwrap()),
             &[],

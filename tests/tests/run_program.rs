@@ -338,8 +338,10 @@ fn writing_beside_its_folders_voids_the_run() {
     );
     // In bubblewrap the folders beside {outdir} are the sandbox's own (in its private /tmp,
     // gone with it): the write harms nothing and the run is graded.
-    let (report, _) = grade_run(&command, &[]);
-    assert_eq!(report["score"], 200.0, "{report:#}");
+    if npar_tests::bubblewrap_ready() {
+        let (report, _) = grade_run(&command, &[]);
+        assert_eq!(report["score"], 200.0, "{report:#}");
+    }
     let (report, _) = grade_run_in(&command, &[], true);
     if root() {
         // As a uid of its own the program cannot write beside its folders: the write fails.
@@ -397,13 +399,15 @@ fn tampering_with_the_fixtures_voids_the_run() {
     let before = std::fs::read(&target).unwrap();
     let fixtures_arg = ["--fixtures", fixtures.path().to_str().unwrap()];
     // In bubblewrap the fixtures are not there at all.
-    let (report, _) = grade_run(&command, &fixtures_arg);
-    all_errors(
-        &report,
-        "secret",
-        &["No such file or directory", "conv2_full.npy"],
-    );
-    assert_eq!(std::fs::read(&target).unwrap(), before);
+    if npar_tests::bubblewrap_ready() {
+        let (report, _) = grade_run(&command, &fixtures_arg);
+        all_errors(
+            &report,
+            "secret",
+            &["No such file or directory", "conv2_full.npy"],
+        );
+        assert_eq!(std::fs::read(&target).unwrap(), before);
+    }
     // Without it, as a uid of its own the program cannot write into the fixtures; as the
     // grader's own user it can, and the grader reports the write and undoes it.
     let (report, _) = grade_run_in(&command, &fixtures_arg, true);

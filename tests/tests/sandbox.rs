@@ -16,7 +16,7 @@ use std::path::{Path, PathBuf};
 use std::process::{Command, Output, Stdio};
 use std::time::{Duration, Instant};
 
-use npar_tests::{bin, processes_with, project_root, reference_copy};
+use npar_tests::{bin, bubblewrap_ready, processes_with, project_root, reference_copy};
 use serde_json::Value;
 
 fn is_root() -> bool {
@@ -159,6 +159,9 @@ def rgb2gray(rgb):
 
 #[test]
 fn batch_students_cannot_copy_or_spoil_each_other() {
+    if !bubblewrap_ready() {
+        return;
+    }
     if !python_ready() {
         eprintln!("skipped: /usr/bin/python3 lacks numpy or Pillow");
         return;
@@ -246,6 +249,9 @@ const SLOW_HONEST: &str = "import time\ntime.sleep(1)\n";
 
 #[test]
 fn two_graders_on_one_fixtures_folder_leak_nothing() {
+    if !bubblewrap_ready() {
+        return;
+    }
     let programs = readable(&[("steal.py", STEAL), ("slow.py", SLOW_HONEST)]);
     let fixtures = project_root().join("fixtures");
     let mode_before = std::fs::metadata(&fixtures).unwrap().permissions().mode();
@@ -306,9 +312,12 @@ while time.time() < deadline:
 #[test]
 fn a_pid_hopper_leaves_no_process_behind() {
     let programs = readable(&[("hop.py", HOPPER)]);
-    let mut cases = vec![(false, false), (false, true)];
+    let mut cases = vec![(false, true)];
     if is_root() {
-        cases.extend([(true, false), (true, true)]);
+        cases.push((true, true));
+    }
+    if bubblewrap_ready() {
+        cases.extend(cases.clone().into_iter().map(|(n, _)| (n, false)));
     }
     for (as_nobody, fallback) in cases {
         let marker = format!("hopper-{}-{as_nobody}-{fallback}", std::process::id());
@@ -388,6 +397,9 @@ fn greedy(mode: &str, marker: &str, extra: &[&str]) -> Value {
 
 #[test]
 fn memory_processes_network_and_tmp_are_bounded_and_named() {
+    if !bubblewrap_ready() {
+        return;
+    }
     if !python_ready() {
         eprintln!("skipped: /usr/bin/python3 lacks numpy or Pillow");
         return;
