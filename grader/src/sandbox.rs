@@ -456,13 +456,12 @@ impl UidSlot {
 
     /// Kills every process of this uid and removes its files from `/tmp`, `/var/tmp` and
     /// `/dev/shm` (the fallback's only way to find them; inside bubblewrap those are private
-    /// already). Returns how many processes were still alive.
-    pub fn clean(&self) -> usize {
-        let killed = kill_user(self.uid);
+    /// already).
+    pub fn clean(&self) {
+        kill_user(self.uid);
         for dir in ["/tmp", "/var/tmp", "/dev/shm"] {
             remove_owned(Path::new(dir), self.uid);
         }
-        killed
     }
 }
 
@@ -523,8 +522,7 @@ pub unsafe fn drop_to(user: Option<(u32, u32)>) -> std::io::Result<()> {
 /// Kills every process of `uid` with `SIGKILL`: a child of the grader becomes that user and
 /// calls `kill(-1, SIGKILL)` (every process it may signal, i.e. every process of the uid but
 /// itself) until none is left, so a program that forks while being killed is killed too.
-/// Returns how many rounds found processes.
-fn kill_user(uid: u32) -> usize {
+fn kill_user(uid: u32) {
     // SAFETY: between fork and _exit the child calls only setgid, setuid, kill and _exit
     // (async-signal-safe); the parent waits for it.
     unsafe {
@@ -533,23 +531,18 @@ fn kill_user(uid: u32) -> usize {
             if libc::setgid(uid) != 0 || libc::setuid(uid) != 0 {
                 libc::_exit(255);
             }
+            // kill(-1) fails with ESRCH once no process of the uid is left.
             let mut rounds = 0;
             while libc::kill(-1, libc::SIGKILL) == 0 && rounds < 10_000 {
                 rounds += 1;
             }
-            libc::_exit(rounds.min(254));
+            libc::_exit(0);
         }
-        if pid < 0 {
-            return 0;
-        }
-        let mut status = 0;
-        while libc::waitpid(pid, &mut status, 0) < 0
-            && std::io::Error::last_os_error().raw_os_error() == Some(libc::EINTR)
-        {}
-        if libc::WIFEXITED(status) {
-            usize::try_from(libc::WEXITSTATUS(status)).unwrap_or(0)
-        } else {
-            0
+        if pid > 0 {
+            let mut status = 0;
+            while libc::waitpid(pid, &mut status, 0) < 0
+                && std::io::Error::last_os_error().raw_os_error() == Some(libc::EINTR)
+            {}
         }
     }
 }
@@ -656,25 +649,35 @@ pub fn interrupted() -> bool {
 mod tests {
     use super::*;
 
-    /// This process's user + system CPU seconds, from getrusage(2).
+    /// This process's user + system CPU seconds and its waited-for children's, from
+    /// getrusage(2) (other tests of this process run programs).
     fn rusage_seconds() -> f64 {
-        // SAFETY: getrusage fills the struct it is given.
-        let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
-        unsafe { libc::getrusage(libc::RUSAGE_SELF, &mut usage) };
         let tv = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
-        tv(usage.ru_utime) + tv(usage.ru_stime)
+        [libc::RUSAGE_SELF, libc::RUSAGE_CHILDREN]
+            .into_iter()
+            .map(|who| {
+                // SAFETY: getrusage fills the struct it is given.
+                let mut usage: libc::rusage = unsafe { std::mem::zeroed() };
+                unsafe { libc::getrusage(who, &mut usage) };
+                tv(usage.ru_utime) + tv(usage.ru_stime)
+            })
+            .sum()
     }
 
     #[test]
     fn stat_fields_are_the_cpu_times() {
         // Spin until getrusage says 0.3 s of CPU were used; /proc must say the same, in
-        // seconds (not ticks), to within its 10 ms ticks and the time between the two reads.
+        // seconds (not ticks), to within its 10 ms ticks and the time between the two reads
+        // (other tests' threads and children keep using CPU meanwhile).
         while rusage_seconds() < 0.3 {}
         let before = rusage_seconds();
         let seen = tree_cpu_seconds(std::process::id() as libc::pid_t, &[]);
         let after = rusage_seconds();
+        // /proc's times are sampled in ticks per thread, getrusage's are exact: 5 % apart
+        // at most, or 50 ms.
+        let slack = (0.05 * after).max(0.05);
         assert!(
-            seen >= before - 0.03 && seen <= after + 0.03,
+            seen >= before - slack && seen <= after + slack,
             "{before} <= {seen} <= {after}"
         );
     }
