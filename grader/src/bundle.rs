@@ -17,9 +17,15 @@
 //!   in every message (`--hide-inputs`) and their checks get the chosen visibility.
 //!
 //! Either way it writes `/autograder/results/results.json`, scores scaled to the rubric's
-//! points; `$AUTOGRADER_ROOT` replaces `/autograder` (for tests). The binary is the one that
-//! makes the bundle: build it on Linux x86-64 with a C library no newer than the Gradescope
-//! image's (Ubuntu 22.04: glibc 2.35), e.g. in that image.
+//! points; `$AUTOGRADER_ROOT` replaces `/autograder` (for tests).
+//!
+//! The bundled binary is always a **student build** of npar-grade (`cargo build --release -p
+//! npar-grade --no-default-features`), which has no command that writes canonical files for a
+//! photo: a program that calls the bundle's grader gets nothing it could not upload anyway.
+//! [`check_student_build`] runs the binary's `--version` and refuses any other. The student
+//! build bundles itself; the instructor build is given one (`--grader PATH`). Build it on Linux
+//! x86-64 with a C library no newer than the Gradescope image's (Ubuntu 22.04: glibc 2.35),
+//! e.g. in that image.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -57,26 +63,44 @@ pub enum Program {
     Python(String),
 }
 
-/// `setup.sh`: Gradescope runs it once when it builds the autograder image. A Python module
-/// needs numpy and Pillow (the course's own dependencies) in the image's python3.
+/// `setup.sh`: Gradescope runs it once when it builds the autograder image. In the two program
+/// modes the student's program needs bubblewrap (the sandbox it runs in) and the system
+/// interpreter `/usr/bin/python3` (the program runs as the unprivileged user `nobody`) with
+/// numpy and Pillow: what is missing is installed from Debian/Ubuntu's packages (`bubblewrap`,
+/// `python3-numpy`, `python3-pil`) in one `apt-get install`; pip is the fallback only when the
+/// packages did not give the interpreter numpy and Pillow, retried with
+/// `--break-system-packages` when it refuses an externally managed interpreter (PEP 668), so
+/// no step fails under `set -e` on such an image. Already present, nothing is installed.
 fn setup_sh(mode: &BundleMode) -> String {
-    let python = match mode {
-        BundleMode::Program {
-            program: Program::Python(_),
-            ..
-        } => {
-            "command -v python3 >/dev/null || { apt-get update -qq && apt-get install -y -qq python3 python3-pip; }\n\
-             python3 -c 'import numpy, PIL' 2>/dev/null || python3 -m pip install --quiet numpy pillow\n"
+    let packages = match mode {
+        BundleMode::Program { .. } => {
+            r#"export DEBIAN_FRONTEND=noninteractive
+need=()
+command -v bwrap >/dev/null || need+=(bubblewrap)
+[ -x /usr/bin/python3 ] || need+=(python3)
+/usr/bin/python3 -c 'import numpy' 2>/dev/null || need+=(python3-numpy)
+/usr/bin/python3 -c 'import PIL' 2>/dev/null || need+=(python3-pil)
+if [ "${#need[@]}" -gt 0 ]; then
+  apt-get update -qq
+  apt-get install -y -qq --no-install-recommends "${need[@]}"
+fi
+if ! /usr/bin/python3 -c 'import numpy, PIL' 2>/dev/null; then
+  /usr/bin/python3 -m pip install --quiet numpy pillow \
+    || /usr/bin/python3 -m pip install --quiet --break-system-packages numpy pillow
+fi
+/usr/bin/python3 -c 'import numpy, PIL'
+bwrap --version
+"#
         }
-        _ => "",
+        BundleMode::Files => "",
     };
     format!(
         "#!/usr/bin/env bash\n\
-         # Gradescope image set-up for npar-grade: the binary is in bin/.\n\
+         # Gradescope image set-up for npar-grade: the binary (its student build) is in bin/.\n\
          set -euo pipefail\n\
          cd \"$(dirname \"$0\")\"\n\
          chmod +x bin/npar-grade run_autograder\n\
-         {python}\
+         {packages}\
          bin/npar-grade --version\n"
     )
 }
@@ -206,13 +230,44 @@ fn project_files(
     Ok(files)
 }
 
+/// What a student build's `--version` says after the version (`npar-grade 0.1.0 (student
+/// build)`); the instructor build says `instructor build`.
+pub const STUDENT_BUILD: &str = "student build";
+
+/// Checks that `exe` is a student build of this version of npar-grade: its `--version` prints
+/// `npar-grade VERSION (student build)`, so its rubric and report formats are this build's and
+/// it has no `calibrate`.
+///
+/// Errors: `exe` cannot be run, or says another version or build, naming what it said.
+pub fn check_student_build(exe: &Path) -> Result<(), GradeError> {
+    let expected = format!("npar-grade {} ({STUDENT_BUILD})", env!("CARGO_PKG_VERSION"));
+    let out = std::process::Command::new(exe)
+        .arg("--version")
+        .stdin(std::process::Stdio::null())
+        .output()
+        .map_err(|e| GradeError(format!("{}: cannot run it: {e}", exe.display())))?;
+    let said = String::from_utf8_lossy(&out.stdout);
+    let said = said.trim_end();
+    if out.status.success() && said == expected {
+        return Ok(());
+    }
+    let said = if said.is_empty() { "nothing" } else { said };
+    Err(GradeError(format!(
+        "{}: not a student build of npar-grade {}: its --version says {said:?}, expected {expected:?} (build one with `cargo build --release -p npar-grade --no-default-features --target-dir target/student`)",
+        exe.display(),
+        env!("CARGO_PKG_VERSION"),
+    )))
+}
+
 /// Writes the Gradescope bundle for `assignment` to `out`: `setup.sh`, `run_autograder` for
-/// `mode`, `bin/npar-grade` (a copy of `grader_exe`), the rubric and fixtures of `ctx` (the
+/// `mode`, `bin/npar-grade` (a copy of `grader_exe`, which must be a student build:
+/// [`check_student_build`]), the rubric and fixtures of `ctx` (the
 /// public fixtures or an instructor's private ones) and, for a program, `run_command` (the
 /// command line, read by `run_autograder`, so no shell ever parses it). Entries carry a fixed date (1980-01-01)
 /// and Unix modes (0755 for the scripts and the binary), so the same inputs give the same zip.
 ///
-/// Errors: a file cannot be read or the zip cannot be written, naming the file.
+/// Errors: `grader_exe` is not a student build, a file cannot be read or the zip cannot be
+/// written, naming the file.
 pub fn write_gradescope_bundle(
     ctx: &GradeContext,
     assignment: Assignment,
@@ -220,6 +275,7 @@ pub fn write_gradescope_bundle(
     grader_exe: &Path,
     out: &Path,
 ) -> Result<(), GradeError> {
+    check_student_build(grader_exe)?;
     let read = |path: &Path| {
         std::fs::read(path).map_err(|e| GradeError(format!("{}: cannot read: {e}", path.display())))
     };

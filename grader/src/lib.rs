@@ -6,11 +6,13 @@
 //! every output format writes. [`run`] runs a student's program on the fixture inputs under
 //! limits before grading, [`driver`] a student's Python module through the handout's functions; [`batch`] grades a whole class into one gradebook;
 //! [`bundle`] packs a Gradescope autograder; [`locate`] finds the submission folder in what
-//! a student gave; [`calibrate`] proves every check against the legitimate variants and
-//! typical bugs of `npar_ref::calibration`.
+//! a student gave; `calibrate` (feature `instructor`, the default) proves every check against
+//! the legitimate variants and typical bugs of `npar_ref::calibration`. Without that feature
+//! (the student build) nothing here writes a canonical file for a photo.
 
 pub mod batch;
 pub mod bundle;
+#[cfg(feature = "instructor")]
 pub mod calibrate;
 pub mod checks;
 pub mod compare;

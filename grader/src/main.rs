@@ -2,6 +2,11 @@
 //! arguments, calls the `npar_grade` library, prints. See the README's "Command lines" for
 //! the command lines and exit statuses (0 graded, 1 below `--fail-under`, 2 the grader could
 //! not run or found no submission to grade).
+//!
+//! Two builds of this one file: the instructor build (feature `instructor`, the default) adds
+//! `calibrate`, which writes canonical files for any photo; the student build (`cargo build -p
+//! npar-grade --no-default-features`, the student wheel, the bundles) has every other command.
+//! `--version` says which (`npar-grade 0.1.0 (student build)`).
 
 use std::io::{IsTerminal, Write};
 use std::path::{Path, PathBuf};
@@ -11,7 +16,8 @@ use std::time::Duration;
 use clap::{ArgMatches, Args, Command, FromArgMatches, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 use npar_grade::batch;
-use npar_grade::bundle::{write_gradescope_bundle, BundleMode, Program};
+use npar_grade::bundle::{write_gradescope_bundle, BundleMode, Program, STUDENT_BUILD};
+#[cfg(feature = "instructor")]
 use npar_grade::calibrate;
 use npar_grade::compare::{compare, CompareMetric, Ink};
 use npar_grade::driver::PythonModule;
@@ -166,9 +172,22 @@ struct BundleArgs {
         requires = "fixtures"
     )]
     private_visibility: String,
+    /// The npar-grade binary to put in the bundle: a student build (`cargo build --release -p
+    /// npar-grade --no-default-features --target-dir target/student`, or the student wheel's),
+    /// checked by its --version. Default: this binary, when it is a student build.
+    #[arg(long, value_name = "PATH")]
+    grader: Option<PathBuf>,
 }
 
+/// What `--version` says after the version number: which build this is.
+const BUILD: &str = if cfg!(feature = "instructor") {
+    "instructor build"
+} else {
+    STUDENT_BUILD
+};
+
 /// `npar-grade calibrate`.
+#[cfg(feature = "instructor")]
 #[derive(Args, Debug)]
 struct CalibrateArgs {
     /// The assignment (a1 .. a8, a name or a folder name), or all.
@@ -234,7 +253,7 @@ enum InkArg {
 
 fn cli() -> Command {
     let mut cmd = Command::new("npar-grade")
-        .version(env!("CARGO_PKG_VERSION"))
+        .version(format!("{} ({BUILD})", env!("CARGO_PKG_VERSION")))
         .about("Grades NPAR course submissions against the assignments' fixtures")
         .long_about(
             "Grades NPAR course submissions against the assignments' fixtures.\n\n\
@@ -259,7 +278,8 @@ fn cli() -> Command {
                 .about("Write a Gradescope autograder zip (setup.sh, run_autograder, grader, fixtures)")
                 .long_about(
                     "Write the zip to upload as a Gradescope assignment's autograder: setup.sh, \
-                     run_autograder, this npar-grade binary and the rubric and fixtures it needs. \
+                     run_autograder, a student build of npar-grade (this binary when it is one, \
+                     else --grader PATH) and the rubric and fixtures it needs. \
                      Without --run it grades the uploaded files (found even a few folders down); \
                      with --run it runs the uploaded program on the bundled photos under the \
                      limits and grades what it wrote, and with private --fixtures those photos are \
@@ -278,9 +298,6 @@ fn cli() -> Command {
                      in the note column), total, max_total and percent.",
                 ),
         ))
-        .subcommand(CalibrateArgs::augment_args(Command::new("calibrate").about(
-            "Grade the reference, every legitimate variant and every typical bug on the calibration photos; write calibration.md",
-        )))
         .subcommand(
             GradeArgs::augment_args(
                 Command::new("all")
@@ -293,6 +310,12 @@ fn cli() -> Command {
             )
             .mut_arg("dir", |a| a.required(true)),
         );
+    #[cfg(feature = "instructor")]
+    {
+        cmd = cmd.subcommand(CalibrateArgs::augment_args(Command::new("calibrate").about(
+            "Grade the reference, every legitimate variant and every typical bug on the calibration photos; write calibration.md (instructor build only)",
+        )));
+    }
     for a in Assignment::ALL {
         let about = format!("Grade assignment {} ({})", a.id(), a.name());
         let long = format!(
@@ -352,6 +375,7 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
     if name == "batch" {
         return batch(sub);
     }
+    #[cfg(feature = "instructor")]
     if name == "calibrate" {
         return calibrate(sub);
     }
@@ -467,8 +491,16 @@ fn bundle(sub: &ArgMatches) -> Result<ExitCode, String> {
             }
         }
     };
-    let exe = std::env::current_exe()
-        .map_err(|e| format!("cannot find the npar-grade binary to bundle: {e}"))?;
+    let exe = match args.grader {
+        Some(path) => path,
+        None if cfg!(feature = "instructor") => {
+            return Err(format!(
+                "this npar-grade is the {BUILD}, whose `calibrate` writes canonical files for any photo: a bundle ships a student build; give --grader PATH (build one with `cargo build --release -p npar-grade --no-default-features --target-dir target/student`)"
+            ))
+        }
+        None => std::env::current_exe()
+            .map_err(|e| format!("cannot find the npar-grade binary to bundle: {e}"))?,
+    };
     write_gradescope_bundle(&ctx, assignment, &mode, &exe, &args.out).map_err(|e| e.to_string())?;
     Ok(ExitCode::SUCCESS)
 }
@@ -534,6 +566,7 @@ fn batch(sub: &ArgMatches) -> Result<ExitCode, String> {
 
 /// `npar-grade calibrate`: runs the harness with a progress bar and writes its table; exits 1
 /// when a promise is broken (each one is listed on stderr).
+#[cfg(feature = "instructor")]
 fn calibrate(sub: &ArgMatches) -> Result<ExitCode, String> {
     let args = CalibrateArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
     let root = ProjectRoot::discover()?;

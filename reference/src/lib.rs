@@ -3,15 +3,24 @@
 //! The data flow is the architecture: photo → algorithm → the files a student would write.
 //! [`formats`] reads and writes those files (PNG, `.npy`, JSON); each assignment is one module
 //! named for its technique.
+//!
+//! The `instructor` feature (on by default) adds what writes canonical files for a photo and
+//! only the instructor needs: [`fixtures`] (fixture generation), [`calibration`] (the
+//! calibration cases) and [`kit`] (the student kit). The grader's student build leaves it out
+//! and keeps the algorithms and formats it grades with.
 
 pub mod assignment;
+#[cfg(feature = "instructor")]
 pub mod calibration;
 pub mod edge;
 pub mod filters;
+#[cfg(feature = "instructor")]
 pub mod fixtures;
 pub mod formats;
 pub mod halftone;
 pub mod impressionist;
+#[cfg(feature = "instructor")]
+pub mod kit;
 pub mod line_drawing;
 pub mod oil;
 pub mod pixelart;

@@ -98,6 +98,23 @@ enum Command {
         #[arg(long, value_name = "PX", default_value_t = WorkingSize::default())]
         working_size: WorkingSize,
     },
+    /// Write the student kit: the repository students clone or get as a template.
+    ///
+    /// Handouts (instructor-only passages removed), starter.py, driver.py and assignment.toml of
+    /// every assignment, the public fixtures (the photos the rubrics name, what is handed out
+    /// with them and their canonical files), the GitHub Actions workflow with tools/grade.sh,
+    /// the student wheel in tools/ and a README whose two commands install the grader and
+    /// self-check a module. No reference source, calibration case, private fixture or npar-ref.
+    #[command(verbatim_doc_comment)]
+    StudentKit {
+        /// The folder to write (new or empty).
+        #[arg(long)]
+        out: PathBuf,
+        /// The student wheel, npar_toolkit-*.whl (`maturin build --release -m
+        /// wheel/Cargo.toml`); its npar-grade must be the student build of this version.
+        #[arg(long)]
+        wheel: PathBuf,
+    },
     /// Write the synthetic calibration photos (calibration/photos/LICENSES.md lists them).
     CalibrationPhotos {
         /// Output folder (default: the project's calibration/photos/).
@@ -752,6 +769,16 @@ fn run(cli: Cli) -> Result<ExitCode, String> {
             check,
             working_size,
         } => return fixtures_command(inputs, out, assignment, check, working_size.0),
+        Command::StudentKit { out, wheel } => {
+            let root = ProjectRoot::discover()?;
+            let kit = npar_ref::kit::write_kit(&root, &wheel, &out).map_err(|e| e.to_string())?;
+            eprintln!(
+                "npar-ref: student kit written to {}: {} files, {:.1} MB",
+                out.display(),
+                kit.files.len(),
+                kit.bytes as f64 / 1e6
+            );
+        }
         Command::CalibrationPhotos { out, large } => {
             let out = match out {
                 Some(out) => out,

@@ -17,8 +17,7 @@
 use std::rc::Rc;
 
 use ndarray::{Array2, ArrayView2, ArrayViewD};
-use npar_ref::assignment::filters::IMFILTER_VARIANTS;
-use npar_ref::calibration::filters::imfilter_reflect;
+use npar_ref::assignment::filters::{imfilter_reflect, IMFILTER_VARIANTS};
 use npar_ref::edge::{edge, EdgeMethod, EdgeOptions, Threshold};
 use npar_ref::filters::{
     conv2, imfilter, imgradient, Boundary, FilterMode, GradientMethod, ImfilterOptions, Shape,

@@ -232,7 +232,9 @@ impl ProjectRoot {
     }
 
     /// Finds the project root: `$NPAR_HOME` when set, else the nearest folder at or above the
-    /// current directory holding `assignments/`, else the folder this binary was built from.
+    /// current directory holding `assignments/` (the course repository, or a student kit).
+    /// Never a path recorded when the binary was built: a binary built in the course
+    /// repository does not find it from elsewhere.
     pub fn discover() -> Result<Self, String> {
         if let Some(home) = std::env::var_os("NPAR_HOME") {
             let root = Self::new(PathBuf::from(home));
@@ -247,16 +249,11 @@ impl ProjectRoot {
         }
         let cwd = std::env::current_dir()
             .map_err(|e| format!("cannot read the current directory: {e}"))?;
-        let built = Path::new(env!("CARGO_MANIFEST_DIR"))
-            .parent()
-            .map(Path::to_path_buf);
         cwd.ancestors()
-            .map(Path::to_path_buf)
-            .chain(built)
             .map(Self::new)
             .find(|root| root.assignments_dir().is_dir())
             .ok_or_else(|| {
-                "cannot find the project's assignments/ folder: run from inside the project or set NPAR_HOME".to_string()
+                "cannot find the course's assignments/ folder: run from inside your copy of the kit (or the course repository) or set NPAR_HOME".to_string()
             })
     }
 
