@@ -264,17 +264,17 @@ fn cli() -> Command {
         )
         .subcommand_required(true)
         .arg_required_else_help(true)
-        .subcommand(CompareArgs::augment_args(
-            Command::new("compare")
+        .subcommand(
+            CompareArgs::augment_args(Command::new("compare"))
                 .about("Print one metric (SSIM, low-pass SSIM, F-measure) for two PNG images")
                 .long_about(
                     "Print one metric for two PNG images of the same size, to check a single \
                      output (npar-grade compare mine.png expected.png --metric ssim) or to tune \
                      a threshold. Prints the value with 6 decimals.",
                 ),
-        ))
-        .subcommand(BundleArgs::augment_args(
-            Command::new("gradescope-bundle")
+        )
+        .subcommand(
+            BundleArgs::augment_args(Command::new("gradescope-bundle"))
                 .about("Write a Gradescope autograder zip (setup.sh, run_autograder, grader, fixtures)")
                 .long_about(
                     "Write the zip to upload as a Gradescope assignment's autograder: setup.sh, \
@@ -286,9 +286,9 @@ fn cli() -> Command {
                      named \"hidden photo 1, 2, ...\" in every message. Scores are scaled to the \
                      rubric's points (100): set the Gradescope assignment's points to 100.",
                 ),
-        ))
-        .subcommand(BatchArgs::augment_args(
-            Command::new("batch")
+        )
+        .subcommand(
+            BatchArgs::augment_args(Command::new("batch"))
                 .about("Grade every student folder of a roster: one report each and gradebook.csv")
                 .long_about(
                     "Grade every student folder of a roster (one folder per student, each \
@@ -297,24 +297,22 @@ fn cli() -> Command {
                      OUT/gradebook.csv with points per assignment (0 for a missing folder, named \
                      in the note column), total, max_total and percent.",
                 ),
-        ))
+        )
         .subcommand(
-            GradeArgs::augment_args(
-                Command::new("all")
-                    .about("Grade every assignment folder present in a repository")
-                    .long_about(
-                        "Grade every assignment folder a student repository holds (a1/ .. a8/, \
-                         the names such as filters/, or the folder names such as a1-filters/) \
-                         into one report whose check ids start with the assignment.",
-                    ),
-            )
-            .mut_arg("dir", |a| a.required(true)),
+            GradeArgs::augment_args(Command::new("all"))
+                .about("Grade every assignment folder present in a repository")
+                .long_about(
+                    "Grade every assignment folder a student repository holds (a1/ .. a8/, \
+                     the names such as filters/, or the folder names such as a1-filters/) \
+                     into one report whose check ids start with the assignment.",
+                )
+                .mut_arg("dir", |a| a.required(true)),
         );
     #[cfg(feature = "instructor")]
     {
-        cmd = cmd.subcommand(CalibrateArgs::augment_args(Command::new("calibrate").about(
+        cmd = cmd.subcommand(CalibrateArgs::augment_args(Command::new("calibrate")).about(
             "Grade the reference, every legitimate variant and every typical bug on the calibration photos; write calibration.md (instructor build only)",
-        )));
+        ));
     }
     for a in Assignment::ALL {
         let about = format!("Grade assignment {} ({})", a.id(), a.name());
@@ -329,11 +327,13 @@ fn cli() -> Command {
             folder = a.folder()
         );
         let sub = Command::new(a.id())
-            .about(about)
-            .long_about(long)
             .visible_alias(a.name())
             .alias(a.folder());
+        // The commands' own descriptions after the arguments' (a derived `augment_args` sets
+        // the struct's doc comment as the command's about).
         let sub = RunArgs::augment_args(GradeArgs::augment_args(sub))
+            .about(about)
+            .long_about(long)
             .mut_arg("dir", |a| a.required_unless_present_any(["run", "python"]));
         cmd = cmd.subcommand(sub);
     }

@@ -145,7 +145,11 @@ def find_grader(here: Path, scratch: Path) -> str:
         raise NotGraded(
             "npar-grade is not on PATH and there is no npar_toolkit-*.whl beside autograder.py"
         )
-    wheel = wheels[-1]
+    return unpack_grader(wheels[-1], scratch)
+
+
+def unpack_grader(wheel: Path, scratch: Path) -> str:
+    """The wheel's npar-grade program, unpacked into `scratch` and made executable."""
     with zipfile.ZipFile(wheel) as archive:
         members = [
             n for n in archive.namelist() if re.match(r"^[^/]+\.data/scripts/npar-grade$", n)
@@ -157,6 +161,31 @@ def find_grader(here: Path, scratch: Path) -> str:
             shutil.copyfileobj(src, dst)
     target.chmod(target.stat().st_mode | stat.S_IXUSR | stat.S_IXGRP | stat.S_IXOTH)
     return str(target)
+
+
+def check_student_wheel(wheel: Path) -> str:
+    """Why `wheel` may not go into a bundle (the bundle is published: only the student wheel,
+    whose npar-grade is the student build and which holds no npar-ref), or "" when it may."""
+    try:
+        with zipfile.ZipFile(wheel) as archive:
+            names = archive.namelist()
+    except (OSError, zipfile.BadZipFile) as exc:
+        return f"{wheel}: not a wheel: {exc}"
+    instructor = [n for n in names if re.match(r"^[^/]+\.data/scripts/npar-ref$", n)]
+    if instructor:
+        return f"{wheel.name} holds {instructor[0]}, which writes canonical files for any photo: bundle the student wheel"
+    scratch = Path(tempfile.mkdtemp(prefix="npar-wheel-"))
+    try:
+        grader = unpack_grader(wheel, scratch)
+        said = subprocess.run([grader, "--version"], capture_output=True, text=True, timeout=60)
+    except (NotGraded, OSError, subprocess.SubprocessError) as exc:
+        return f"{wheel.name}: cannot run its npar-grade: {exc}"
+    finally:
+        shutil.rmtree(scratch, ignore_errors=True)
+    version = said.stdout.strip()
+    if said.returncode != 0 or not version.endswith("(student build)"):
+        return f"{wheel.name}: its npar-grade is not the student build (--version says {version!r})"
+    return ""
 
 
 def grader_env(here: Path) -> dict:
@@ -403,7 +432,9 @@ def bundle(args) -> int:
     parser.add_argument(
         "--course", type=Path, default=HERE.parent.parent, help="the course project (default: this file's)"
     )
-    parser.add_argument("--wheel", type=Path, help="npar_toolkit-*.whl to put beside the script")
+    parser.add_argument(
+        "--wheel", type=Path, help="the student wheel npar_toolkit-*.whl to put beside the script"
+    )
     parser.add_argument("--folder", help="the folder of the student's repository to grade (default: the assignment id)")
     opts = parser.parse_args(args)
     if not ASSIGNMENT_ID.match(opts.assignment):
@@ -414,6 +445,9 @@ def bundle(args) -> int:
     if len(dirs) != 1 or not (fixtures / dirs[0].name).is_dir():
         parser.error(f"{course} has no assignments/{opts.assignment}-*/ with its fixtures")
     name = dirs[0].name
+    refused = check_student_wheel(opts.wheel) if opts.wheel else ""
+    if refused:
+        parser.error(refused)
     out = opts.out
     out.mkdir(parents=True, exist_ok=True)
     shutil.copyfile(Path(__file__).resolve(), out / "autograder.py")

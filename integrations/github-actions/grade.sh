@@ -5,7 +5,8 @@
 # $NPAR_REPORTS/<assignment>/ for the artifact, and `points=` / `max_points=` in $GITHUB_OUTPUT.
 #
 # Usage: grade.sh ASSIGNMENT [FOLDER]   (FOLDER defaults to ASSIGNMENT, e.g. a1/)
-# Needs npar-grade on PATH, NPAR_HOME at the course repository, and jq (on GitHub's runners).
+# Needs npar-grade on PATH, NPAR_HOME at the rubrics and fixtures (the student's copy of the
+# kit, where this script is tools/grade.sh), and jq (on GitHub's runners).
 # Exit status: npar-grade's: 0 graded, 2 the grader could not grade (the job fails then).
 set -uo pipefail
 assignment="${1:?usage: grade.sh ASSIGNMENT [FOLDER]}"

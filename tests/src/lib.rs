@@ -7,6 +7,7 @@ pub mod grading;
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
+use std::sync::OnceLock;
 
 /// The project root (the workspace folder).
 pub fn project_root() -> PathBuf {
@@ -31,6 +32,39 @@ pub fn bin(name: &str) -> PathBuf {
         path.display()
     );
     path
+}
+
+/// The student build of `npar-grade` (no `calibrate`: README, "What students get"), built once
+/// per test process into `target/wheel-test` exactly as the student wheel's maturin build
+/// makes it (`cargo build -p npar-wheel --features wheel --profile wheel-test`: the grader's
+/// `main.rs` without the `instructor` feature, unoptimised), so that the opt-in wheel test
+/// reuses its compiled dependencies and the workspace's own `npar-grade` is never replaced.
+/// About 2 minutes the first time on 2 cores, then a second.
+pub fn student_grader() -> PathBuf {
+    static BUILT: OnceLock<PathBuf> = OnceLock::new();
+    BUILT
+        .get_or_init(|| {
+            let root = project_root();
+            let target = root.join("target/wheel-test");
+            let cargo = std::env::var_os("CARGO").unwrap_or_else(|| "cargo".into());
+            let out = Command::new(cargo)
+                .args(["build", "--locked", "--quiet", "-p", "npar-wheel"])
+                .args(["--features", "wheel", "--profile", "wheel-test"])
+                .arg("--target-dir")
+                .arg(&target)
+                .current_dir(&root)
+                .output()
+                .expect("cargo runs");
+            assert!(
+                out.status.success(),
+                "building the student npar-grade failed:\n{}",
+                String::from_utf8_lossy(&out.stderr)
+            );
+            let exe = target.join("wheel-test/npar-grade");
+            assert!(exe.is_file(), "{} not built", exe.display());
+            exe
+        })
+        .clone()
 }
 
 /// Runs a binary with `args` from the project root; returns its output.

@@ -1,14 +1,17 @@
 //! `npar-grade batch`: a generated roster of 20 Assignment 1 submissions (the reference's
 //! output in each accepted folder layout, and typical bugs written as mutants here) graded in
 //! parallel; the gradebook is snapshotted, and a re-run with another `--jobs` writes the same
-//! bytes. Private fixtures holding only `camera` keep the test fast.
+//! bytes. Private fixtures holding only `camera` keep the test fast. Also the Gradescope
+//! bundle (made by the student build, which ships itself, or by the instructor build given a
+//! student build; never shipping the instructor build), run in a fake `/autograder`, and the
+//! GitHub Actions workflow and grading step.
 
 use std::path::Path;
 
 use ndarray::Array2;
 use npar_ref::filters::{conv2, Shape};
 use npar_ref::formats::npy;
-use npar_tests::{copy_tree, project_root, run, snapshot_tree};
+use npar_tests::{bin, copy_tree, project_root, run, snapshot_tree, student_grader};
 
 /// Fixtures with one input (camera), as an instructor's private fixtures folder would be.
 fn camera_fixtures() -> tempfile::TempDir {
@@ -201,13 +204,18 @@ struct FakeGradescope {
 }
 
 impl FakeGradescope {
-    /// Makes the bundle with `args` after `gradescope-bundle a1 -o ZIP`, unzips and sets it up.
+    /// Makes the bundle with the student build of npar-grade (which ships itself) and `args`
+    /// after `gradescope-bundle a1 -o ZIP`, unzips and sets it up.
     fn new(args: &[&str]) -> Self {
         let tmp = tempfile::tempdir().unwrap();
         let zip = tmp.path().join("autograder.zip");
-        let mut all = vec!["gradescope-bundle", "a1", "-o", zip.to_str().unwrap()];
-        all.extend_from_slice(args);
-        let r = run("npar-grade", &all);
+        let r = std::process::Command::new(student_grader())
+            .args(["gradescope-bundle", "a1", "-o", zip.to_str().unwrap()])
+            .args(args)
+            .current_dir(project_root())
+            .env_remove("NPAR_HOME")
+            .output()
+            .unwrap();
         assert_eq!(
             r.status.code(),
             Some(0),
@@ -216,6 +224,11 @@ impl FakeGradescope {
         );
         let fake = Self { tmp };
         unzip(&zip, &fake.source());
+        assert_eq!(
+            std::fs::read(fake.source().join("bin/npar-grade")).unwrap(),
+            std::fs::read(student_grader()).unwrap(),
+            "the bundle ships the student build"
+        );
         for name in ["setup.sh", "run_autograder", "bin/npar-grade"] {
             assert!(fake.source().join(name).is_file(), "{name}");
         }
@@ -318,6 +331,102 @@ fn gradescope_bundle_of_private_fixtures_needs_run() {
         "{stderr}"
     );
     assert!(!zip.exists());
+}
+
+#[test]
+fn gradescope_bundle_from_the_instructor_build_ships_only_a_student_build() {
+    let tmp = tempfile::tempdir().unwrap();
+    let zip = tmp.path().join("autograder.zip");
+    let z = zip.to_str().unwrap();
+    // Without --grader the instructor build refuses to ship itself.
+    let r = run("npar-grade", &["gradescope-bundle", "a1", "-o", z]);
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("this npar-grade is the instructor build, whose `calibrate` writes canonical files for any photo: a bundle ships a student build; give --grader PATH"),
+        "{stderr}"
+    );
+    // Given itself as --grader: refused by its --version.
+    let instructor = bin("npar-grade");
+    let r = run(
+        "npar-grade",
+        &[
+            "gradescope-bundle",
+            "a1",
+            "-o",
+            z,
+            "--grader",
+            instructor.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("not a student build of npar-grade 0.1.0: its --version says \"npar-grade 0.1.0 (instructor build)\""),
+        "{stderr}"
+    );
+    assert!(!zip.exists());
+    // Given a student build: the bundle holds it, and setup.sh of the files mode installs
+    // nothing (no student code runs there).
+    let student = student_grader();
+    let r = run(
+        "npar-grade",
+        &[
+            "gradescope-bundle",
+            "a1",
+            "-o",
+            z,
+            "--grader",
+            student.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let source = tmp.path().join("source");
+    unzip(&zip, &source);
+    assert_eq!(
+        std::fs::read(source.join("bin/npar-grade")).unwrap(),
+        std::fs::read(&student).unwrap()
+    );
+    let setup = std::fs::read_to_string(source.join("setup.sh")).unwrap();
+    assert!(!setup.contains("apt-get"), "{setup}");
+    // A program mode installs bubblewrap and numpy / Pillow from Debian's packages, pip only
+    // as the fallback.
+    let r = run(
+        "npar-grade",
+        &[
+            "gradescope-bundle",
+            "a1",
+            "-o",
+            z,
+            "--grader",
+            student.to_str().unwrap(),
+            "--run",
+            "python3 {submission}/main.py {input} {outdir}",
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let program = tmp.path().join("program");
+    unzip(&zip, &program);
+    let setup = std::fs::read_to_string(program.join("setup.sh")).unwrap();
+    for needle in [
+        "need+=(bubblewrap)",
+        "need+=(python3-numpy)",
+        "need+=(python3-pil)",
+        "apt-get install -y -qq --no-install-recommends \"${need[@]}\"",
+        "|| /usr/bin/python3 -m pip install --quiet --break-system-packages numpy pillow",
+    ] {
+        assert!(setup.contains(needle), "{needle}: {setup}");
+    }
 }
 
 /// The uploaded program of the `--run` bundle test: the reference's output (copied from the
@@ -560,10 +669,8 @@ fn github_actions_workflow_passes_actionlint_which_flags_retired_action_versions
 /// Runs the workflow's grading script (`grade.sh a1`) in a student repository `repo` the way
 /// the Grade step does: npar-grade on PATH, the job summary and outputs in files.
 fn grade_step(repo: &Path) -> (std::process::Output, String, String) {
-    let bin_dir = npar_tests::bin("npar-grade")
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    // The kit's wheel holds the student build.
+    let bin_dir = student_grader().parent().unwrap().to_path_buf();
     let path = format!(
         "{}:{}",
         bin_dir.display(),
@@ -645,10 +752,8 @@ fn github_actions_classroom_option_outputs_the_reporter_result() {
         &project_root().join("fixtures/a1-filters"),
         &repo.path().join("a1"),
     );
-    let bin_dir = npar_tests::bin("npar-grade")
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    // The kit's wheel holds the student build.
+    let bin_dir = student_grader().parent().unwrap().to_path_buf();
     let output = repo.path().join("github_output");
     let r = std::process::Command::new("bash")
         .args(["-c", &script])

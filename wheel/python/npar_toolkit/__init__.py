@@ -7,8 +7,8 @@
 
 Both run the `npar-grade` binary installed with this package (the same program as on the
 command line, so the same score): `grade` asks it for `--format json` and `--format html`,
-`check` for `--format text`. The course repository (its `assignments/` and `fixtures/`) is found
-from the current folder upward, or from `home=` / `$NPAR_HOME`.
+`check` for `--format text`. The rubrics and fixtures (the student kit's `assignments/` and
+`fixtures/`) are found from the current folder upward, or from `home=` / `$NPAR_HOME`.
 
 `python -m npar_toolkit.drive A MODULE.py PHOTO OUTDIR` (module `npar_toolkit.drive`) calls the
 handout's functions from a student's module on one photo and writes the files the grader reads;
@@ -67,7 +67,7 @@ def grader_path():
     for candidate in (os.path.join(scripts, "npar-grade"), shutil.which("npar-grade")):
         if candidate and os.path.isfile(candidate) and os.access(candidate, os.X_OK):
             return candidate
-    raise GraderError("npar-grade is not installed: pip install npar-toolkit")
+    raise GraderError("npar-grade is not installed: pip install the wheel in the kit's tools/")
 
 
 def _run(assignment, folder, fmt, out=None, fixtures=None, home=None, python=None):
