@@ -206,14 +206,15 @@ fn no_subcommand_of_the_student_build_writes_a_canonical_file_for_a_new_photo() 
     assert!(canonical.len() > 40, "{:?}", canonical.keys());
 
     // Fixtures of the new photo as a student could make them: the photo and each assignment's
-    // parameters, no canonical file.
+    // parameters (and A1's kernel, the same for every photo), no canonical file. The
+    // submissions: another photo's canonical files, so that every check runs.
     let fix = work.join("fix");
     std::fs::create_dir_all(fix.join("inputs")).unwrap();
     std::fs::copy(&photo, fix.join("inputs/newphoto.png")).unwrap();
     let sub = work.join("sub");
-    std::fs::create_dir_all(sub.join("newphoto")).unwrap();
-    let mut commands: Vec<Vec<String>> = Vec::new();
     let s = |p: &Path| p.to_str().unwrap().to_string();
+    let mut commands: Vec<Vec<String>> = Vec::new();
+    let mut push = |args: &[&str]| commands.push(args.iter().map(|a| a.to_string()).collect());
     for a in ["a1", "a2", "a3", "a4", "a5", "a6", "a7", "a8"] {
         let folder = std::fs::read_dir(root.join("assignments"))
             .unwrap()
@@ -223,6 +224,14 @@ fn no_subcommand_of_the_student_build_writes_a_canonical_file_for_a_new_photo() 
         let params = reference.path().join(&folder).join("newphoto/params.json");
         std::fs::create_dir_all(fix.join(&folder).join("newphoto")).unwrap();
         std::fs::copy(params, fix.join(&folder).join("newphoto/params.json")).unwrap();
+        let other = std::fs::read_dir(root.join("fixtures").join(&folder))
+            .unwrap()
+            .map(|e| e.unwrap().path())
+            .min()
+            .unwrap();
+        let submission = sub.join(&folder);
+        npar_tests::copy_tree(&other, &submission.join("newphoto"));
+        let (submission, fixes) = (s(&submission), s(&fix));
         for format in [
             "text",
             "json",
@@ -233,146 +242,143 @@ fn no_subcommand_of_the_student_build_writes_a_canonical_file_for_a_new_photo() 
             "prairielearn",
             "html",
         ] {
-            let out = work.join(format!("reports/{a}/{format}/report"));
-            commands.push(
-                [
-                    a,
-                    &s(&sub),
-                    "--fixtures",
-                    &s(&fix),
-                    "--format",
-                    format,
-                    "--show-hidden",
-                ]
-                .iter()
-                .map(|x| x.to_string())
-                .chain(["--out".to_string(), s(&out)])
-                .collect(),
-            );
+            let out = s(&work.join(format!("reports/{a}/{format}/report")));
+            push(&[
+                a,
+                &submission,
+                "--fixtures",
+                &fixes,
+                "--format",
+                format,
+                "--show-hidden",
+                "--out",
+                &out,
+            ]);
         }
-        let starter = root.join("assignments").join(&folder).join("starter.py");
-        commands.push(
-            [
-                a,
-                "--python",
-                &s(&starter),
-                "--fixtures",
-                &s(&fix),
-                "--format",
-                "html",
-            ]
-            .iter()
-            .map(|x| x.to_string())
-            .chain([
-                "--out".into(),
-                s(&work.join(format!("reports/{a}/python.html"))),
-            ])
-            .collect(),
-        );
-        commands.push(
-            [
-                a,
-                "--run",
-                "true {input} {outdir}",
-                "--fixtures",
-                &s(&fix),
-                "--format",
-                "json",
-            ]
-            .iter()
-            .map(|x| x.to_string())
-            .chain([
-                "--out".into(),
-                s(&work.join(format!("reports/{a}/run.json"))),
-            ])
-            .collect(),
-        );
-    }
-    let roster = work.join("roster/alice");
-    std::fs::create_dir_all(roster.join("a1/newphoto")).unwrap();
-    std::fs::copy(
-        root.join("assignments/a1-filters/starter.py"),
-        roster.join("a1.py"),
-    )
-    .unwrap();
-    let strings = |v: &[&str]| v.iter().map(|x| x.to_string()).collect::<Vec<_>>();
-    let (rosters, fixes) = (s(&work.join("roster")), s(&fix));
-    let grades = s(&work.join("grades"));
-    let grades_py = s(&work.join("grades-py"));
-    let all = s(&work.join("roster/alice"));
-    let zip_run = s(&work.join("bundles/run.zip"));
-    let zip_py = s(&work.join("bundles/python.zip"));
-    let zip_files = s(&work.join("bundles/files.zip"));
-    let photo_s = s(&photo);
-    commands.extend([
-        strings(&[
-            "all",
-            &all,
+        let starter = s(&root.join("assignments").join(&folder).join("starter.py"));
+        let out = s(&work.join(format!("reports/{a}/python.html")));
+        push(&[
+            a,
+            "--python",
+            &starter,
             "--fixtures",
             &fixes,
             "--format",
             "html",
             "--out",
-            &s(&work.join("reports/all.html")),
-        ]),
-        strings(&["compare", &photo_s, &photo_s, "--metric", "ssim"]),
-        strings(&["compare", &photo_s, &photo_s, "--metric", "fmeasure"]),
-        strings(&["batch", &rosters, "--fixtures", &fixes, "--out", &grades]),
-        strings(&[
-            "batch",
-            &rosters,
-            "--fixtures",
-            &fixes,
-            "--python",
-            "--out",
-            &grades_py,
-        ]),
-        strings(&[
-            "gradescope-bundle",
-            "a1",
-            "-o",
-            &zip_run,
-            "--fixtures",
-            &fixes,
+            &out,
+        ]);
+        let out = s(&work.join(format!("reports/{a}/run.json")));
+        push(&[
+            a,
             "--run",
-            "python3 {submission}/main.py {input} {outdir}",
-        ]),
-        strings(&[
-            "gradescope-bundle",
-            "a6",
-            "-o",
-            &zip_py,
+            "true {input} {outdir}",
             "--fixtures",
             &fixes,
-            "--python",
-            "utils.py",
-        ]),
-        strings(&["gradescope-bundle", "a1", "-o", &zip_files]),
-        strings(&[
-            "calibrate",
-            "all",
-            "--inputs",
-            &s(&photos),
+            "--format",
+            "json",
             "--out",
-            &s(&work.join("calibration")),
-            "--keep",
-            &s(&work.join("kept")),
-        ]),
-        strings(&["help", "calibrate"]),
+            &out,
+        ]);
+    }
+    std::fs::copy(
+        root.join("fixtures/a1-filters/camera/kernel.npy"),
+        fix.join("a1-filters/newphoto/kernel.npy"),
+    )
+    .unwrap();
+    let roster = work.join("roster/alice");
+    npar_tests::copy_tree(
+        &sub.join("a1-filters/newphoto"),
+        &roster.join("a1/newphoto"),
+    );
+    std::fs::copy(
+        root.join("assignments/a1-filters/starter.py"),
+        roster.join("a1.py"),
+    )
+    .unwrap();
+    let w = |p: &str| s(&work.join(p));
+    let (fixes, photo) = (s(&fix), s(&photo));
+    push(&[
+        "all",
+        &w("roster/alice"),
+        "--fixtures",
+        &fixes,
+        "--format",
+        "html",
+        "--out",
+        &w("reports/all.html"),
     ]);
+    push(&["compare", &photo, &photo, "--metric", "ssim"]);
+    push(&["compare", &photo, &photo, "--metric", "fmeasure"]);
+    push(&[
+        "batch",
+        &w("roster"),
+        "--fixtures",
+        &fixes,
+        "--out",
+        &w("grades"),
+    ]);
+    push(&[
+        "batch",
+        &w("roster"),
+        "--fixtures",
+        &fixes,
+        "--python",
+        "--out",
+        &w("grades-py"),
+    ]);
+    push(&[
+        "gradescope-bundle",
+        "a1",
+        "-o",
+        &w("bundles/run.zip"),
+        "--fixtures",
+        &fixes,
+        "--run",
+        "python3 {submission}/main.py {input} {outdir}",
+    ]);
+    push(&[
+        "gradescope-bundle",
+        "a6",
+        "-o",
+        &w("bundles/python.zip"),
+        "--fixtures",
+        &fixes,
+        "--python",
+        "utils.py",
+    ]);
+    push(&["gradescope-bundle", "a1", "-o", &w("bundles/files.zip")]);
+    push(&[
+        "calibrate",
+        "all",
+        "--inputs",
+        &w("photos"),
+        "--out",
+        &w("calibration"),
+        "--keep",
+        &w("kept"),
+    ]);
+    push(&["help", "calibrate"]);
+    let before = snapshot_tree(scratch.path());
     let mut statuses = Vec::new();
     for args in &commands {
         let args: Vec<&str> = args.iter().map(String::as_str).collect();
         let out = student(&work, &tmp, &args);
         statuses.push((args[0].to_string(), out.status.code()));
     }
-    // Every command ran (0: graded, whatever the score) but the instructor's calibrate, which
-    // is unknown (2), and `help calibrate`, which names no such command (2).
-    let failed: Vec<_> = statuses
+    // Every command graded, compared or bundled (0, whatever the score) but the instructor's
+    // calibrate, which is unknown (2), `help calibrate`, which names no such command (2), and
+    // the runs of assignments whose handed-out intermediates (A4's flow and seeds, A5's
+    // initial points, A7's painting: canonical files of the photo) a student cannot have (2).
+    let refused = |args: &[String]| {
+        ["calibrate", "help"].contains(&args[0].as_str())
+            || (["a4", "a5", "a7"].contains(&args[0].as_str())
+                && ["--run", "--python"].contains(&args[1].as_str()))
+    };
+    let failed: Vec<_> = commands
         .iter()
-        .filter(|(command, code)| {
-            (*code != Some(0)) != (command == "calibrate" || command == "help")
-        })
+        .zip(&statuses)
+        .filter(|(args, (_, code))| *code != Some(if refused(args) { 2 } else { 0 }))
         .collect();
     assert!(failed.is_empty(), "{failed:?}");
     assert!(!work.join("calibration").exists() && !work.join("kept").exists());
@@ -385,8 +391,12 @@ fn no_subcommand_of_the_student_build_writes_a_canonical_file_for_a_new_photo() 
 
     // Nothing left anywhere is a canonical file of the new photo, by name or by content.
     let left = snapshot_tree(scratch.path());
-    assert!(left.len() > 100, "{}", left.len());
+    let written = left.keys().filter(|p| !before.contains_key(*p)).count();
+    assert!(written > 100, "{written}");
     for (path, bytes) in &left {
+        if before.get(path) == Some(bytes) {
+            continue;
+        }
         let name = path.file_name().unwrap().to_string_lossy();
         let inside_bundle_fixtures = path.to_string_lossy().contains("project/fixtures/");
         if !inside_bundle_fixtures {
@@ -422,7 +432,8 @@ fn the_kit_refuses_a_wheel_that_holds_npar_ref() {
         "npar_toolkit-0.1.0.data/scripts/npar-grade",
         "npar_toolkit-0.1.0.data/scripts/npar-ref",
     ] {
-        zip.start_file(name, Default::default()).unwrap();
+        zip.start_file(name, zip::write::SimpleFileOptions::default())
+            .unwrap();
         zip.write_all(&std::fs::read(bin("npar-grade")).unwrap())
             .unwrap();
     }
@@ -451,7 +462,7 @@ fn the_kit_refuses_a_wheel_that_holds_npar_ref() {
     let mut zip = zip_writer(&wheel);
     zip.start_file(
         "npar_toolkit-0.1.0.data/scripts/npar-grade",
-        Default::default(),
+        zip::write::SimpleFileOptions::default(),
     )
     .unwrap();
     zip.write_all(&std::fs::read(bin("npar-grade")).unwrap())
