@@ -1,5 +1,8 @@
-//! `npar-ref`: the course's reference implementations on the command line. Parses arguments,
-//! calls the `npar_ref` library, prints. See the README for the command lines.
+//! `npar-ref`: the course's reference implementations on the command line, and the
+//! instructor's tools (fixtures, calibration photos, the student kit). Parses arguments, calls
+//! the `npar_ref` library, prints. Built only with the `instructor` feature: it writes
+//! canonical files for any photo and never goes to students. See the README for the command
+//! lines.
 
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;

@@ -340,3 +340,48 @@ fn a_bundle_grades_without_npar_home_under_any_slug() {
     let (score, max) = assert_result_v1(&result, "filters");
     assert_eq!((score, max), (200, 200), "{result}");
 }
+
+#[test]
+fn a_bundle_refuses_a_wheel_that_is_not_the_student_wheel() {
+    use std::io::Write;
+    let tmp = tempfile::tempdir().unwrap();
+    // A wheel with npar-ref, and one whose npar-grade is the instructor build.
+    for (name, programs, refusal) in [
+        (
+            "npar_toolkit-0.1.0-py3-none-any.whl",
+            &["npar-grade", "npar-ref"][..],
+            "holds npar_toolkit-0.1.0.data/scripts/npar-ref, which writes canonical files for any photo",
+        ),
+        (
+            "npar_toolkit-0.1.0-py3-none-manylinux_2_35_x86_64.whl",
+            &["npar-grade"][..],
+            "its npar-grade is not the student build (--version says 'npar-grade 0.1.0 (instructor build)')",
+        ),
+    ] {
+        let wheel = tmp.path().join(name);
+        let mut zip = zip::ZipWriter::new(std::fs::File::create(&wheel).unwrap());
+        for program in programs {
+            zip.start_file(
+                format!("npar_toolkit-0.1.0.data/scripts/{program}"),
+                zip::write::SimpleFileOptions::default(),
+            )
+            .unwrap();
+            zip.write_all(&std::fs::read(bin("npar-grade")).unwrap())
+                .unwrap();
+        }
+        zip.finish().unwrap();
+        let bundle = tmp.path().join("classroom50-runtime/a1");
+        let made = Command::new("python3")
+            .arg(script())
+            .args(["--bundle", "a1"])
+            .arg(&bundle)
+            .arg("--wheel")
+            .arg(&wheel)
+            .output()
+            .unwrap();
+        assert_eq!(made.status.code(), Some(2), "{made:?}");
+        let stderr = String::from_utf8_lossy(&made.stderr);
+        assert!(stderr.contains(refusal), "{stderr}");
+        assert!(!bundle.exists(), "nothing is written");
+    }
+}

@@ -99,7 +99,6 @@ fn build_wheel(dist: &Path) -> PathBuf {
 /// Every file of `dir`, relative, sorted.
 fn files(dir: &Path) -> BTreeSet<PathBuf> {
     npar_tests::snapshot_tree(dir)
-        .into_iter()
         .into_keys()
         .filter(|p| !dir.join(p).is_dir())
         .collect()
@@ -235,7 +234,10 @@ fn the_student_kit_and_wheel_self_check_with_the_clone_hidden() {
     let second = shell(&kit, &format!("{activate} && {}", commands[1]));
     let text = ok("the README's second command", second);
     assert!(text.contains("is not implemented"), "{install}{text}");
-    assert!(text.contains("a1: 0 / 200 (0.0%)"), "{text}");
+    assert!(
+        text.contains("a1: 0 / 200 (0%), 0 of 56 checks passed"),
+        "{text}"
+    );
 
     let venv = kit.join(".venv");
     let in_kit = |script: &str| shell(&kit, &format!("{activate} && {script}"));
@@ -252,7 +254,7 @@ fn the_student_kit_and_wheel_self_check_with_the_clone_hidden() {
         "requires",
         in_kit("python -c 'import importlib.metadata as m; print(sorted(m.requires(\"npar-toolkit\")))'"),
     );
-    assert_eq!(requires.trim_end(), "['Pillow', 'numpy']");
+    assert_eq!(requires.trim_end(), "['numpy', 'pillow']");
     let calibrate = in_kit("npar-grade calibrate a1");
     assert_eq!(calibrate.status.code(), Some(2));
 
@@ -358,18 +360,22 @@ print("score", r["score"])
     assert_eq!(drive.status.code(), Some(2), "{said}");
     assert!(said.contains("needs numpy and Pillow"), "{said}");
 
-    // Classroom50's bundle takes the student wheel.
+    // Classroom50's bundle takes the student wheel (this unoptimised one may be over its
+    // 10 MiB limit, which the command reports with exit status 1 after writing the folder).
     let classroom = tmp.path().join("classroom50/a1");
-    ok(
-        "autograder.py --bundle",
-        Command::new("python3")
-            .arg(root.join("integrations/classroom50/autograder.py"))
-            .args(["--bundle", "a1"])
-            .arg(&classroom)
-            .arg("--wheel")
-            .arg(&wheel)
-            .output()
-            .unwrap(),
+    let bundled = Command::new("python3")
+        .arg(root.join("integrations/classroom50/autograder.py"))
+        .args(["--bundle", "a1"])
+        .arg(&classroom)
+        .arg("--wheel")
+        .arg(&wheel)
+        .output()
+        .unwrap();
+    let said = String::from_utf8_lossy(&bundled.stderr);
+    assert!(
+        bundled.status.code() == Some(0)
+            || (bundled.status.code() == Some(1) && said.contains("over Classroom50's 10 MiB")),
+        "{bundled:?}"
     );
     assert!(classroom.join(&wheel_name).is_file());
 
