@@ -99,7 +99,7 @@ pub fn check_wheel(wheel: &Path) -> Result<String, FileError> {
         .unwrap_or_default();
     if !(name.starts_with("npar_toolkit-") && name.ends_with(".whl")) {
         return Err(fail(
-            "not the student wheel: expected a file npar_toolkit-VERSION-*.whl (maturin build --release -m wheel/Cargo.toml writes it to target/wheels/)".into(),
+            "not the student wheel: expected a file npar_toolkit-VERSION-*.whl (maturin build --release -m wheel/Cargo.toml --target-dir target/student writes it to target/student/wheels/)".into(),
         ));
     }
     let file = std::fs::File::open(wheel).map_err(|e| fail(format!("cannot read: {e}")))?;
@@ -111,7 +111,7 @@ pub fn check_wheel(wheel: &Path) -> Result<String, FileError> {
     };
     if let Some(found) = entries.iter().find(|e| is_program(e, "npar-ref")) {
         return Err(fail(format!(
-            "holds {found}: npar-ref writes canonical files for any photo and never goes to students; build the student wheel (maturin build --release -m wheel/Cargo.toml)"
+            "holds {found}: npar-ref writes canonical files for any photo and never goes to students; build the student wheel (maturin build --release -m wheel/Cargo.toml --target-dir target/student)"
         )));
     }
     let Some(grader) = entries.iter().find(|e| is_program(e, "npar-grade")) else {

@@ -114,7 +114,7 @@ enum Command {
         #[arg(long)]
         out: PathBuf,
         /// The student wheel, npar_toolkit-*.whl (`maturin build --release -m
-        /// wheel/Cargo.toml`); its npar-grade must be the student build of this version.
+        /// wheel/Cargo.toml --target-dir target/student`); its npar-grade must be the student build of this version.
         #[arg(long)]
         wheel: PathBuf,
     },
