@@ -113,8 +113,9 @@ enum Command {
         /// The folder to write (new or empty).
         #[arg(long)]
         out: PathBuf,
-        /// The student wheel, npar_toolkit-*.whl (`maturin build --release -m
-        /// wheel/Cargo.toml --target-dir target/student`); its npar-grade must be the student build of this version.
+        /// The student wheel, npar_toolkit-*.whl (`maturin build --release -m wheel/Cargo.toml
+        /// --target-dir target/student`); its npar-grade must be the student build of this
+        /// version.
         #[arg(long)]
         wheel: PathBuf,
     },
