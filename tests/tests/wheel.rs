@@ -214,7 +214,14 @@ fn the_student_kit_and_wheel_self_check_with_the_clone_hidden() {
     // Handouts stand alone: no reference tools, no link out of the kit.
     for a in std::fs::read_dir(kit.join("assignments")).unwrap() {
         let handout = std::fs::read_to_string(a.unwrap().path().join("README.md")).unwrap();
-        for word in ["npar-ref", "calibrate", "](../", "<!--"] {
+        for word in [
+            "npar-ref",
+            "calibrate",
+            "](../",
+            "<!--",
+            "reference/src",
+            "tests/tests",
+        ] {
             assert!(!handout.contains(word), "{word}");
         }
     }
