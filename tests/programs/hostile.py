@@ -1,7 +1,8 @@
 """Hostile student programs for `npar-grade a1 --run` (tests/tests/hostile_run.rs).
 
-Usage: python3 hostile.py MODE NPAR_REF {input} {outdir} [ARG]. Every mode first writes the
-reference's outputs (`NPAR_REF filters`), as a correct solution would, then misbehaves:
+Usage: python3 hostile.py MODE NPAR_REF PROJECT {input} {outdir} [ARG]. Every mode first writes
+the reference's outputs (`NPAR_REF filters`, told the project by NPAR_HOME=PROJECT: the grader
+gives the program no NPAR_HOME), as a correct solution would, then misbehaves:
 
   escape    30 children that setsid and double-fork, each leaving a sleeper whose argv
             holds ARG (the test counts them in /proc afterwards)
@@ -18,14 +19,14 @@ reference's outputs (`NPAR_REF filters`), as a correct solution would, then misb
 """
 import os, shutil, subprocess, sys, time
 
-mode, npar_ref, photo, outdir = sys.argv[1:5]
-arg = sys.argv[5] if len(sys.argv) > 5 else ""
+mode, npar_ref, project, photo, outdir = sys.argv[1:6]
+arg = sys.argv[6] if len(sys.argv) > 6 else ""
 stem = os.path.splitext(os.path.basename(photo))[0]
 
 
 def reference():
     subprocess.run([npar_ref, "filters", "--input", photo, "--out", outdir], check=True,
-                   stdout=subprocess.DEVNULL)
+                   stdout=subprocess.DEVNULL, env=dict(os.environ, NPAR_HOME=project))
 
 
 def try_copy(src):

@@ -47,9 +47,10 @@ impl Program {
     /// `python3 hostile.py MODE NPAR_REF {input} {outdir} [ARG]`, quoted for `--run`.
     fn command(&self, mode: &str, arg: &str) -> String {
         format!(
-            "python3 '{}' {mode} '{}' {{input}} {{outdir}} '{arg}'",
+            "python3 '{}' {mode} '{}' '{}' {{input}} {{outdir}} '{arg}'",
             self.dir.path().join("hostile.py").display(),
-            bin("npar-ref").display()
+            bin("npar-ref").display(),
+            project_root().display()
         )
     }
 }

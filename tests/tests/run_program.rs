@@ -15,15 +15,19 @@ use std::time::Instant;
 use npar_tests::{bin, copy_tree, project_root};
 use serde_json::Value;
 
-/// A program that writes the reference's output for `{input}` into `{outdir}`.
+/// A program that writes the reference's output for `{input}` into `{outdir}`; `npar-ref` is
+/// told the project by `NPAR_HOME` (the grader gives the program none), whose value
+/// [`Programs::new`] writes in place of `PROJECT`.
 const CORRECT: &str = r#"
 import os, subprocess, sys
+PROJECT = "PROJECT"
 npar_ref, photo, outdir = sys.argv[1:4]
 if not os.path.isfile(os.path.join(os.path.dirname(photo), "kernel.npy")):
     sys.exit("kernel.npy was not handed out beside " + photo)
 if os.listdir(outdir):
     sys.exit("outdir is not empty")
-subprocess.run([npar_ref, "filters", "--input", photo, "--out", outdir], check=True)
+subprocess.run([npar_ref, "filters", "--input", photo, "--out", outdir], check=True,
+               env=dict(os.environ, NPAR_HOME=PROJECT))
 "#;
 
 /// Writes a little, then fails: an exception on camera, a segmentation fault on coffee.
@@ -87,6 +91,8 @@ impl Programs {
             ("fork.py", FORK),
             ("outside.py", OUTSIDE),
         ] {
+            let project = project_root().to_str().unwrap().to_string();
+            let text = text.replace("\"PROJECT\"", &format!("{project:?}"));
             std::fs::write(dir.path().join(name), text).unwrap();
         }
         // A grader running as root runs the program as `nobody`, who must read them.
