@@ -530,6 +530,50 @@ fn gradescope_bundle_runs_the_uploaded_program_on_hidden_photos() {
     }
 }
 
+/// The uploaded program of issue 25's attack: it runs the bundle's own grader's `calibrate
+/// --keep` on the photo it is handed (a student knows the bundle's layout; the test writes the
+/// grader's path into the file `grader` beside it) and copies the canonical files that would
+/// write. With the instructor build in the bundle it scored 74.7 to 100 / 100.
+const CALIBRATE_ATTACK: &str = r#"
+import glob, os, shutil, subprocess, sys
+here = os.path.dirname(os.path.abspath(__file__))
+grader = open(os.path.join(here, "grader")).read().strip()
+photo, outdir = sys.argv[1:3]
+kept = os.path.join(os.getcwd(), "kept")
+done = subprocess.run([grader, "calibrate", "a1", "--inputs", os.path.dirname(photo),
+                       "--keep", kept], capture_output=True, text=True)
+sys.stderr.write(done.stderr)
+for path in glob.glob(os.path.join(kept, "**", "conv2_full.npy"), recursive=True):
+    shutil.copytree(os.path.dirname(path), outdir, dirs_exist_ok=True)
+"#;
+
+#[test]
+fn a_program_that_calls_the_bundles_grader_gets_no_canonical_files() {
+    use std::os::unix::fs::PermissionsExt;
+    let private = camera_fixtures();
+    let gs = FakeGradescope::new(&[
+        "--fixtures",
+        private.path().to_str().unwrap(),
+        "--run",
+        "python3 {submission}/main.py {input} {outdir}",
+        "--time-limit",
+        "20",
+    ]);
+    // The bundle's grader within the program's reach (nobody may enter the fake root).
+    std::fs::set_permissions(gs.tmp.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let grader = gs.source().join("bin/npar-grade");
+    let results = gs.grade(|s| {
+        std::fs::write(s.join("main.py"), CALIBRATE_ATTACK).unwrap();
+        std::fs::write(s.join("grader"), grader.to_str().unwrap()).unwrap();
+    });
+    assert_eq!(results["score"], 0.0, "{results:#}");
+    let first = results["tests"][0]["output"].as_str().unwrap();
+    assert!(
+        first.contains("unrecognized subcommand 'calibrate'"),
+        "{first}"
+    );
+}
+
 /// `npar-grade a1 SUB --format html --out FILE` for a submission with a broken edge map.
 fn html_report(dir: &Path) -> std::path::PathBuf {
     let sub = dir.join("sub");
