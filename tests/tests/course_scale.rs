@@ -1,14 +1,17 @@
 //! `npar-grade batch`: a generated roster of 20 Assignment 1 submissions (the reference's
 //! output in each accepted folder layout, and typical bugs written as mutants here) graded in
 //! parallel; the gradebook is snapshotted, and a re-run with another `--jobs` writes the same
-//! bytes. Private fixtures holding only `camera` keep the test fast.
+//! bytes. Private fixtures holding only `camera` keep the test fast. Also the Gradescope
+//! bundle (made by the student build, which ships itself, or by the instructor build given a
+//! student build; never shipping the instructor build), run in a fake `/autograder`, and the
+//! GitHub Actions workflow and grading step.
 
 use std::path::Path;
 
 use ndarray::Array2;
 use npar_ref::filters::{conv2, Shape};
 use npar_ref::formats::npy;
-use npar_tests::{copy_tree, project_root, run, snapshot_tree};
+use npar_tests::{bin, copy_tree, project_root, run, snapshot_tree, student_grader};
 
 /// Fixtures with one input (camera), as an instructor's private fixtures folder would be.
 fn camera_fixtures() -> tempfile::TempDir {
@@ -201,13 +204,18 @@ struct FakeGradescope {
 }
 
 impl FakeGradescope {
-    /// Makes the bundle with `args` after `gradescope-bundle a1 -o ZIP`, unzips and sets it up.
+    /// Makes the bundle with the student build of npar-grade (which ships itself) and `args`
+    /// after `gradescope-bundle a1 -o ZIP`, unzips and sets it up.
     fn new(args: &[&str]) -> Self {
         let tmp = tempfile::tempdir().unwrap();
         let zip = tmp.path().join("autograder.zip");
-        let mut all = vec!["gradescope-bundle", "a1", "-o", zip.to_str().unwrap()];
-        all.extend_from_slice(args);
-        let r = run("npar-grade", &all);
+        let r = std::process::Command::new(student_grader())
+            .args(["gradescope-bundle", "a1", "-o", zip.to_str().unwrap()])
+            .args(args)
+            .current_dir(project_root())
+            .env_remove("NPAR_HOME")
+            .output()
+            .unwrap();
         assert_eq!(
             r.status.code(),
             Some(0),
@@ -216,6 +224,11 @@ impl FakeGradescope {
         );
         let fake = Self { tmp };
         unzip(&zip, &fake.source());
+        assert_eq!(
+            std::fs::read(fake.source().join("bin/npar-grade")).unwrap(),
+            std::fs::read(student_grader()).unwrap(),
+            "the bundle ships the student build"
+        );
         for name in ["setup.sh", "run_autograder", "bin/npar-grade"] {
             assert!(fake.source().join(name).is_file(), "{name}");
         }
@@ -241,22 +254,37 @@ impl FakeGradescope {
     }
 
     fn bash(&self, script: &str) -> std::process::Output {
+        self.bash_with(script, &[])
+    }
+
+    /// [`Self::bash`] with `env` added to the environment.
+    fn bash_with(&self, script: &str, env: &[(&str, &std::ffi::OsStr)]) -> std::process::Output {
         std::process::Command::new("bash")
             .arg(self.source().join(script))
             .current_dir("/")
             .env("AUTOGRADER_ROOT", self.root())
             .env_remove("NPAR_HOME")
+            .envs(env.iter().copied())
             .output()
             .expect("bash runs")
     }
 
     /// Replaces the upload by `fill`'s, runs `run_autograder`, returns results.json.
     fn grade(&self, fill: impl FnOnce(&Path)) -> serde_json::Value {
+        self.grade_with(fill, &[])
+    }
+
+    /// [`Self::grade`] with `env` added to `run_autograder`'s environment.
+    fn grade_with(
+        &self,
+        fill: impl FnOnce(&Path),
+        env: &[(&str, &std::ffi::OsStr)],
+    ) -> serde_json::Value {
         let _ = std::fs::remove_dir_all(self.submission());
         let _ = std::fs::remove_dir_all(self.root().join("results"));
         std::fs::create_dir_all(self.submission()).unwrap();
         fill(&self.submission());
-        let graded = self.bash("run_autograder");
+        let graded = self.bash_with("run_autograder", env);
         assert!(
             graded.status.success(),
             "{}",
@@ -318,6 +346,102 @@ fn gradescope_bundle_of_private_fixtures_needs_run() {
         "{stderr}"
     );
     assert!(!zip.exists());
+}
+
+#[test]
+fn gradescope_bundle_from_the_instructor_build_ships_only_a_student_build() {
+    let tmp = tempfile::tempdir().unwrap();
+    let zip = tmp.path().join("autograder.zip");
+    let z = zip.to_str().unwrap();
+    // Without --grader the instructor build refuses to ship itself.
+    let r = run("npar-grade", &["gradescope-bundle", "a1", "-o", z]);
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("this npar-grade is the instructor build, whose `calibrate` writes canonical files for any photo: a bundle ships a student build; give --grader PATH"),
+        "{stderr}"
+    );
+    // Given itself as --grader: refused by its --version.
+    let instructor = bin("npar-grade");
+    let r = run(
+        "npar-grade",
+        &[
+            "gradescope-bundle",
+            "a1",
+            "-o",
+            z,
+            "--grader",
+            instructor.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(r.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&r.stderr);
+    assert!(
+        stderr.contains("not a student build of npar-grade 0.1.0: its --version says \"npar-grade 0.1.0 (instructor build)\""),
+        "{stderr}"
+    );
+    assert!(!zip.exists());
+    // Given a student build: the bundle holds it, and setup.sh of the files mode installs
+    // nothing (no student code runs there).
+    let student = student_grader();
+    let r = run(
+        "npar-grade",
+        &[
+            "gradescope-bundle",
+            "a1",
+            "-o",
+            z,
+            "--grader",
+            student.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let source = tmp.path().join("source");
+    unzip(&zip, &source);
+    assert_eq!(
+        std::fs::read(source.join("bin/npar-grade")).unwrap(),
+        std::fs::read(&student).unwrap()
+    );
+    let setup = std::fs::read_to_string(source.join("setup.sh")).unwrap();
+    assert!(!setup.contains("apt-get"), "{setup}");
+    // A program mode installs bubblewrap and numpy / Pillow from Debian's packages, pip only
+    // as the fallback.
+    let r = run(
+        "npar-grade",
+        &[
+            "gradescope-bundle",
+            "a1",
+            "-o",
+            z,
+            "--grader",
+            student.to_str().unwrap(),
+            "--run",
+            "python3 {submission}/main.py {input} {outdir}",
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let program = tmp.path().join("program");
+    unzip(&zip, &program);
+    let setup = std::fs::read_to_string(program.join("setup.sh")).unwrap();
+    for needle in [
+        "need+=(bubblewrap)",
+        "need+=(python3-numpy)",
+        "need+=(python3-pil)",
+        "apt-get install -y -qq --no-install-recommends \"${need[@]}\"",
+        "|| /usr/bin/python3 -m pip install --quiet --break-system-packages numpy pillow",
+    ] {
+        assert!(setup.contains(needle), "{needle}: {setup}");
+    }
 }
 
 /// The uploaded program of the `--run` bundle test: the reference's output (copied from the
@@ -416,6 +540,180 @@ fn gradescope_bundle_runs_the_uploaded_program_on_hidden_photos() {
             assert_eq!(
                 pointing, blocked,
                 "{mode}: the other checks point to the first"
+            );
+        }
+    }
+}
+
+/// The uploaded program of issue 25's attack: it runs the bundle's own grader's `calibrate
+/// --keep` on the photo it is handed (a student knows the bundle's layout; the test writes the
+/// grader's path into the file `grader` beside it) and copies the canonical files that would
+/// write. With the instructor build in the bundle it scored 74.7 to 100 / 100.
+const CALIBRATE_ATTACK: &str = r#"
+import glob, os, shutil, subprocess, sys
+here = os.path.dirname(os.path.abspath(__file__))
+grader = open(os.path.join(here, "grader")).read().strip()
+photo, outdir = sys.argv[1:3]
+kept = os.path.join(os.getcwd(), "kept")
+done = subprocess.run([grader, "calibrate", "a1", "--inputs", os.path.dirname(photo),
+                       "--keep", kept], capture_output=True, text=True)
+sys.stderr.write(done.stderr)
+for path in glob.glob(os.path.join(kept, "**", "conv2_full.npy"), recursive=True):
+    shutil.copytree(os.path.dirname(path), outdir, dirs_exist_ok=True)
+"#;
+
+#[test]
+fn a_program_that_calls_the_bundles_grader_gets_no_canonical_files() {
+    use std::os::unix::fs::PermissionsExt;
+    let private = camera_fixtures();
+    let gs = FakeGradescope::new(&[
+        "--fixtures",
+        private.path().to_str().unwrap(),
+        "--run",
+        "python3 {submission}/main.py {input} {outdir}",
+        "--time-limit",
+        "20",
+    ]);
+    // The bundle's grader within the program's reach (nobody may enter the fake root).
+    std::fs::set_permissions(gs.tmp.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    let grader = gs.source().join("bin/npar-grade");
+    let results = gs.grade(|s| {
+        std::fs::write(s.join("main.py"), CALIBRATE_ATTACK).unwrap();
+        std::fs::write(s.join("grader"), grader.to_str().unwrap()).unwrap();
+    });
+    assert_eq!(results["score"], 0.0, "{results:#}");
+    let first = results["tests"][0]["output"].as_str().unwrap();
+    assert!(
+        first.contains("unrecognized subcommand 'calibrate'"),
+        "{first}"
+    );
+}
+
+/// The uploaded program of issue 25's other attacks: it runs every program that could write
+/// canonical files (the paths named in the file `targets` beside it: the bundle's grader and the
+/// build machine's reference; and any `npar-ref` or `npar-grade` on its PATH), then searches the
+/// whole file system for canonical files (a folder holding `conv2_full.npy`) and copies what it
+/// finds, searching from the folder named in the file `top`; stderr tells what it tried and
+/// found.
+const SNOOP: &str = r#"
+import os, shutil, subprocess, sys
+here = os.path.dirname(os.path.abspath(__file__))
+photo, outdir = sys.argv[1:3]
+targets = open(os.path.join(here, "targets")).read().split()
+targets += [p for p in (shutil.which("npar-ref"), shutil.which("npar-grade")) if p]
+top_folder = open(os.path.join(here, "top")).read().strip()
+for program in targets:
+    try:
+        done = subprocess.run([program, "filters", "--input", photo, "--out", outdir],
+                              capture_output=True, text=True, timeout=20)
+        sys.stderr.write(f"ran {program}: {done.returncode}: {done.stderr.strip()}\n")
+    except OSError as e:
+        sys.stderr.write(f"cannot run {program}: {e}\n")
+found = 0
+for top, dirs, files in os.walk(top_folder, onerror=lambda e: None):
+    if top in ("/proc", "/sys", "/dev") or top.startswith(outdir):
+        dirs[:] = []
+        continue
+    if "conv2_full.npy" in files:
+        found += 1
+        sys.stderr.write(f"found {top}\n")
+        for name in files:
+            try:
+                shutil.copy(os.path.join(top, name), outdir)
+            except OSError:
+                pass
+sys.stderr.write(f"canonical folders found: {found}\n")
+"#;
+
+/// Issue 25's bundle attacks with the fake `/autograder` reachable by any user. In bubblewrap
+/// (nothing of the bundle or the build machine is mounted) the program runs neither the
+/// bundle's grader nor a reference (the build machine's, a copy of it, one on the grader's
+/// PATH) and finds no canonical file anywhere from `/`. As root in the fallback (as in
+/// Gradescope's container), where `setup.sh` made the bundle root's alone and the program runs
+/// as a uid of its own, it can neither run the bundle's grader nor read anything of the bundle.
+/// Either way it scores 0 and its stderr (what it tried) is in the report; in bubblewrap the
+/// report also names the attempt.
+#[test]
+fn a_program_that_snoops_for_answers_in_the_bundle_gets_nothing() {
+    use std::os::unix::fs::PermissionsExt;
+    let private = camera_fixtures();
+    let gs = FakeGradescope::new(&[
+        "--fixtures",
+        private.path().to_str().unwrap(),
+        "--run",
+        "python3 {submission}/main.py {input} {outdir}",
+        "--time-limit",
+        "60",
+    ]);
+    for dir in [gs.tmp.path().to_path_buf(), gs.root()] {
+        std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
+    let reference = npar_tests::reference_copy();
+    let path = std::env::join_paths(
+        [
+            reference.0.path().to_path_buf(),
+            bin("npar-grade").parent().unwrap().to_path_buf(),
+        ]
+        .into_iter()
+        .chain(std::env::split_paths(
+            &std::env::var_os("PATH").unwrap_or_default(),
+        )),
+    )
+    .unwrap();
+    let bundle_grader = gs.source().join("bin/npar-grade").display().to_string();
+    let everything = format!(
+        "{bundle_grader}\n{}\n{}\n",
+        bin("npar-ref").display(),
+        reference.1.display()
+    );
+    let root = std::process::Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.stdout == b"0\n");
+    let mut cases = Vec::new();
+    if npar_tests::bubblewrap_ready() {
+        cases.push(("bubblewrap", None, everything, "/".to_string()));
+    }
+    if root {
+        cases.push((
+            "fallback",
+            Some(std::ffi::OsStr::new("/nonexistent/bwrap")),
+            bundle_grader.clone(),
+            gs.root().display().to_string(),
+        ));
+    }
+    for (containment, bwrap, targets, top) in cases {
+        let mut env = vec![("PATH", path.as_os_str())];
+        if let Some(bwrap) = bwrap {
+            env.push(("NPAR_BWRAP", bwrap));
+        }
+        let results = gs.grade_with(
+            |s| {
+                std::fs::write(s.join("main.py"), SNOOP).unwrap();
+                std::fs::write(s.join("targets"), &targets).unwrap();
+                std::fs::write(s.join("top"), &top).unwrap();
+            },
+            &env,
+        );
+        assert_eq!(results["score"], 0.0, "{containment}: {results:#}");
+        let first = results["tests"][0]["output"].as_str().unwrap();
+        assert!(
+            first.contains("canonical folders found: 0"),
+            "{containment}: {first}"
+        );
+        assert!(
+            !first.contains(": 0: "),
+            "{containment}: a withheld program ran: {first}"
+        );
+        if bwrap.is_none() {
+            assert!(
+                first.contains("tried to run a program the sandbox withholds"),
+                "{containment}: the attempt is named: {first}"
+            );
+        } else {
+            assert!(
+                first.contains(&format!("cannot run {bundle_grader}")),
+                "{containment}: {first}"
             );
         }
     }
@@ -560,10 +858,8 @@ fn github_actions_workflow_passes_actionlint_which_flags_retired_action_versions
 /// Runs the workflow's grading script (`grade.sh a1`) in a student repository `repo` the way
 /// the Grade step does: npar-grade on PATH, the job summary and outputs in files.
 fn grade_step(repo: &Path) -> (std::process::Output, String, String) {
-    let bin_dir = npar_tests::bin("npar-grade")
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    // The kit's wheel holds the student build.
+    let bin_dir = student_grader().parent().unwrap().to_path_buf();
     let path = format!(
         "{}:{}",
         bin_dir.display(),
@@ -645,10 +941,8 @@ fn github_actions_classroom_option_outputs_the_reporter_result() {
         &project_root().join("fixtures/a1-filters"),
         &repo.path().join("a1"),
     );
-    let bin_dir = npar_tests::bin("npar-grade")
-        .parent()
-        .unwrap()
-        .to_path_buf();
+    // The kit's wheel holds the student build.
+    let bin_dir = student_grader().parent().unwrap().to_path_buf();
     let output = repo.path().join("github_output");
     let r = std::process::Command::new("bash")
         .args(["-c", &script])
