@@ -574,19 +574,41 @@ fn a_program_that_calls_the_bundles_grader_gets_no_canonical_files() {
         "--time-limit",
         "20",
     ]);
-    // The bundle's grader within the program's reach (nobody may enter the fake root).
-    std::fs::set_permissions(gs.tmp.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
+    // The bundle's grader within the program's reach as far as file modes go (nobody may
+    // enter the fake root otherwise): the sandbox and setup.sh's modes must stop it.
+    for dir in [gs.tmp.path().to_path_buf(), gs.root()] {
+        std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o755)).unwrap();
+    }
     let grader = gs.source().join("bin/npar-grade");
-    let results = gs.grade(|s| {
-        std::fs::write(s.join("main.py"), CALIBRATE_ATTACK).unwrap();
-        std::fs::write(s.join("grader"), grader.to_str().unwrap()).unwrap();
-    });
-    assert_eq!(results["score"], 0.0, "{results:#}");
-    let first = results["tests"][0]["output"].as_str().unwrap();
-    assert!(
-        first.contains("unrecognized subcommand 'calibrate'"),
-        "{first}"
-    );
+    let root = std::process::Command::new("id")
+        .arg("-u")
+        .output()
+        .is_ok_and(|o| o.stdout == b"0\n");
+    // In bubblewrap the bundle's grader is the sandbox's stub; in the fallback (as root, as in
+    // Gradescope's container) setup.sh made the bundle root's alone.
+    let mut cases = Vec::new();
+    if npar_tests::bubblewrap_ready() {
+        cases.push((None, "tried to run a program the sandbox withholds"));
+    }
+    if root {
+        cases.push((
+            Some(std::ffi::OsStr::new("/nonexistent/bwrap")),
+            "PermissionError",
+        ));
+    }
+    for (bwrap, needle) in cases {
+        let env: Vec<_> = bwrap.map(|b| ("NPAR_BWRAP", b)).into_iter().collect();
+        let results = gs.grade_with(
+            |s| {
+                std::fs::write(s.join("main.py"), CALIBRATE_ATTACK).unwrap();
+                std::fs::write(s.join("grader"), grader.to_str().unwrap()).unwrap();
+            },
+            &env,
+        );
+        assert_eq!(results["score"], 0.0, "{results:#}");
+        let first = results["tests"][0]["output"].as_str().unwrap();
+        assert!(first.contains(needle), "{needle}: {first}");
+    }
 }
 
 /// The uploaded program of issue 25's other attacks: it runs every program that could write
