@@ -336,9 +336,22 @@ fn a_pid_hopper_leaves_no_process_behind() {
         assert_eq!(report["score"], 0.0);
         std::thread::sleep(Duration::from_millis(300));
         let left = processes_with(&marker);
-        // Without namespaces, a grader that is not root can only kill what stays below its
-        // supervisor: a hopper that outruns the kill loop may survive (the README says so).
-        if fallback && !is_root() {
+        // Without namespaces, a grader that is not root (the test's own user, or nobody) can
+        // only kill what stays below its supervisor: a hopper that outruns the kill loop may
+        // survive (the README's table says so). The test kills what is left.
+        if fallback && (as_nobody || !is_root()) {
+            let mut left = left;
+            for _ in 0..100 {
+                if left.is_empty() {
+                    break;
+                }
+                for pid in &left {
+                    let _ = Command::new("kill")
+                        .args(["-KILL", &pid.to_string()])
+                        .status();
+                }
+                left = processes_with(&marker);
+            }
             continue;
         }
         assert!(
