@@ -14,9 +14,8 @@
 use std::borrow::Cow;
 
 use ndarray::{s, Array2, ArrayView1, ArrayView2, Axis};
-use rayon::prelude::*;
 
-use super::fft;
+use super::{direct, fft};
 
 /// The part of the full 2-D convolution `conv2` returns.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -108,18 +107,18 @@ pub fn conv2(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>, shape: Shape) -> Ar
     let rotated = rot180(b);
     match shape {
         Shape::Full => {
-            let padded = pad(a, (mb - 1, nb - 1), (mb - 1, nb - 1), Boundary::Zero);
-            correlate_valid(padded.view(), rotated.view())
+            let padded = Padded::new(a, (mb - 1, nb - 1), (mb - 1, nb - 1), Boundary::Zero);
+            correlate_valid(&padded, rotated.view())
         }
         Shape::Same => {
             // Full result rows r0 .. r0 + ma with r0 = mb / 2, i.e. the image padded by
             // (mb - 1 - mb / 2) before and mb / 2 after, correlated with the rotated kernel.
             let before = (mb - 1 - mb / 2, nb - 1 - nb / 2);
             let after = (mb / 2, nb / 2);
-            let padded = pad(a, before, after, Boundary::Zero);
-            correlate_valid(padded.view(), rotated.view())
+            let padded = Padded::new(a, before, after, Boundary::Zero);
+            correlate_valid(&padded, rotated.view())
         }
-        Shape::Valid => correlate_valid(a, rotated.view()),
+        Shape::Valid => correlate_valid(&Padded::unpadded(a), rotated.view()),
     }
 }
 
@@ -189,8 +188,8 @@ pub fn imfilter(
         }
         OutputSize::Full => ((mh - 1, nh - 1), (mh - 1, nh - 1)),
     };
-    let padded = pad(a, before, after, opts.boundary);
-    correlate_valid(padded.view(), kernel.view())
+    let padded = Padded::new(a, before, after, opts.boundary);
+    correlate_valid(&padded, kernel.view())
 }
 
 /// Extends `a` by `before = (rows, cols)` and `after = (rows, cols)` pixels using `boundary`,
@@ -201,33 +200,115 @@ pub fn pad(
     after: (usize, usize),
     boundary: Boundary,
 ) -> Array2<f64> {
-    let (m, n) = a.dim();
-    let (pm, pn) = (m + before.0 + after.0, n + before.1 + after.1);
-    let fill = match boundary {
-        Boundary::Constant(v) => v,
-        _ => 0.0,
-    };
-    let mut out = Array2::from_elem((pm, pn), fill);
-    if m == 0 || n == 0 {
-        return out;
-    }
-    let rows: Vec<Option<usize>> = (0..pm)
-        .map(|i| source_index(i as isize - before.0 as isize, m, boundary))
-        .collect();
-    // Only the border columns need the lookup; the image's own columns are copied whole.
-    let border_cols: Vec<(usize, usize)> = (0..before.1)
-        .chain(before.1 + n..pn)
-        .filter_map(|j| source_index(j as isize - before.1 as isize, n, boundary).map(|c| (j, c)))
-        .collect();
-    for (mut out_row, src_row) in out.rows_mut().into_iter().zip(&rows) {
-        let Some(r) = *src_row else { continue };
-        let a_row = a.row(r);
-        out_row.slice_mut(s![before.1..before.1 + n]).assign(&a_row);
-        for &(j, c) in &border_cols {
-            out_row[j] = a_row[c];
-        }
+    let padded = Padded::new(a, before, after, boundary);
+    let mut out = Array2::zeros(padded.dim());
+    if let Some(values) = out.as_slice_mut() {
+        padded.fill_rows(0, values);
     }
     out
+}
+
+/// An image extended by [`pad`]'s rule without the padded copy: the correlation paths ask it
+/// for the padded rows they are about to read ([`Padded::fill_rows`]), a band at a time, so
+/// the padded image is never held whole (a photo-sized allocation, its page faults and a pass
+/// over memory saved per call).
+pub(super) struct Padded<'a> {
+    a: ArrayView2<'a, f64>,
+    /// Columns added before the image's first.
+    left: usize,
+    /// The padded size.
+    dim: (usize, usize),
+    /// The value of the constant boundaries (0 for the others).
+    fill: f64,
+    /// The image row each padded row repeats (`None`: the constant).
+    rows: Vec<Option<usize>>,
+    /// `(padded column, image column)` of every border column that repeats an image column.
+    border_cols: Vec<(usize, usize)>,
+}
+
+impl<'a> Padded<'a> {
+    /// `a` extended by `before = (rows, cols)` and `after` by `boundary` (see [`pad`]).
+    pub(super) fn new(
+        a: ArrayView2<'a, f64>,
+        before: (usize, usize),
+        after: (usize, usize),
+        boundary: Boundary,
+    ) -> Self {
+        let (m, n) = a.dim();
+        let (pm, pn) = (m + before.0 + after.0, n + before.1 + after.1);
+        let fill = match boundary {
+            Boundary::Constant(v) => v,
+            _ => 0.0,
+        };
+        let empty = m == 0 || n == 0;
+        let rows = (0..pm)
+            .map(|i| match empty {
+                true => None,
+                false => source_index(i as isize - before.0 as isize, m, boundary),
+            })
+            .collect();
+        // Only the border columns need the lookup; the image's own columns are copied whole.
+        let border_cols = (0..before.1)
+            .chain(before.1 + n..pn)
+            .filter(|_| !empty)
+            .filter_map(|j| {
+                source_index(j as isize - before.1 as isize, n, boundary).map(|c| (j, c))
+            })
+            .collect();
+        Self {
+            a,
+            left: before.1,
+            dim: (pm, pn),
+            fill,
+            rows,
+            border_cols,
+        }
+    }
+
+    /// `p` itself, with no padding.
+    pub(super) fn unpadded(a: ArrayView2<'a, f64>) -> Self {
+        Self::new(a, (0, 0), (0, 0), Boundary::Zero)
+    }
+
+    /// The padded size `(rows, columns)`.
+    pub(super) fn dim(&self) -> (usize, usize) {
+        self.dim
+    }
+
+    /// The padded image's row-major values when they are the image's own (no padding, a
+    /// row-major image): the paths read them in place.
+    pub(super) fn as_slice(&self) -> Option<&'a [f64]> {
+        if self.dim == self.a.dim() {
+            self.a.to_slice()
+        } else {
+            None
+        }
+    }
+
+    /// Writes the padded rows `first .. first + out.len() / columns` into `out`, row-major.
+    pub(super) fn fill_rows(&self, first: usize, out: &mut [f64]) {
+        let (n, pn) = (self.a.ncols(), self.dim.1);
+        if pn == 0 {
+            return;
+        }
+        for (row, src) in out.chunks_exact_mut(pn).zip(&self.rows[first..]) {
+            let Some(r) = *src else {
+                row.fill(self.fill);
+                continue;
+            };
+            let a_row = self.a.row(r);
+            let middle = &mut row[self.left..self.left + n];
+            match a_row.as_slice() {
+                Some(values) => middle.copy_from_slice(values),
+                None => middle.iter_mut().zip(&a_row).for_each(|(o, &v)| *o = v),
+            }
+            row[..self.left].fill(self.fill);
+            row[self.left + n..].fill(self.fill);
+            for &(j, c) in &self.border_cols {
+                row[j] = a_row[c];
+            }
+        }
+    }
 }
 
 /// Where [`padarray`] adds the padding (MATLAB's `direction` argument).
@@ -295,19 +376,17 @@ fn rot180(h: ArrayView2<'_, f64>) -> Array2<f64> {
 /// Relative tolerance of the rank-1 test in [`separate`].
 const SEPARABLE_TOLERANCE: f64 = 1e-12;
 
-/// Multiply-adds per output above which the rows are filtered in parallel (rayon).
-const PARALLEL_WORK: usize = 1 << 17;
-
-/// Correlation over the positions where the kernel lies wholly inside `p`:
+/// Correlation over the positions where the kernel lies wholly inside the padded image `p`:
 /// `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)`, of size `(mp − mh + 1) × (np − nh + 1)`
 /// (0 when the kernel is larger).
 ///
 /// A rank-1 kernel (Gaussian, average, Sobel, ...) `h = v uᵀ` is applied as a row pass with
 /// `u` and a column pass with `v`, `O(mh + nh)` per pixel instead of `O(mh · nh)`; a large
 /// kernel that is not rank 1 on a large image goes through the discrete Fourier transform
-/// ([`fft`]). Both equal the direct sum up to rounding.
-fn correlate_valid(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Array2<f64> {
-    correlate_valid_by(p, h, Method::Auto)
+/// ([`fft`], within its documented bound of the direct sum); the rest by the direct sum in the
+/// textbook order ([`direct`]).
+fn correlate_valid(p: &Padded<'_>, h: ArrayView2<'_, f64>) -> Array2<f64> {
+    correlate_padded(p, h, Method::Auto)
 }
 
 /// How [`correlate_valid_by`] computes a correlation.
@@ -330,22 +409,25 @@ pub fn correlate_valid_by(
     h: ArrayView2<'_, f64>,
     method: Method,
 ) -> Array2<f64> {
+    correlate_padded(&Padded::unpadded(p), h, method)
+}
+
+/// [`correlate_valid_by`] over a padded image.
+fn correlate_padded(p: &Padded<'_>, h: ArrayView2<'_, f64>, method: Method) -> Array2<f64> {
     let (mp, np) = p.dim();
     let (mh, nh) = h.dim();
     let (mo, no) = ((mp + 1).saturating_sub(mh), (np + 1).saturating_sub(nh));
     if mo == 0 || no == 0 {
         return Array2::zeros((mo, no));
     }
-    let ps = contiguous(&p);
+    let hs = contiguous(&h);
     let out = match separate(h) {
-        _ if method == Method::Fourier => {
-            fft::correlate_valid(&ps, (mp, np), &contiguous(&h), (mh, nh))
-        }
-        Some((v, u)) if mh > 1 && nh > 1 => correlate_separable(&ps, (mp, np), &v, &u),
+        _ if method == Method::Fourier => fft::correlate_padded(p, &hs, (mh, nh)),
+        Some((v, u)) if mh > 1 && nh > 1 => direct::correlate_separable(p, &v, &u),
         _ if method == Method::Auto && fft::worth_it((mp, np), (mh, nh)) => {
-            fft::correlate_valid(&ps, (mp, np), &contiguous(&h), (mh, nh))
+            fft::correlate_padded(p, &hs, (mh, nh))
         }
-        _ => correlate_direct(&ps, (mp, np), &contiguous(&h), (mh, nh)),
+        _ => direct::correlate(p, &hs, (mh, nh)),
     };
     Array2::from_shape_vec((mo, no), out).expect("the passes return mo × no values")
 }
@@ -382,133 +464,6 @@ fn separate(h: ArrayView2<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
         .indexed_iter()
         .all(|((i, j), &x)| (x - v[i] * u[j]).abs() <= tolerance);
     rank_one.then_some((v, u))
-}
-
-/// Outputs computed together in registers by [`correlate_row`] / [`weighted_rows`].
-const LANES: usize = 8;
-
-/// `out[j] += Σ_l w[l] · src[j + l]` for every `j`, adding the terms in the order of `l`
-/// (as the textbook loop does); `src.len() ≥ out.len() + w.len() − 1`. Blocks of `LANES`
-/// outputs stay in registers while the kernel row is swept.
-#[inline]
-fn correlate_row(out: &mut [f64], src: &[f64], w: &[f64]) {
-    let mut blocks = out.chunks_exact_mut(LANES);
-    let mut j = 0;
-    for block in &mut blocks {
-        let mut acc = [0.0; LANES];
-        acc.copy_from_slice(block);
-        for (l, &wl) in w.iter().enumerate() {
-            let s = &src[j + l..j + l + LANES];
-            for (a, x) in acc.iter_mut().zip(s) {
-                *a += wl * x;
-            }
-        }
-        block.copy_from_slice(&acc);
-        j += LANES;
-    }
-    for (t, o) in blocks.into_remainder().iter_mut().enumerate() {
-        for (l, &wl) in w.iter().enumerate() {
-            *o += wl * src[j + t + l];
-        }
-    }
-}
-
-/// `out[j] = Σ_k w[k] · rows[k · width + j]` (rows `0..w.len()` of a row-major array of
-/// `width` columns), adding the terms in the order of `k`.
-#[inline]
-fn weighted_rows(out: &mut [f64], rows: &[f64], width: usize, w: &[f64]) {
-    let mut blocks = out.chunks_exact_mut(LANES);
-    let mut j = 0;
-    for block in &mut blocks {
-        let mut acc = [0.0; LANES];
-        for (k, &wk) in w.iter().enumerate() {
-            let s = &rows[k * width + j..k * width + j + LANES];
-            for (a, x) in acc.iter_mut().zip(s) {
-                *a += wk * x;
-            }
-        }
-        block.copy_from_slice(&acc);
-        j += LANES;
-    }
-    for (t, o) in blocks.into_remainder().iter_mut().enumerate() {
-        let mut acc = 0.0;
-        for (k, &wk) in w.iter().enumerate() {
-            acc += wk * rows[k * width + j + t];
-        }
-        *o = acc;
-    }
-}
-
-/// Runs `f(i, row_i)` for every `width`-long row of `out`, in parallel when `work` (the
-/// number of multiply-adds) is large enough to pay for it.
-fn for_each_row<F>(out: &mut [f64], width: usize, work: usize, f: F)
-where
-    F: Fn(usize, &mut [f64]) + Sync,
-{
-    if work >= PARALLEL_WORK {
-        out.par_chunks_mut(width)
-            .enumerate()
-            .for_each(|(i, row)| f(i, row));
-    } else {
-        out.chunks_mut(width)
-            .enumerate()
-            .for_each(|(i, row)| f(i, row));
-    }
-}
-
-/// The direct sum over the row-major `p` (`mp × np`) and `h` (`mh × nh`), accumulated in
-/// the same order as the textbook loop (`for k { for l { acc += h(k, l) · p(i + k, j + l) }
-/// }`, hence bit-identical to it), one output row at a time. Returns the row-major output.
-fn correlate_direct(
-    ps: &[f64],
-    (mp, np): (usize, usize),
-    hs: &[f64],
-    (mh, nh): (usize, usize),
-) -> Vec<f64> {
-    let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-    let mut out = vec![0.0; mo * no];
-    for_each_row(&mut out, no, mo * no * mh * nh, |i, row| {
-        for k in 0..mh {
-            correlate_row(
-                row,
-                &ps[(i + k) * np..(i + k + 1) * np],
-                &hs[k * nh..(k + 1) * nh],
-            );
-        }
-    });
-    out
-}
-
-/// Output rows per strip of [`correlate_separable`]: the strip's row-pass buffer
-/// (`STRIP + mh − 1` rows) stays in cache.
-const STRIP: usize = 32;
-
-/// Row pass with `u`, then column pass with `v`, over the row-major `p` (`mp × np`), one strip
-/// of `STRIP` output rows at a time. Returns the row-major output.
-fn correlate_separable(ps: &[f64], (mp, np): (usize, usize), v: &[f64], u: &[f64]) -> Vec<f64> {
-    let (mh, nh) = (v.len(), u.len());
-    let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-    let mut out = vec![0.0; mo * no];
-    let strip = |s: usize, block: &mut [f64]| {
-        let (i0, rows) = (s * STRIP, block.len() / no);
-        let mut pass = vec![0.0; (rows + mh - 1) * no];
-        for (r, row) in pass.chunks_exact_mut(no).enumerate() {
-            correlate_row(row, &ps[(i0 + r) * np..(i0 + r + 1) * np], u);
-        }
-        for (i, row) in block.chunks_exact_mut(no).enumerate() {
-            weighted_rows(row, &pass[i * no..(i + mh) * no], no, v);
-        }
-    };
-    if mo * no * (mh + nh) >= PARALLEL_WORK {
-        out.par_chunks_mut(STRIP * no)
-            .enumerate()
-            .for_each(|(s, block)| strip(s, block));
-    } else {
-        out.chunks_mut(STRIP * no)
-            .enumerate()
-            .for_each(|(s, block)| strip(s, block));
-    }
-    out
 }
 
 #[cfg(test)]
@@ -550,14 +505,17 @@ mod tests {
             let p = noise(shape, 1);
             let h = noise(kernel, 2);
             assert!(separate(h.view()).is_none());
-            assert_eq!(correlate_valid(p.view(), h.view()), textbook(&p, &h));
+            assert_eq!(
+                correlate_valid_by(p.view(), h.view(), Method::Auto),
+                textbook(&p, &h)
+            );
         }
         // A non-contiguous view (every other column) takes the same path.
         let p = noise((20, 30), 3);
         let h = noise((3, 3), 4);
         let strided = p.slice(s![.., ..;2]);
         assert_eq!(
-            correlate_valid(strided, h.view()),
+            correlate_valid_by(strided, h.view(), Method::Auto),
             textbook(&strided.to_owned(), &h)
         );
     }
@@ -611,13 +569,12 @@ mod tests {
             let p = noise(shape, seed);
             for h in &kernels {
                 let (v, u) = separate(h.view()).expect("rank-1 kernel");
-                let dims = p.dim();
-                let ps = p.as_slice().unwrap();
-                let fast = correlate_separable(ps, dims, &v, &u);
-                let direct = correlate_direct(ps, dims, h.as_slice().unwrap(), h.dim());
+                let padded = Padded::unpadded(p.view());
+                let fast = direct::correlate_separable(&padded, &v, &u);
+                let sum = direct::correlate(&padded, h.as_slice().unwrap(), h.dim());
                 let worst = fast
                     .iter()
-                    .zip(&direct)
+                    .zip(&sum)
                     .map(|(a, b)| (a - b).abs())
                     .fold(0.0, f64::max);
                 assert!(worst <= 1e-12, "{:?}: {worst}", h.dim());

@@ -21,6 +21,8 @@
 use std::sync::Arc;
 
 use rayon::prelude::*;
+
+use super::convolve::Padded;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlannerScalar};
 
@@ -62,6 +64,14 @@ fn fast_len(n: usize) -> usize {
             k == 1
         })
         .expect("a 5-smooth number exists above any n")
+}
+
+/// [`correlate_valid`] of a padded image.
+pub fn correlate_padded(p: &Padded<'_>, hs: &[f64], kernel: (usize, usize)) -> Vec<f64> {
+    let (mp, np) = p.dim();
+    let mut ps = vec![0.0; mp * np];
+    p.fill_rows(0, &mut ps);
+    correlate_valid(&ps, (mp, np), hs, kernel)
 }
 
 /// `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)` over the valid positions, for row-major

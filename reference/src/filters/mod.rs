@@ -8,6 +8,7 @@
 //! the 0-based centre `(size(h) - 1) / 2` (integer division) here.
 
 mod convolve;
+mod direct;
 mod fft;
 mod fspecial;
 mod gradient;

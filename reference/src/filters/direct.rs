@@ -1,0 +1,295 @@
+//! The direct correlation sums of [`super::convolve`], written so that the compiler vectorises
+//! them and every machine and thread count gives the same bytes.
+//!
+//! Formulas, over a row-major padded image `p` (`mp × np`) and a kernel `h` (`mh × nh`), at the
+//! "valid" positions (`mo × no` with `mo = mp − mh + 1`, `no = np − nh + 1`):
+//!
+//! - full kernel: `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)`, summed in the textbook order
+//!   (`acc = 0; for k { for l { acc += h(k, l) · p(i + k, j + l) } }`);
+//! - rank-1 kernel `h = v uᵀ`: the row pass `r(i, j) = Σ_l u(l) · p(i, j + l)` (in the order of
+//!   `l`), then the column pass `out(i, j) = Σ_k v(k) · r(i + k, j)` (in the order of `k`).
+//!
+//! **Why the bytes are the same everywhere.** Every output is one accumulator that receives its
+//! terms in the order above, one IEEE multiplication and one IEEE addition per term, whatever
+//! the vector width: vectorisation runs across *neighbouring outputs* (each lane is a different
+//! `j`), never across the terms of one sum. No fused multiply-add is ever formed: Rust does not
+//! contract `a * b + c` (LLVM's `fp-contract` is off for Rust), and the AVX2 copies below are
+//! compiled with `avx2` only, not `fma`, so the vector multiply and add round exactly as the
+//! scalar SSE2 code does. Threads split the output into bands of rows; a band's values do not
+//! depend on which thread computes it or on how many there are.
+//!
+//! **Speed.** `W` outputs of one row (a *column block*) stay in registers while the kernel is
+//! swept, its rows one after the other (`W` = 32 with AVX2: eight 4-lane accumulators, enough
+//! independent additions to hide their latency); the image is walked in column strips narrow
+//! enough that the `mh` rows a strip reads stay in the core's cache from one output row to the
+//! next. On x86-64 the AVX2 copy is chosen at run time when the CPU has it
+//! ([`std::arch::is_x86_feature_detected`]); the baseline SSE2 copy runs otherwise.
+
+use rayon::prelude::*;
+
+use super::convolve::Padded;
+
+/// Multiply-adds per call above which the output's row bands go over rayon's threads.
+const PARALLEL_WORK: usize = 1 << 17;
+
+/// Cache budget, in `f64` values, for the image rows a column strip reads (256 KiB: the
+/// core's L2 on current x86-64 parts holds it with room for the output rows).
+const STRIP_BUDGET: usize = 32 * 1024;
+
+/// Output rows of the separable path's strip: the strip's row-pass buffer (`STRIP + mh − 1`
+/// rows of `no` values) stays in cache between the two passes.
+const STRIP: usize = 32;
+
+/// The instruction set the kernels are compiled for at run time.
+#[derive(Clone, Copy, PartialEq, Eq, Debug)]
+enum Isa {
+    /// The target's baseline (SSE2 on x86-64), 16 outputs per block.
+    Base,
+    /// AVX2 without FMA, 32 outputs per block.
+    #[cfg(target_arch = "x86_64")]
+    Avx2,
+}
+
+/// The widest instruction set of [`Isa`] the CPU supports (detected once).
+fn isa() -> Isa {
+    #[cfg(target_arch = "x86_64")]
+    {
+        static DETECTED: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
+        *DETECTED.get_or_init(|| {
+            if std::arch::is_x86_feature_detected!("avx2") {
+                Isa::Avx2
+            } else {
+                Isa::Base
+            }
+        })
+    }
+    #[cfg(not(target_arch = "x86_64"))]
+    Isa::Base
+}
+
+/// Calls `$body::<W>(args)` compiled for the detected [`Isa`]: the generic body is
+/// `#[inline(always)]`, so each `#[target_feature]` wrapper holds its own vectorised copy.
+macro_rules! dispatch {
+    ($body:ident, $avx2:ident, ($($arg:ident: $ty:ty),*)) => {
+        #[cfg(target_arch = "x86_64")]
+        #[target_feature(enable = "avx2")]
+        unsafe fn $avx2($($arg: $ty),*) {
+            $body::<32>($($arg),*)
+        }
+
+        match isa() {
+            Isa::Base => $body::<16>($($arg),*),
+            // SAFETY: `isa()` returns `Avx2` only when the running CPU has AVX2, the one
+            // feature the wrapper is compiled with; it takes and returns plain safe values.
+            #[cfg(target_arch = "x86_64")]
+            Isa::Avx2 => unsafe { $avx2($($arg),*) },
+        }
+    };
+}
+
+/// The direct sum of the full kernel (see the module documentation) over the padded image `p`
+/// (`mp × np`) and the row-major `hs` (`mh × nh`, no larger); returns the row-major `mo × no`
+/// output. Bands of [`BAND`] output rows read their `BAND + mh − 1` padded rows from a buffer
+/// that [`Padded::fill_rows`] fills (or in place when `p` has no padding).
+pub fn correlate(p: &Padded<'_>, hs: &[f64], (mh, nh): (usize, usize)) -> Vec<f64> {
+    let (mp, np) = p.dim();
+    let (mo, no) = (mp + 1 - mh, np + 1 - nh);
+    let mut out = vec![0.0; mo * no];
+    let run = |buf: &mut Vec<f64>, (b, rows): (usize, &mut [f64])| {
+        let first = b * BAND;
+        let src = padded_rows(p, first, rows.len() / no + mh - 1, buf);
+        let kernel = Kernel { hs, mh, nh };
+        correlate_band(&kernel, src, np, rows, no);
+    };
+    if mo * no * mh * nh >= PARALLEL_WORK {
+        out.par_chunks_mut(BAND * no)
+            .enumerate()
+            .for_each_init(Vec::new, run);
+    } else {
+        let mut buf = Vec::new();
+        out.chunks_mut(BAND * no)
+            .enumerate()
+            .for_each(|band| run(&mut buf, band));
+    }
+    out
+}
+
+/// Output rows of one band of [`correlate`], the unit of work of a thread.
+const BAND: usize = 32;
+
+/// The padded rows `first .. first + count` of `p`, row-major: in place when `p` is an
+/// unpadded row-major image, else written into `buf`.
+fn padded_rows<'b>(
+    p: &'b Padded<'_>,
+    first: usize,
+    count: usize,
+    buf: &'b mut Vec<f64>,
+) -> &'b [f64] {
+    let np = p.dim().1;
+    if let Some(values) = p.as_slice() {
+        return &values[first * np..(first + count) * np];
+    }
+    buf.resize(count * np, 0.0);
+    p.fill_rows(first, buf);
+    buf
+}
+
+/// The kernel [`correlate`] sums with.
+#[derive(Clone, Copy)]
+struct Kernel<'a> {
+    hs: &'a [f64],
+    mh: usize,
+    nh: usize,
+}
+
+fn correlate_band(kernel: &Kernel<'_>, src: &[f64], np: usize, out: &mut [f64], no: usize) {
+    dispatch!(
+        correlate_band_w,
+        correlate_band_avx2,
+        (kernel: &Kernel<'_>, src: &[f64], np: usize, out: &mut [f64], no: usize)
+    );
+}
+
+/// [`correlate`] over one band: output rows `out` (`no` values each) from the padded rows
+/// `src` (`np` values each, `mh − 1` more rows than `out`), `W` outputs per register block,
+/// column strip by column strip.
+#[inline(always)]
+fn correlate_band_w<const W: usize>(
+    kernel: &Kernel<'_>,
+    src: &[f64],
+    np: usize,
+    out: &mut [f64],
+    no: usize,
+) {
+    let Kernel { hs, mh, nh } = *kernel;
+    let strip = (STRIP_BUDGET / mh / W).max(1) * W;
+    for c0 in (0..no).step_by(strip) {
+        let c1 = (c0 + strip).min(no);
+        for (i, row) in out.chunks_exact_mut(no).enumerate() {
+            let rows = &src[i * np..(i + mh) * np];
+            let mut j = c0;
+            while j + W <= c1 {
+                let mut acc = [0.0; W];
+                for k in 0..mh {
+                    let from = &rows[k * np + j..];
+                    for (l, &w) in hs[k * nh..(k + 1) * nh].iter().enumerate() {
+                        let x: &[f64; W] = from[l..l + W].try_into().expect("W values");
+                        for (a, &x) in acc.iter_mut().zip(x) {
+                            *a += w * x;
+                        }
+                    }
+                }
+                row[j..j + W].copy_from_slice(&acc);
+                j += W;
+            }
+            for (t, o) in row[j..c1].iter_mut().enumerate() {
+                let mut acc = 0.0;
+                for k in 0..mh {
+                    let from = &rows[k * np + j + t..];
+                    for (l, &w) in hs[k * nh..(k + 1) * nh].iter().enumerate() {
+                        acc += w * from[l];
+                    }
+                }
+                *o = acc;
+            }
+        }
+    }
+}
+
+/// The row pass with `u`, then the column pass with `v` (see the module documentation), over
+/// the padded image `p` (`mp × np`), one strip of [`STRIP`] output rows at a time; returns the
+/// row-major `mo × no` output (`mo = mp − len(v) + 1`, `no = np − len(u) + 1`).
+pub fn correlate_separable(p: &Padded<'_>, v: &[f64], u: &[f64]) -> Vec<f64> {
+    let (mp, np) = p.dim();
+    let (mh, nh) = (v.len(), u.len());
+    let (mo, no) = (mp + 1 - mh, np + 1 - nh);
+    let mut out = vec![0.0; mo * no];
+    let strip = |bufs: &mut (Vec<f64>, Vec<f64>), (s, block): (usize, &mut [f64])| {
+        let (i0, rows) = (s * STRIP, block.len() / no);
+        let (row_buf, pass) = bufs;
+        pass.resize((rows + mh - 1) * no, 0.0);
+        for (r, row) in pass.chunks_exact_mut(no).enumerate() {
+            row_pass(row, padded_rows(p, i0 + r, 1, row_buf), u);
+        }
+        for (i, row) in block.chunks_exact_mut(no).enumerate() {
+            column_pass(row, &pass[i * no..(i + mh) * no], no, v);
+        }
+    };
+    if mo * no * (mh + nh) >= PARALLEL_WORK {
+        out.par_chunks_mut(STRIP * no)
+            .enumerate()
+            .for_each_init(Default::default, strip);
+    } else {
+        let mut bufs = Default::default();
+        out.chunks_mut(STRIP * no)
+            .enumerate()
+            .for_each(|block| strip(&mut bufs, block));
+    }
+    out
+}
+
+/// `out[j] = Σ_l w[l] · src[j + l]` for every `j`, the terms added in the order of `l`;
+/// `src.len() ≥ out.len() + w.len() − 1`.
+fn row_pass(out: &mut [f64], src: &[f64], w: &[f64]) {
+    dispatch!(row_pass_w, row_pass_avx2, (out: &mut [f64], src: &[f64], w: &[f64]));
+}
+
+#[inline(always)]
+fn row_pass_w<const W: usize>(out: &mut [f64], src: &[f64], w: &[f64]) {
+    let mut blocks = out.chunks_exact_mut(W);
+    let mut j = 0;
+    for block in &mut blocks {
+        let mut acc = [0.0; W];
+        for (l, &wl) in w.iter().enumerate() {
+            let x: &[f64; W] = src[j + l..j + l + W].try_into().expect("W values");
+            for (a, &x) in acc.iter_mut().zip(x) {
+                *a += wl * x;
+            }
+        }
+        block.copy_from_slice(&acc);
+        j += W;
+    }
+    for (t, o) in blocks.into_remainder().iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (l, &wl) in w.iter().enumerate() {
+            acc += wl * src[j + t + l];
+        }
+        *o = acc;
+    }
+}
+
+/// `out[j] = Σ_k w[k] · rows[k · width + j]` (rows `0..w.len()` of a row-major array of
+/// `width` columns), the terms added in the order of `k`.
+fn column_pass(out: &mut [f64], rows: &[f64], width: usize, w: &[f64]) {
+    dispatch!(
+        column_pass_w,
+        column_pass_avx2,
+        (out: &mut [f64], rows: &[f64], width: usize, w: &[f64])
+    );
+}
+
+#[inline(always)]
+fn column_pass_w<const W: usize>(out: &mut [f64], rows: &[f64], width: usize, w: &[f64]) {
+    let mut blocks = out.chunks_exact_mut(W);
+    let mut j = 0;
+    for block in &mut blocks {
+        let mut acc = [0.0; W];
+        for (k, &wk) in w.iter().enumerate() {
+            let x: &[f64; W] = rows[k * width + j..k * width + j + W]
+                .try_into()
+                .expect("W values");
+            for (a, &x) in acc.iter_mut().zip(x) {
+                *a += wk * x;
+            }
+        }
+        block.copy_from_slice(&acc);
+        j += W;
+    }
+    for (t, o) in blocks.into_remainder().iter_mut().enumerate() {
+        let mut acc = 0.0;
+        for (k, &wk) in w.iter().enumerate() {
+            acc += wk * rows[k * width + j + t];
+        }
+        *o = acc;
+    }
+}
