@@ -12,6 +12,7 @@
 //! kernels that are not rank 1 on large images by the discrete Fourier transform ([`fft`]).
 
 use std::borrow::Cow;
+use std::ops::Range;
 
 use ndarray::{s, Array2, ArrayView1, ArrayView2, Axis};
 
@@ -287,24 +288,44 @@ impl<'a> Padded<'a> {
 
     /// Writes the padded rows `first .. first + out.len() / columns` into `out`, row-major.
     pub(super) fn fill_rows(&self, first: usize, out: &mut [f64]) {
-        let (n, pn) = (self.a.ncols(), self.dim.1);
-        if pn == 0 {
+        self.fill_block(first, 0..self.dim.1, out);
+    }
+
+    /// Writes the padded columns `cols` of the rows `first .. first + out.len() / cols.len()`
+    /// into `out`, row-major.
+    pub(super) fn fill_block(&self, first: usize, cols: Range<usize>, out: &mut [f64]) {
+        let n = self.a.ncols();
+        let width = cols.len();
+        if width == 0 {
             return;
         }
-        for (row, src) in out.chunks_exact_mut(pn).zip(&self.rows[first..]) {
+        // The image's own columns within `cols` (`lo .. hi` padded), as `out`'s columns.
+        let (lo, hi) = (cols.start.max(self.left), cols.end.min(self.left + n));
+        let (inner, from) = match lo < hi {
+            true => (lo - cols.start..hi - cols.start, lo - self.left),
+            false => (0..0, 0),
+        };
+        let borders: Vec<(usize, usize)> = self
+            .border_cols
+            .iter()
+            .filter(|(j, _)| cols.contains(j))
+            .map(|&(j, c)| (j - cols.start, c))
+            .collect();
+        for (row, src) in out.chunks_exact_mut(width).zip(&self.rows[first..]) {
             let Some(r) = *src else {
                 row.fill(self.fill);
                 continue;
             };
             let a_row = self.a.row(r);
-            let middle = &mut row[self.left..self.left + n];
-            match a_row.as_slice() {
+            let middle = &mut row[inner.clone()];
+            let source = a_row.slice(s![from..from + middle.len()]);
+            match source.as_slice() {
                 Some(values) => middle.copy_from_slice(values),
-                None => middle.iter_mut().zip(&a_row).for_each(|(o, &v)| *o = v),
+                None => middle.iter_mut().zip(&source).for_each(|(o, &v)| *o = v),
             }
-            row[..self.left].fill(self.fill);
-            row[self.left + n..].fill(self.fill);
-            for &(j, c) in &self.border_cols {
+            row[..inner.start].fill(self.fill);
+            row[inner.end..].fill(self.fill);
+            for &(j, c) in &borders {
                 row[j] = a_row[c];
             }
         }

@@ -1,289 +1,447 @@
-//! Correlation by the discrete Fourier transform, for large kernels that are not rank 1.
+//! Correlation by the discrete Fourier transform, tile by tile (overlap-save), for large
+//! kernels that are not rank 1.
 //!
-//! The direct sum costs `mh · nh` multiply-adds per output; the transform costs
-//! `O(log(M · N))` per pixel whatever the kernel, so above a kernel size (measured in
+//! The direct sum costs `mh · nh` multiply-adds per output; a tile's transform costs
+//! `O(log(TM · TN))` per pixel whatever the kernel, so above a kernel size (measured in
 //! `benches/filters.rs`, see [`worth_it`]) it is faster, as OpenCV's `filter2D` switches to a
-//! DFT for large kernels. The result equals the direct sum to rounding: within 1e-12 of the
-//! largest output in magnitude (the tests assert it).
+//! DFT for large kernels.
 //!
-//! Correlation over the "valid" positions is a circular convolution of the zero-extended
-//! image with the kernel rotated by 180°, read from row `mh − 1` and column `nh − 1`: those
-//! outputs never wrap around. Both real operands travel in one complex transform (image in
-//! the real part, kernel in the imaginary part) and are separated by the transform's
-//! symmetry, so the product needs two complex 2-D transforms of size `M × N` (`M ≥ mp`,
-//! `N ≥ np`, lengths with factors 2, 3 and 5 only).
+//! **Formula.** The valid correlation `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)` is cut
+//! into tiles of `UM × UN` outputs (`UM = TM − mh + 1`, `UN = TN − nh + 1`); a tile reads the
+//! `TM × TN` inputs from its first output's position, zero beyond the image. On a tile `x` the
+//! correlation is the circular convolution `y = F⁻¹(F(x − c) ⊙ F g) / (TM · TN)` read from row
+//! `mh − 1` and column `nh − 1` (those outputs never wrap around), plus `c · Σh`: `g` is the
+//! kernel rotated by 180° at the origin, and `c` the tile's midrange `(min x + max x) / 2`,
+//! subtracted so that the transform carries only the image's variation and not its mean (a
+//! 0–255 photo's constant part is what made the error large before). Two tiles travel in one
+//! complex transform, `z = (x₁ − c₁) + i (x₂ − c₂)`: `g` is real, so the real part of the
+//! result is tile 1's and the imaginary part tile 2's, with no separation step. `F g` is
+//! computed once, on its own.
 //!
-//! rustfft's scalar planner is used on purpose: its auto-detecting planner picks AVX or SSE
-//! code by the CPU, and the rounding would then differ between machines; the course's
-//! outputs are byte-identical everywhere. Rows and columns go over rayon's threads; each
-//! transform is the same computation whatever thread runs it.
+//! **Error bound** (`error_bound`, asserted by the tests). With `n = TM · TN`, `M` the
+//! largest `|x − c|` over the tiles, `‖h‖₁ = Σ|h|` and `γ_k = k u / (1 − k u)` (`u = 2⁻⁵³`):
+//! each transform of `n` points errs by at most `γ_F ‖z‖₁` in every entry, `γ_F = γ_{5 log₂ n}`
+//! (the componentwise bound of a radix FFT: every stage adds one rounded complex multiply-add
+//! whose coefficients have modulus 1; Higham, *Accuracy and Stability of Numerical
+//! Algorithms*, §24.1), so the product of the spectra errs by `(2γ_F + γ₃) ‖z‖₁ ‖h‖₁` and the
+//! inverse adds `γ_F ‖z‖₁ ‖h‖₁`: with `‖z‖₁ ≤ √2 n M`, every output is within
+//! `(3γ_F + γ₅) √2 n M ‖h‖₁ + γ_{mh·nh+1} |c| ‖h‖₁` of the exact sum, and the direct sum within
+//! `γ_{mh·nh} ‖h‖₁ max|p|` of it. This holds for any image magnitude and any kernel, and is a
+//! worst case: measured errors are some 10⁻⁵ of it (a 0–255 image and `fspecial('log', 31, 5)`
+//! at 4096², in the tests: within 2e-15 of the largest output; it was 9e-6 with one transform
+//! of the whole image, the kernel in its imaginary part).
+//!
+//! **Determinism.** rustfft's scalar planner is used on purpose: its auto-detecting planner
+//! picks AVX or SSE code by the CPU, and the rounding would then differ between machines; the
+//! course's outputs are byte-identical everywhere. Tile pairs go over rayon's threads; each is
+//! the same computation whatever thread runs it. A non-finite input makes its whole tile
+//! non-finite (the direct sum keeps it to the outputs whose window holds it).
 
 use std::sync::Arc;
 
 use rayon::prelude::*;
-
-use super::convolve::Padded;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlannerScalar};
 
+use super::convolve::Padded;
+
 /// Kernel taps (`mh · nh`) from which the transform may pay; [`worth_it`] also weighs the
-/// image size. Measured with `cargo bench -p npar-ref --bench filters -- crossover` on a
-/// shared 2-core machine: on 1024² the transform takes 118 ms whatever the kernel, the direct
-/// sum 55 ms at 15 × 15 and 115 ms at 21 × 21; on 256² 3.1 ms against 3.4 ms at 15 × 15.
+/// image size. Measured with `cargo bench -p npar-ref --bench filters -- crossover` (see there).
 const MIN_TAPS: usize = 225;
 
 /// Whether correlating a `mp × np` image with a `mh × nh` kernel (not rank 1) is cheaper by
 /// the transform than by the direct sum: the direct path costs `mo · no · mh · nh`
-/// multiply-adds, the transform about [`FFT_COST`] · `M · N · log2(M · N)`.
+/// multiply-adds, the transform about [`FFT_COST`] per tile point and `log2` of the tile size.
 pub fn worth_it((mp, np): (usize, usize), (mh, nh): (usize, usize)) -> bool {
     if mh * nh < MIN_TAPS {
         return false;
     }
     let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-    let (m, n) = (fast_len(mp), fast_len(np));
-    let size = (m * n) as f64;
+    let tiles = Tiles::choose((mo, no), (mh, nh));
     let direct = (mo * no * mh * nh) as f64;
-    direct > FFT_COST * size * size.log2()
+    direct > FFT_COST * tiles.cost()
 }
 
-/// The transform's cost per `M · N · log2(M · N)` relative to one direct multiply-add (two
-/// complex 2-D transforms, the spectra's separation and product): 21 on 1024², 12.5 on 256²
-/// in the benchmark above; 16 puts the switch at about 19 × 19 on 1024².
-const FFT_COST: f64 = 16.0;
+/// The transform's cost per tile point and `log2` of the tile size relative to one direct
+/// multiply-add, measured as for [`MIN_TAPS`].
+const FFT_COST: f64 = 6.0;
 
-/// The smallest length `≥ n` whose only prime factors are 2, 3 and 5.
-fn fast_len(n: usize) -> usize {
-    (n.max(1)..)
-        .find(|&k| {
-            let mut k = k;
-            for p in [2, 3, 5] {
-                while k % p == 0 {
-                    k /= p;
+/// Tile sides tried: lengths whose only prime factors are 2 and 3, where rustfft is fastest.
+const TILE_SIDES: [usize; 13] = [16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024];
+
+/// A tiling of the output.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Tiles {
+    /// Tile rows and columns of inputs (the transform's size).
+    tm: usize,
+    tn: usize,
+    /// Outputs per tile, `tm − mh + 1` by `tn − nh + 1`.
+    um: usize,
+    un: usize,
+    /// Tiles down and across.
+    down: usize,
+    across: usize,
+}
+
+impl Tiles {
+    /// The tiling of `mo × no` outputs for a `mh × nh` kernel that needs the fewest transform
+    /// operations (tile pairs × points × log2 points, plus the per-point copies).
+    fn choose((mo, no): (usize, usize), (mh, nh): (usize, usize)) -> Tiles {
+        let side = |t: usize, k: usize, outputs: usize| {
+            let u = t + 1 - k;
+            (t, u, outputs.div_ceil(u))
+        };
+        // The listed sides that hold the kernel, and a power of two twice its size (for
+        // kernels larger than the list).
+        let sides = |k: usize| {
+            let extra = (2 * k).next_power_of_two();
+            TILE_SIDES
+                .into_iter()
+                .chain([extra])
+                .filter(move |&t| t >= k.max(2))
+        };
+        let mut best: Option<Tiles> = None;
+        for tm in sides(mh) {
+            for tn in sides(nh) {
+                let ((tm, um, down), (tn, un, across)) = (side(tm, mh, mo), side(tn, nh, no));
+                let t = Tiles {
+                    tm,
+                    tn,
+                    um,
+                    un,
+                    down,
+                    across,
+                };
+                if best.is_none_or(|b| t.cost() < b.cost()) {
+                    best = Some(t);
                 }
             }
-            k == 1
-        })
-        .expect("a 5-smooth number exists above any n")
+        }
+        best.expect("a power of two above the kernel is always a candidate")
+    }
+
+    /// Operations of the transforms: tile pairs × `n · (log2 n + 4)`, `n = tm · tn`.
+    fn cost(&self) -> f64 {
+        let n = (self.tm * self.tn) as f64;
+        (self.down * self.across.div_ceil(2)) as f64 * n * (n.log2() + 4.0)
+    }
 }
 
-/// [`correlate_valid`] of a padded image.
-pub fn correlate_padded(p: &Padded<'_>, hs: &[f64], kernel: (usize, usize)) -> Vec<f64> {
+#[cfg(test)]
+/// `γ_k = k u / (1 − k u)`, `u = 2⁻⁵³` (Higham's notation for `k` rounding errors).
+fn gamma(k: f64) -> f64 {
+    let ku = k * f64::EPSILON / 2.0;
+    ku / (1.0 - ku)
+}
+
+#[cfg(test)]
+/// The bound of the module documentation on `|fft − direct|` at every output, for tiles of
+/// `n` points, a kernel of `taps` entries and `‖h‖₁ = h_l1`, an image whose values lie in
+/// `[lo, hi]` (so `M ≤ (hi − lo) / 2` and `|c|, max|p| ≤ max(|lo|, |hi|)`).
+pub fn error_bound(n: usize, taps: usize, h_l1: f64, (lo, hi): (f64, f64)) -> f64 {
+    let (n, taps) = (n as f64, taps as f64);
+    let spread = (hi - lo) / 2.0;
+    let largest = lo.abs().max(hi.abs());
+    let transform = (3.0 * gamma(5.0 * n.log2()) + gamma(5.0)) * 2f64.sqrt() * n * spread;
+    (transform + (gamma(taps + 1.0) + gamma(taps)) * largest) * h_l1
+}
+
+#[cfg(test)]
+/// The tile size [`correlate_padded`] uses for a `mp × np` padded image and a `mh × nh`
+/// kernel, as `tm · tn` points (for [`error_bound`]).
+pub fn tile_points((mp, np): (usize, usize), (mh, nh): (usize, usize)) -> usize {
+    let t = Tiles::choose((mp + 1 - mh, np + 1 - nh), (mh, nh));
+    t.tm * t.tn
+}
+
+/// `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)` over the valid positions of the padded
+/// image `p` (`mp × np`) and the row-major `hs` (`mh × nh`, no larger), tile by tile (see the
+/// module documentation); row-major `(mp − mh + 1) × (np − nh + 1)`.
+pub fn correlate_padded(p: &Padded<'_>, hs: &[f64], (mh, nh): (usize, usize)) -> Vec<f64> {
     let (mp, np) = p.dim();
-    let mut ps = vec![0.0; mp * np];
-    p.fill_rows(0, &mut ps);
-    correlate_valid(&ps, (mp, np), hs, kernel)
-}
-
-/// `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)` over the valid positions, for row-major
-/// `p` (`mp × np`) and `h` (`mh × nh`, no larger than `p`); row-major `(mp − mh + 1) ×
-/// (np − nh + 1)`.
-pub fn correlate_valid(
-    ps: &[f64],
-    (mp, np): (usize, usize),
-    hs: &[f64],
-    (mh, nh): (usize, usize),
-) -> Vec<f64> {
     let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-    let (m, n) = (fast_len(mp), fast_len(np));
-    let mut planner = FftPlannerScalar::<f64>::new();
-    let rows = Transform2::new(&mut planner, m, n);
-
-    // z = p + i·g, g the kernel rotated by 180° at the origin.
-    let mut z = vec![Complex64::new(0.0, 0.0); m * n];
-    for (r, row) in ps.chunks_exact(np).enumerate() {
-        for (c, &v) in row.iter().enumerate() {
-            z[r * n + c].re = v;
-        }
-    }
-    for k in 0..mh {
-        for l in 0..nh {
-            z[k * n + l].im = hs[(mh - 1 - k) * nh + (nh - 1 - l)];
-        }
-    }
-    rows.forward(&mut z);
-
-    // P(u) = (Z(u) + conj Z(−u)) / 2, G(u) = (Z(u) − conj Z(−u)) / 2i, Y = P · G: each
-    // output row u needs input rows u and −u, so rows are taken in pairs.
-    let product = |a: Complex64, b: Complex64| {
-        let b = b.conj();
-        ((a + b) * 0.5) * ((a - b) * Complex64::new(0.0, -0.5))
-    };
-    let pair = |row: &mut [Complex64], mirror: &mut [Complex64]| {
-        let (a, b) = (row.to_vec(), mirror.to_vec());
-        for v in 0..n {
-            row[v] = product(a[v], b[(n - v) % n]);
-            mirror[v] = product(b[v], a[(n - v) % n]);
-        }
-    };
-    let self_pair = |row: &mut [Complex64]| {
-        let a = row.to_vec();
-        for v in 0..n {
-            row[v] = product(a[v], a[(n - v) % n]);
-        }
-    };
-    // Row 0 (and row m / 2 for even m) is its own mirror; rows u and m − u pair up.
-    let (first, rest) = z.split_at_mut(n);
-    self_pair(first);
-    let half = (m - 1) / 2;
-    let (low, high) = rest.split_at_mut(half * n);
-    let (middle, high) = if m % 2 == 0 {
-        let (mid, high) = high.split_at_mut(n);
-        (Some(mid), high)
-    } else {
-        (None, high)
-    };
-    if let Some(mid) = middle {
-        self_pair(mid);
-    }
-    low.par_chunks_mut(n)
-        .zip(high.par_chunks_mut(n).rev())
-        .for_each(|(row, mirror)| pair(row, mirror));
-    rows.inverse(&mut z);
-
-    let scale = 1.0 / (m * n) as f64;
+    let tiles = Tiles::choose((mo, no), (mh, nh));
+    let plan = Plan::new(tiles, hs, (mh, nh));
+    // Every tile pair, row by row; a few runs of them per thread, each with its own buffers.
+    let pairs: Vec<(usize, usize)> = (0..tiles.down)
+        .flat_map(|down| (0..tiles.across.div_ceil(2)).map(move |pair| (down, 2 * pair)))
+        .collect();
+    let run = pairs
+        .len()
+        .div_ceil(4 * rayon::current_num_threads())
+        .max(1);
+    let values: Vec<Vec<f64>> = pairs
+        .par_chunks(run)
+        .flat_map_iter(|run| {
+            let mut work = Work::new(&plan);
+            run.iter()
+                .map(|&(down, first)| plan.pair(&mut work, p, down, first))
+                .collect::<Vec<_>>()
+        })
+        .collect();
     let mut out = vec![0.0; mo * no];
-    out.par_chunks_mut(no).enumerate().for_each(|(i, row)| {
-        let src = &z[(i + mh - 1) * n + (nh - 1)..][..no];
-        for (o, y) in row.iter_mut().zip(src) {
-            *o = y.re * scale;
+    for (&(down, first), values) in pairs.iter().zip(&values) {
+        let (i0, j0) = (down * tiles.um, first * tiles.un);
+        let width = (2 * tiles.un).min(no - j0);
+        for (r, src) in values.chunks_exact(width).enumerate() {
+            out[(i0 + r) * no + j0..][..width].copy_from_slice(src);
         }
-    });
+    }
     out
 }
 
-/// A 2-D transform of a row-major `m × n` complex array: every row, then every column
-/// (through a transposed copy, so that each column is contiguous).
-struct Transform2 {
-    m: usize,
-    n: usize,
+/// The transforms of one tiling and the kernel's spectrum.
+struct Plan {
+    tiles: Tiles,
+    mh: usize,
+    nh: usize,
     row_fwd: Arc<dyn Fft<f64>>,
     row_inv: Arc<dyn Fft<f64>>,
     col_fwd: Arc<dyn Fft<f64>>,
     col_inv: Arc<dyn Fft<f64>>,
+    /// `F g`, transposed (`tn` rows of `tm`): the layout of a tile's spectrum after
+    /// [`Plan::forward`].
+    spectrum: Vec<Complex64>,
+    /// `Σ h`, summed in row-major order.
+    sum: f64,
 }
 
-impl Transform2 {
-    fn new(planner: &mut FftPlannerScalar<f64>, m: usize, n: usize) -> Self {
-        Self {
-            m,
-            n,
-            row_fwd: planner.plan_fft_forward(n),
-            row_inv: planner.plan_fft_inverse(n),
-            col_fwd: planner.plan_fft_forward(m),
-            col_inv: planner.plan_fft_inverse(m),
+/// One thread's buffers for [`Plan::pair`].
+struct Work {
+    /// One tile's padded inputs.
+    real: Vec<f64>,
+    z: Vec<Complex64>,
+    t: Vec<Complex64>,
+    scratch: Vec<Complex64>,
+}
+
+impl Work {
+    fn new(plan: &Plan) -> Work {
+        let n = plan.tiles.tm * plan.tiles.tn;
+        let scratch = [&plan.row_fwd, &plan.row_inv, &plan.col_fwd, &plan.col_inv]
+            .iter()
+            .map(|f| f.get_inplace_scratch_len())
+            .max()
+            .unwrap_or(0);
+        Work {
+            real: vec![0.0; n],
+            z: vec![Complex64::default(); n],
+            t: vec![Complex64::default(); n],
+            scratch: vec![Complex64::default(); scratch],
         }
     }
-
-    fn forward(&self, z: &mut [Complex64]) {
-        self.apply(z, &self.row_fwd, &self.col_fwd);
-    }
-
-    /// The unnormalised inverse (the caller divides by `m · n`).
-    fn inverse(&self, z: &mut [Complex64]) {
-        self.apply(z, &self.row_inv, &self.col_inv);
-    }
-
-    fn apply(&self, z: &mut [Complex64], rows: &Arc<dyn Fft<f64>>, cols: &Arc<dyn Fft<f64>>) {
-        let (m, n) = (self.m, self.n);
-        each(z, n, rows);
-        // Columns through a transposed copy (the `transpose` crate's cache-blocked copy), so
-        // that each column is contiguous for the transform.
-        let mut t = vec![Complex64::new(0.0, 0.0); m * n];
-        transpose::transpose(z, &mut t, n, m);
-        each(&mut t, m, cols);
-        transpose::transpose(&t, z, m, n);
-    }
 }
 
-/// Transforms every contiguous run of `len` values of `data` in place.
-fn each(data: &mut [Complex64], len: usize, fft: &Arc<dyn Fft<f64>>) {
-    let scratch = fft.get_inplace_scratch_len();
-    data.par_chunks_mut(len).for_each_init(
-        || vec![Complex64::new(0.0, 0.0); scratch],
-        |buf, chunk| fft.process_with_scratch(chunk, buf),
-    );
+impl Plan {
+    fn new(tiles: Tiles, hs: &[f64], (mh, nh): (usize, usize)) -> Plan {
+        let mut planner = FftPlannerScalar::<f64>::new();
+        let (tm, tn) = (tiles.tm, tiles.tn);
+        let mut plan = Plan {
+            tiles,
+            mh,
+            nh,
+            row_fwd: planner.plan_fft_forward(tn),
+            row_inv: planner.plan_fft_inverse(tn),
+            col_fwd: planner.plan_fft_forward(tm),
+            col_inv: planner.plan_fft_inverse(tm),
+            spectrum: Vec::new(),
+            sum: hs.iter().fold(0.0, |a, &x| a + x),
+        };
+        let mut work = Work::new(&plan);
+        // g(k, l) = h(mh − 1 − k, nh − 1 − l).
+        for k in 0..mh {
+            for l in 0..nh {
+                work.z[k * tn + l].re = hs[(mh - 1 - k) * nh + (nh - 1 - l)];
+            }
+        }
+        plan.forward(&mut work);
+        plan.spectrum = work.t;
+        plan
+    }
+
+    /// `work.z` (`tm × tn`) → its 2-D transform, transposed, in `work.t`.
+    fn forward(&self, work: &mut Work) {
+        let (tm, tn) = (self.tiles.tm, self.tiles.tn);
+        self.row_fwd
+            .process_with_scratch(&mut work.z, &mut work.scratch);
+        transpose::transpose(&work.z, &mut work.t, tn, tm);
+        self.col_fwd
+            .process_with_scratch(&mut work.t, &mut work.scratch);
+    }
+
+    /// `work.t` (a transposed spectrum) → its unnormalised inverse 2-D transform in `work.z`.
+    fn inverse(&self, work: &mut Work) {
+        let (tm, tn) = (self.tiles.tm, self.tiles.tn);
+        self.col_inv
+            .process_with_scratch(&mut work.t, &mut work.scratch);
+        transpose::transpose(&work.t, &mut work.z, tm, tn);
+        self.row_inv
+            .process_with_scratch(&mut work.z, &mut work.scratch);
+    }
+
+    /// The outputs of tiles `first` and `first + 1` of the tile row `down` (the second may
+    /// lie beyond the image), read from `p`: their rows, the two tiles' columns side by side.
+    fn pair(&self, work: &mut Work, p: &Padded<'_>, down: usize, first: usize) -> Vec<f64> {
+        let Tiles { tm, tn, um, un, .. } = self.tiles;
+        let (mp, np) = p.dim();
+        let (mo, no) = (mp + 1 - self.mh, np + 1 - self.nh);
+        let i0 = down * um;
+        let rows_out = um.min(mo - i0);
+        let rows_in = (rows_out + self.mh - 1).min(mp - i0);
+        work.z.fill(Complex64::default());
+        let mut offsets = [0.0; 2];
+        let mut widths = [0; 2];
+        for t in 0..2 {
+            let j0 = (first + t) * un;
+            if j0 >= no {
+                continue;
+            }
+            widths[t] = un.min(no - j0);
+            let cols = j0..(j0 + tn).min(np);
+            let block = &mut work.real[..rows_in * cols.len()];
+            p.fill_block(i0, cols.clone(), block);
+            let (lo, hi) = block
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &x| {
+                    (lo.min(x), hi.max(x))
+                });
+            let c = (lo + hi) / 2.0;
+            offsets[t] = c;
+            for (r, row) in block.chunks_exact(cols.len()).enumerate() {
+                let dst = &mut work.z[r * tn..r * tn + cols.len()];
+                if t == 0 {
+                    dst.iter_mut().zip(row).for_each(|(d, &x)| d.re = x - c);
+                } else {
+                    dst.iter_mut().zip(row).for_each(|(d, &x)| d.im = x - c);
+                }
+            }
+        }
+        self.forward(work);
+        for (y, g) in work.t.iter_mut().zip(&self.spectrum) {
+            *y *= g;
+        }
+        self.inverse(work);
+        let scale = 1.0 / (tm * tn) as f64;
+        let mut out = Vec::with_capacity(rows_out * (widths[0] + widths[1]));
+        for r in 0..rows_out {
+            let src = &work.z[(r + self.mh - 1) * tn + self.nh - 1..];
+            let (a, b) = (offsets[0] * self.sum, offsets[1] * self.sum);
+            out.extend(src[..widths[0]].iter().map(|y| y.re * scale + a));
+            out.extend(src[..widths[1]].iter().map(|y| y.im * scale + b));
+        }
+        out
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
+    use crate::filters::convolve::Padded;
+    use ndarray::{Array2, ArrayView2};
 
     /// The textbook sum.
-    fn direct(
-        ps: &[f64],
-        (mp, np): (usize, usize),
-        hs: &[f64],
-        (mh, nh): (usize, usize),
-    ) -> Vec<f64> {
-        let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-        let mut out = vec![0.0; mo * no];
-        for i in 0..mo {
-            for j in 0..no {
-                let mut acc = 0.0;
-                for k in 0..mh {
-                    for l in 0..nh {
-                        acc += hs[k * nh + l] * ps[(i + k) * np + j + l];
-                    }
+    fn direct(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Array2<f64> {
+        let ((mp, np), (mh, nh)) = (p.dim(), h.dim());
+        Array2::from_shape_fn((mp + 1 - mh, np + 1 - nh), |(i, j)| {
+            let mut acc = 0.0;
+            for k in 0..mh {
+                for l in 0..nh {
+                    acc += h[(k, l)] * p[(i + k, j + l)];
                 }
-                out[i * no + j] = acc;
             }
-        }
-        out
+            acc
+        })
     }
 
-    fn noise(len: usize, seed: u64) -> Vec<f64> {
+    fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
         let mut s = seed;
-        (0..len)
-            .map(|_| {
-                s = s
-                    .wrapping_mul(6364136223846793005)
-                    .wrapping_add(1442695040888963407);
-                (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-            })
-            .collect()
+        Array2::from_shape_simple_fn(shape, || {
+            s = s
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+    }
+
+    fn by_fft(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Array2<f64> {
+        let ((mp, np), (mh, nh)) = (p.dim(), h.dim());
+        let hs: Vec<f64> = h.iter().copied().collect();
+        let out = correlate_padded(&Padded::unpadded(p), &hs, (mh, nh));
+        Array2::from_shape_vec((mp + 1 - mh, np + 1 - nh), out).unwrap()
+    }
+
+    /// The largest `|a − b|` and the largest `|b|`.
+    fn worst(a: &Array2<f64>, b: &Array2<f64>) -> (f64, f64) {
+        assert_eq!(a.dim(), b.dim());
+        a.iter().zip(b).fold((0.0f64, 0.0f64), |(d, m), (x, y)| {
+            (d.max((x - y).abs()), m.max(y.abs()))
+        })
     }
 
     #[test]
-    fn equals_the_direct_sum_within_1e_12_of_the_largest_output() {
-        // Odd, even and prime sizes (7 × 13 is padded to 8 × 15), kernels up to the image.
+    fn equals_the_direct_sum_within_the_bound_at_any_magnitude() {
+        // Odd, even and prime sizes, several tiles and one, kernels up to the image; values
+        // around 0 and a photo's 0–255 with an offset of 1e6 (the midrange carries it).
         for &((mp, np), (mh, nh)) in &[
             ((64, 48), (15, 15)),
             ((37, 23), (9, 12)),
             ((31, 29), (31, 29)),
             ((7, 13), (3, 8)),
             ((50, 1), (11, 1)),
+            ((300, 317), (25, 19)),
         ] {
-            let p = noise(mp * np, 1);
-            let h = noise(mh * nh, 2);
-            let want = direct(&p, (mp, np), &h, (mh, nh));
-            let got = correlate_valid(&p, (mp, np), &h, (mh, nh));
-            assert_eq!(got.len(), want.len());
-            let largest = want.iter().fold(0.0f64, |a, v| a.max(v.abs()));
-            let worst = got
-                .iter()
-                .zip(&want)
-                .fold(0.0f64, |a, (g, w)| a.max((g - w).abs()));
-            assert!(
-                worst <= 1e-12 * largest,
-                "{mp}×{np} * {mh}×{nh}: {worst:e} of {largest:e}"
-            );
+            for (scale, offset) in [(1.0, 0.0), (255.0, 127.5), (255.0, 1e6)] {
+                let p = noise((mp, np), 1) * scale + offset;
+                let h = noise((mh, nh), 2);
+                let (got, want) = (by_fft(p.view(), h.view()), direct(p.view(), h.view()));
+                let (diff, largest) = worst(&got, &want);
+                let lo = p.iter().copied().fold(f64::INFINITY, f64::min);
+                let hi = p.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                let h_l1 = h.iter().map(|x| x.abs()).sum();
+                let n = tile_points((mp, np), (mh, nh));
+                let bound = error_bound(n, mh * nh, h_l1, (lo, hi));
+                assert!(
+                    diff <= bound,
+                    "{mp}×{np} * {mh}×{nh}: {diff:e} above the bound {bound:e}"
+                );
+                // What the bound does not say: measured, some 1e-15 of the largest output.
+                assert!(
+                    diff <= 1e-13 * largest,
+                    "{mp}×{np} * {mh}×{nh}, {scale} + {offset}: {diff:e} of {largest:e}"
+                );
+            }
         }
     }
 
     #[test]
-    fn fast_lengths_have_factors_two_three_five_only() {
-        let got: Vec<usize> = [1, 7, 11, 13, 17, 97, 256, 257].map(fast_len).to_vec();
-        assert_eq!(got, [1, 8, 12, 15, 18, 100, 256, 270]);
+    fn tilings_cover_the_output_and_hold_the_kernel() {
+        for (out, kernel) in [
+            ((482, 482), (31, 31)),
+            ((4096, 4096), (15, 15)),
+            ((10, 3000), (5, 40)),
+        ] {
+            let t = Tiles::choose(out, kernel);
+            assert_eq!((t.um, t.un), (t.tm + 1 - kernel.0, t.tn + 1 - kernel.1));
+            assert!(
+                t.um * t.down >= out.0 && t.um * (t.down - 1) < out.0,
+                "{t:?}"
+            );
+            assert!(
+                t.un * t.across >= out.1 && t.un * (t.across - 1) < out.1,
+                "{t:?}"
+            );
+        }
+        // A kernel larger than every listed side still gets a tile.
+        let t = Tiles::choose((10, 10), (1100, 3));
+        assert_eq!(t.tm, 4096);
     }
 
     #[test]
     fn small_kernels_stay_direct_and_large_ones_on_large_images_switch() {
-        // The measured crossover: direct at 15 × 15 on 1024² (55 ms against 118 ms), the
-        // transform from about 21 × 21 (115 ms against 120 ms) and beyond.
         assert!(!worth_it((2048, 2048), (5, 5)));
-        assert!(!worth_it((1024, 1024), (15, 15)));
-        assert!(worth_it((1024, 1024), (25, 25)));
+        assert!(!worth_it((1024, 1024), (13, 13)));
         assert!(worth_it((2048, 2048), (31, 31)));
+        assert!(worth_it((542, 542), (31, 31)));
         assert!(!worth_it((40, 40), (31, 31)));
     }
 }
