@@ -40,6 +40,39 @@ const STRIP_BUDGET: usize = 32 * 1024;
 /// rows of `no` values) stays in cache between the two passes.
 const STRIP: usize = 32;
 
+/// Outputs (bytes) from which [`output`] asks for huge pages: one 2 MiB page.
+const HUGE_PAGE: usize = 2 << 20;
+
+/// A zeroed vector of `len` values for a photo-sized output. On Linux its memory is advised
+/// as transparent huge pages (`madvise(MADV_HUGEPAGE)`, as NumPy does for its arrays) before
+/// it is first written: a 2048² output (32 MiB, fresh from the kernel) then costs 16 page
+/// faults instead of 8192, which was as much time as a 3 × 3 filter's arithmetic. The advice
+/// changes no value; where the kernel ignores it (huge pages off) nothing changes.
+pub(super) fn output(len: usize) -> Vec<f64> {
+    let values = vec![0.0; len];
+    #[cfg(target_os = "linux")]
+    if len * 8 >= 2 * HUGE_PAGE {
+        let start = values.as_ptr() as usize;
+        let (first, last) = (
+            start.next_multiple_of(HUGE_PAGE),
+            (start + len * 8) / HUGE_PAGE * HUGE_PAGE,
+        );
+        if first < last {
+            // SAFETY: `first .. last` lies inside `values`' allocation, which stays alive and
+            // is not moved during the call; MADV_HUGEPAGE only changes how the kernel backs
+            // the pages (their contents stay zero), and a failure is harmless (ignored).
+            unsafe {
+                libc::madvise(
+                    first as *mut libc::c_void,
+                    last - first,
+                    libc::MADV_HUGEPAGE,
+                );
+            }
+        }
+    }
+    values
+}
+
 /// The instruction set the kernels are compiled for at run time.
 #[derive(Clone, Copy, PartialEq, Eq, Debug)]
 enum Isa {
@@ -94,7 +127,7 @@ macro_rules! dispatch {
 pub fn correlate(p: &Padded<'_>, hs: &[f64], (mh, nh): (usize, usize)) -> Vec<f64> {
     let (mp, np) = p.dim();
     let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-    let mut out = vec![0.0; mo * no];
+    let mut out = output(mo * no);
     let run = |buf: &mut Vec<f64>, (b, rows): (usize, &mut [f64])| {
         let first = b * BAND;
         let src = padded_rows(p, first, rows.len() / no + mh - 1, buf);
@@ -203,7 +236,7 @@ pub fn correlate_separable(p: &Padded<'_>, v: &[f64], u: &[f64]) -> Vec<f64> {
     let (mp, np) = p.dim();
     let (mh, nh) = (v.len(), u.len());
     let (mo, no) = (mp + 1 - mh, np + 1 - nh);
-    let mut out = vec![0.0; mo * no];
+    let mut out = output(mo * no);
     let strip = |bufs: &mut (Vec<f64>, Vec<f64>), (s, block): (usize, &mut [f64])| {
         let (i0, rows) = (s * STRIP, block.len() / no);
         let (row_buf, pass) = bufs;

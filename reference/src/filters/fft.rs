@@ -37,13 +37,14 @@
 //! the same computation whatever thread runs it. A non-finite input makes its whole tile
 //! non-finite (the direct sum keeps it to the outputs whose window holds it).
 
-use std::sync::Arc;
+use std::sync::{Arc, Mutex};
 
 use rayon::prelude::*;
 use rustfft::num_complex::Complex64;
 use rustfft::{Fft, FftPlannerScalar};
 
 use super::convolve::Padded;
+use super::direct;
 
 /// Kernel taps (`mh · nh`) from which the transform may pay; [`worth_it`] also weighs the
 /// image size. Measured with `cargo bench -p npar-ref --bench filters -- crossover` (see there).
@@ -68,6 +69,14 @@ const FFT_COST: f64 = 6.0;
 
 /// Tile sides tried: lengths whose only prime factors are 2 and 3, where rustfft is fastest.
 const TILE_SIDES: [usize; 13] = [16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024];
+
+/// Tile points (`tm · tn`) up to which a pair's two complex buffers (32 bytes a point, 512 KiB)
+/// stay in the core's L2 cache.
+const CACHE_POINTS: usize = 16 * 1024;
+
+/// The cost per point of a tile whose buffers do not stay in cache, relative to one whose do:
+/// measured 1.1–1.3 ns per point and `log2` point up to 128 × 128, 2.1–2.9 ns from 192 × 192.
+const OUT_OF_CACHE: f64 = 2.2;
 
 /// A tiling of the output.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
@@ -120,10 +129,13 @@ impl Tiles {
         best.expect("a power of two above the kernel is always a candidate")
     }
 
-    /// Operations of the transforms: tile pairs × `n · (log2 n + 4)`, `n = tm · tn`.
+    /// Operations of the transforms: tile pairs × `n · (log2 n + 4)`, `n = tm · tn`, and
+    /// [`OUT_OF_CACHE`] times that when a pair's two buffers exceed [`CACHE_POINTS`].
     fn cost(&self) -> f64 {
-        let n = (self.tm * self.tn) as f64;
-        (self.down * self.across.div_ceil(2)) as f64 * n * (n.log2() + 4.0)
+        let n = self.tm * self.tn;
+        let memory = if n > CACHE_POINTS { OUT_OF_CACHE } else { 1.0 };
+        let n = n as f64;
+        (self.down * self.across.div_ceil(2)) as f64 * n * (n.log2() + 4.0) * memory
     }
 }
 
@@ -162,31 +174,16 @@ pub fn correlate_padded(p: &Padded<'_>, hs: &[f64], (mh, nh): (usize, usize)) ->
     let (mo, no) = (mp + 1 - mh, np + 1 - nh);
     let tiles = Tiles::choose((mo, no), (mh, nh));
     let plan = Plan::new(tiles, hs, (mh, nh));
-    // Every tile pair, row by row; a few runs of them per thread, each with its own buffers.
-    let pairs: Vec<(usize, usize)> = (0..tiles.down)
-        .flat_map(|down| (0..tiles.across.div_ceil(2)).map(move |pair| (down, 2 * pair)))
-        .collect();
-    let run = pairs
-        .len()
-        .div_ceil(4 * rayon::current_num_threads())
-        .max(1);
-    let values: Vec<Vec<f64>> = pairs
-        .par_chunks(run)
-        .flat_map_iter(|run| {
-            let mut work = Work::new(&plan);
-            run.iter()
-                .map(|&(down, first)| plan.pair(&mut work, p, down, first))
-                .collect::<Vec<_>>()
-        })
-        .collect();
-    let mut out = vec![0.0; mo * no];
-    for (&(down, first), values) in pairs.iter().zip(&values) {
-        let (i0, j0) = (down * tiles.um, first * tiles.un);
-        let width = (2 * tiles.un).min(no - j0);
-        for (r, src) in values.chunks_exact(width).enumerate() {
-            out[(i0 + r) * no + j0..][..width].copy_from_slice(src);
-        }
-    }
+    // A tile row of outputs per task, its pairs in turn with one set of buffers.
+    let mut out = direct::output(mo * no);
+    out.par_chunks_mut(tiles.um * no).enumerate().for_each_init(
+        || Work::new(&plan),
+        |work, (down, band)| {
+            for first in (0..tiles.across).step_by(2) {
+                plan.pair(work, p, down, first, band);
+            }
+        },
+    );
     out
 }
 
@@ -234,8 +231,12 @@ impl Work {
 
 impl Plan {
     fn new(tiles: Tiles, hs: &[f64], (mh, nh): (usize, usize)) -> Plan {
-        let mut planner = FftPlannerScalar::<f64>::new();
+        // One planner for the process: it keeps every transform it planned (their twiddle
+        // factors), so a later call of the same size plans nothing.
+        static PLANNER: Mutex<Option<FftPlannerScalar<f64>>> = Mutex::new(None);
         let (tm, tn) = (tiles.tm, tiles.tn);
+        let mut guard = PLANNER.lock().unwrap_or_else(|e| e.into_inner());
+        let planner = guard.get_or_insert_with(FftPlannerScalar::new);
         let mut plan = Plan {
             tiles,
             mh,
@@ -254,6 +255,7 @@ impl Plan {
                 work.z[k * tn + l].re = hs[(mh - 1 - k) * nh + (nh - 1 - l)];
             }
         }
+        drop(guard);
         plan.forward(&mut work);
         plan.spectrum = work.t;
         plan
@@ -280,8 +282,8 @@ impl Plan {
     }
 
     /// The outputs of tiles `first` and `first + 1` of the tile row `down` (the second may
-    /// lie beyond the image), read from `p`: their rows, the two tiles' columns side by side.
-    fn pair(&self, work: &mut Work, p: &Padded<'_>, down: usize, first: usize) -> Vec<f64> {
+    /// lie beyond the image), read from `p`, written into `band` (the tile row's outputs).
+    fn pair(&self, work: &mut Work, p: &Padded<'_>, down: usize, first: usize, band: &mut [f64]) {
         let Tiles { tm, tn, um, un, .. } = self.tiles;
         let (mp, np) = p.dim();
         let (mo, no) = (mp + 1 - self.mh, np + 1 - self.nh);
@@ -322,14 +324,18 @@ impl Plan {
         }
         self.inverse(work);
         let scale = 1.0 / (tm * tn) as f64;
-        let mut out = Vec::with_capacity(rows_out * (widths[0] + widths[1]));
-        for r in 0..rows_out {
+        let (a, b) = (offsets[0] * self.sum, offsets[1] * self.sum);
+        let j0 = first * un;
+        for (r, row) in band.chunks_exact_mut(no).enumerate().take(rows_out) {
             let src = &work.z[(r + self.mh - 1) * tn + self.nh - 1..];
-            let (a, b) = (offsets[0] * self.sum, offsets[1] * self.sum);
-            out.extend(src[..widths[0]].iter().map(|y| y.re * scale + a));
-            out.extend(src[..widths[1]].iter().map(|y| y.im * scale + b));
+            let (one, two) = row[j0..j0 + widths[0] + widths[1]].split_at_mut(widths[0]);
+            one.iter_mut()
+                .zip(src)
+                .for_each(|(o, y)| *o = y.re * scale + a);
+            two.iter_mut()
+                .zip(src)
+                .for_each(|(o, y)| *o = y.im * scale + b);
         }
-        out
     }
 }
 
@@ -443,5 +449,42 @@ mod tests {
         assert!(worth_it((2048, 2048), (31, 31)));
         assert!(worth_it((542, 542), (31, 31)));
         assert!(!worth_it((40, 40), (31, 31)));
+    }
+}
+#[cfg(test)]
+mod probe {
+    use super::*;
+    #[test]
+    fn time_whole() {
+        let a =
+            ndarray::Array2::from_shape_fn((4126, 4126), |(i, j)| ((i * 7 + j * 13) % 255) as f64);
+        let p = Padded::unpadded(a.view());
+        let h: Vec<f64> = (0..31 * 31).map(|i| (i % 7) as f64 - 3.0).collect();
+        for _ in 0..3 {
+            let s = std::time::Instant::now();
+            let tiles = Tiles::choose((4096, 4096), (31, 31));
+            let plan = Plan::new(tiles, &h, (31, 31));
+            let t1 = s.elapsed().as_secs_f64();
+            let out = correlate_padded(&p, &h, (31, 31));
+            let t2 = s.elapsed().as_secs_f64();
+            std::hint::black_box(out);
+            let s = std::time::Instant::now();
+            let mut work = Work::new(&plan);
+            let mut n = 0;
+            for down in 0..tiles.down {
+                for pair in 0..tiles.across.div_ceil(2) {
+                    let mut band = vec![0.0; 98 * 4096];
+                    plan.pair(&mut work, &p, down, 2 * pair, &mut band);
+                    n += 1;
+                }
+            }
+            let t3 = s.elapsed().as_secs_f64();
+            eprintln!(
+                "{tiles:?} plan {:.1} ms, whole {:.1} ms, serial pairs {:.1} ms ({n})",
+                t1 * 1e3,
+                (t2 - t1) * 1e3,
+                t3 * 1e3
+            );
+        }
     }
 }
