@@ -22,8 +22,8 @@
 //! swept, its rows one after the other (`W` = 32 with AVX2: eight 4-lane accumulators, enough
 //! independent additions to hide their latency); the image is walked in column strips narrow
 //! enough that the `mh` rows a strip reads stay in the core's cache from one output row to the
-//! next. On x86-64 the AVX2 copy is chosen at run time when the CPU has it
-//! ([`std::arch::is_x86_feature_detected`]); the baseline SSE2 copy runs otherwise.
+//! next. On x86-64 the AVX2 copy is chosen at run time when the CPU has it ([`super::isa`]);
+//! the baseline SSE2 copy runs otherwise.
 
 use rayon::prelude::*;
 
@@ -71,53 +71,6 @@ pub(super) fn output(len: usize) -> Vec<f64> {
         }
     }
     values
-}
-
-/// The instruction set the kernels are compiled for at run time.
-#[derive(Clone, Copy, PartialEq, Eq, Debug)]
-enum Isa {
-    /// The target's baseline (SSE2 on x86-64), 16 outputs per block.
-    Base,
-    /// AVX2 without FMA, 32 outputs per block.
-    #[cfg(target_arch = "x86_64")]
-    Avx2,
-}
-
-/// The widest instruction set of [`Isa`] the CPU supports (detected once).
-fn isa() -> Isa {
-    #[cfg(target_arch = "x86_64")]
-    {
-        static DETECTED: std::sync::OnceLock<Isa> = std::sync::OnceLock::new();
-        *DETECTED.get_or_init(|| {
-            if std::arch::is_x86_feature_detected!("avx2") {
-                Isa::Avx2
-            } else {
-                Isa::Base
-            }
-        })
-    }
-    #[cfg(not(target_arch = "x86_64"))]
-    Isa::Base
-}
-
-/// Calls `$body::<W>(args)` compiled for the detected [`Isa`]: the generic body is
-/// `#[inline(always)]`, so each `#[target_feature]` wrapper holds its own vectorised copy.
-macro_rules! dispatch {
-    ($body:ident, $avx2:ident, ($($arg:ident: $ty:ty),*)) => {
-        #[cfg(target_arch = "x86_64")]
-        #[target_feature(enable = "avx2")]
-        unsafe fn $avx2($($arg: $ty),*) {
-            $body::<32>($($arg),*)
-        }
-
-        match isa() {
-            Isa::Base => $body::<16>($($arg),*),
-            // SAFETY: `isa()` returns `Avx2` only when the running CPU has AVX2, the one
-            // feature the wrapper is compiled with; it takes and returns plain safe values.
-            #[cfg(target_arch = "x86_64")]
-            Isa::Avx2 => unsafe { $avx2($($arg),*) },
-        }
-    };
 }
 
 /// The direct sum of the full kernel (see the module documentation) over the padded image `p`
@@ -177,7 +130,7 @@ struct Kernel<'a> {
 
 fn correlate_band(kernel: &Kernel<'_>, src: &[f64], np: usize, out: &mut [f64], no: usize) {
     dispatch!(
-        correlate_band_w,
+        correlate_band_w::<W>,
         correlate_band_avx2,
         (kernel: &Kernel<'_>, src: &[f64], np: usize, out: &mut [f64], no: usize)
     );
@@ -264,7 +217,7 @@ pub fn correlate_separable(p: &Padded<'_>, v: &[f64], u: &[f64]) -> Vec<f64> {
 /// `out[j] = Σ_l w[l] · src[j + l]` for every `j`, the terms added in the order of `l`;
 /// `src.len() ≥ out.len() + w.len() − 1`.
 fn row_pass(out: &mut [f64], src: &[f64], w: &[f64]) {
-    dispatch!(row_pass_w, row_pass_avx2, (out: &mut [f64], src: &[f64], w: &[f64]));
+    dispatch!(row_pass_w::<W>, row_pass_avx2, (out: &mut [f64], src: &[f64], w: &[f64]));
 }
 
 #[inline(always)]
@@ -295,7 +248,7 @@ fn row_pass_w<const W: usize>(out: &mut [f64], src: &[f64], w: &[f64]) {
 /// `width` columns), the terms added in the order of `k`.
 fn column_pass(out: &mut [f64], rows: &[f64], width: usize, w: &[f64]) {
     dispatch!(
-        column_pass_w,
+        column_pass_w::<W>,
         column_pass_avx2,
         (out: &mut [f64], rows: &[f64], width: usize, w: &[f64])
     );

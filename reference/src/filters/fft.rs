@@ -37,11 +37,7 @@
 //! the same computation whatever thread runs it. A non-finite input makes its whole tile
 //! non-finite (the direct sum keeps it to the outputs whose window holds it).
 
-use std::sync::{Arc, Mutex};
-
 use rayon::prelude::*;
-use rustfft::num_complex::Complex64;
-use rustfft::{Fft, FftPlannerScalar};
 
 use super::convolve::Padded;
 use super::direct;
@@ -67,8 +63,8 @@ pub fn worth_it((mp, np): (usize, usize), (mh, nh): (usize, usize)) -> bool {
 /// multiply-add, measured as for [`MIN_TAPS`].
 const FFT_COST: f64 = 6.0;
 
-/// Tile sides tried: lengths whose only prime factors are 2 and 3, where rustfft is fastest.
-const TILE_SIDES: [usize; 13] = [16, 24, 32, 48, 64, 96, 128, 192, 256, 384, 512, 768, 1024];
+/// Tile sides tried (powers of two, the transform's lengths).
+const TILE_SIDES: [usize; 7] = [16, 32, 64, 128, 256, 512, 1024];
 
 /// Tile points (`tm · tn`) up to which a pair's two complex buffers (32 bytes a point, 512 KiB)
 /// stay in the core's L2 cache.
@@ -187,98 +183,84 @@ pub fn correlate_padded(p: &Padded<'_>, hs: &[f64], (mh, nh): (usize, usize)) ->
     out
 }
 
-/// The transforms of one tiling and the kernel's spectrum.
+/// A tiling's transforms and the kernel's spectrum.
 struct Plan {
     tiles: Tiles,
     mh: usize,
     nh: usize,
-    row_fwd: Arc<dyn Fft<f64>>,
-    row_inv: Arc<dyn Fft<f64>>,
-    col_fwd: Arc<dyn Fft<f64>>,
-    col_inv: Arc<dyn Fft<f64>>,
-    /// `F g`, transposed (`tn` rows of `tm`): the layout of a tile's spectrum after
-    /// [`Plan::forward`].
-    spectrum: Vec<Complex64>,
+    /// `W_N^j` for the larger tile side `N`.
+    twiddles: Twiddles,
+    /// `F g` (real and imaginary planes), transposed and in bit-reversed order: the layout of
+    /// a tile's spectrum after [`Plan::forward`].
+    spectrum: (Vec<f64>, Vec<f64>),
     /// `Σ h`, summed in row-major order.
     sum: f64,
 }
 
-/// One thread's buffers for [`Plan::pair`].
+/// One thread's buffers for [`Plan::pair`]: a tile pair's real and imaginary planes, as
+/// `tm × tn` and transposed.
 struct Work {
-    /// One tile's padded inputs.
     real: Vec<f64>,
-    z: Vec<Complex64>,
-    t: Vec<Complex64>,
-    scratch: Vec<Complex64>,
+    re: Vec<f64>,
+    im: Vec<f64>,
+    tre: Vec<f64>,
+    tim: Vec<f64>,
 }
 
 impl Work {
     fn new(plan: &Plan) -> Work {
         let n = plan.tiles.tm * plan.tiles.tn;
-        let scratch = [&plan.row_fwd, &plan.row_inv, &plan.col_fwd, &plan.col_inv]
-            .iter()
-            .map(|f| f.get_inplace_scratch_len())
-            .max()
-            .unwrap_or(0);
         Work {
             real: vec![0.0; n],
-            z: vec![Complex64::default(); n],
-            t: vec![Complex64::default(); n],
-            scratch: vec![Complex64::default(); scratch],
+            re: vec![0.0; n],
+            im: vec![0.0; n],
+            tre: vec![0.0; n],
+            tim: vec![0.0; n],
         }
     }
 }
 
 impl Plan {
     fn new(tiles: Tiles, hs: &[f64], (mh, nh): (usize, usize)) -> Plan {
-        // One planner for the process: it keeps every transform it planned (their twiddle
-        // factors), so a later call of the same size plans nothing.
-        static PLANNER: Mutex<Option<FftPlannerScalar<f64>>> = Mutex::new(None);
-        let (tm, tn) = (tiles.tm, tiles.tn);
-        let mut guard = PLANNER.lock().unwrap_or_else(|e| e.into_inner());
-        let planner = guard.get_or_insert_with(FftPlannerScalar::new);
+        let tn = tiles.tn;
         let mut plan = Plan {
             tiles,
             mh,
             nh,
-            row_fwd: planner.plan_fft_forward(tn),
-            row_inv: planner.plan_fft_inverse(tn),
-            col_fwd: planner.plan_fft_forward(tm),
-            col_inv: planner.plan_fft_inverse(tm),
-            spectrum: Vec::new(),
+            twiddles: Twiddles::new(tiles.tm.max(tiles.tn)),
+            spectrum: (Vec::new(), Vec::new()),
             sum: hs.iter().fold(0.0, |a, &x| a + x),
         };
         let mut work = Work::new(&plan);
         // g(k, l) = h(mh − 1 − k, nh − 1 − l).
         for k in 0..mh {
             for l in 0..nh {
-                work.z[k * tn + l].re = hs[(mh - 1 - k) * nh + (nh - 1 - l)];
+                work.re[k * tn + l] = hs[(mh - 1 - k) * nh + (nh - 1 - l)];
             }
         }
-        drop(guard);
         plan.forward(&mut work);
-        plan.spectrum = work.t;
+        plan.spectrum = (work.tre, work.tim);
         plan
     }
 
-    /// `work.z` (`tm × tn`) → its 2-D transform, transposed, in `work.t`.
+    /// The planes `re`, `im` (`tm × tn`) → their 2-D transform, transposed and in bit-reversed
+    /// order, in `tre`, `tim`.
     fn forward(&self, work: &mut Work) {
-        let (tm, tn) = (self.tiles.tm, self.tiles.tn);
-        self.row_fwd
-            .process_with_scratch(&mut work.z, &mut work.scratch);
-        transpose::transpose(&work.z, &mut work.t, tn, tm);
-        self.col_fwd
-            .process_with_scratch(&mut work.t, &mut work.scratch);
+        let Tiles { tm, tn, .. } = self.tiles;
+        dif(&mut work.re, &mut work.im, tm, tn, &self.twiddles);
+        transpose::transpose(&work.re, &mut work.tre, tn, tm);
+        transpose::transpose(&work.im, &mut work.tim, tn, tm);
+        dif(&mut work.tre, &mut work.tim, tn, tm, &self.twiddles);
     }
 
-    /// `work.t` (a transposed spectrum) → its unnormalised inverse 2-D transform in `work.z`.
+    /// `tre`, `tim` (a spectrum as [`Plan::forward`] leaves it) → the unnormalised inverse
+    /// 2-D transform in `re`, `im`.
     fn inverse(&self, work: &mut Work) {
-        let (tm, tn) = (self.tiles.tm, self.tiles.tn);
-        self.col_inv
-            .process_with_scratch(&mut work.t, &mut work.scratch);
-        transpose::transpose(&work.t, &mut work.z, tm, tn);
-        self.row_inv
-            .process_with_scratch(&mut work.z, &mut work.scratch);
+        let Tiles { tm, tn, .. } = self.tiles;
+        dit_inverse(&mut work.tre, &mut work.tim, tn, tm, &self.twiddles);
+        transpose::transpose(&work.tre, &mut work.re, tm, tn);
+        transpose::transpose(&work.tim, &mut work.im, tm, tn);
+        dit_inverse(&mut work.re, &mut work.im, tm, tn, &self.twiddles);
     }
 
     /// The outputs of tiles `first` and `first + 1` of the tile row `down` (the second may
@@ -290,7 +272,8 @@ impl Plan {
         let i0 = down * um;
         let rows_out = um.min(mo - i0);
         let rows_in = (rows_out + self.mh - 1).min(mp - i0);
-        work.z.fill(Complex64::default());
+        work.re.fill(0.0);
+        work.im.fill(0.0);
         let mut offsets = [0.0; 2];
         let mut widths = [0; 2];
         for t in 0..2 {
@@ -309,33 +292,184 @@ impl Plan {
                 });
             let c = (lo + hi) / 2.0;
             offsets[t] = c;
-            for (r, row) in block.chunks_exact(cols.len()).enumerate() {
-                let dst = &mut work.z[r * tn..r * tn + cols.len()];
-                if t == 0 {
-                    dst.iter_mut().zip(row).for_each(|(d, &x)| d.re = x - c);
-                } else {
-                    dst.iter_mut().zip(row).for_each(|(d, &x)| d.im = x - c);
-                }
+            let plane = if t == 0 { &mut work.re } else { &mut work.im };
+            for (dst, row) in plane
+                .chunks_exact_mut(tn)
+                .zip(block.chunks_exact(cols.len()))
+            {
+                dst.iter_mut().zip(row).for_each(|(d, &x)| *d = x - c);
             }
         }
         self.forward(work);
-        for (y, g) in work.t.iter_mut().zip(&self.spectrum) {
-            *y *= g;
-        }
+        multiply(
+            &mut work.tre,
+            &mut work.tim,
+            &self.spectrum.0,
+            &self.spectrum.1,
+        );
         self.inverse(work);
         let scale = 1.0 / (tm * tn) as f64;
         let (a, b) = (offsets[0] * self.sum, offsets[1] * self.sum);
         let j0 = first * un;
         for (r, row) in band.chunks_exact_mut(no).enumerate().take(rows_out) {
-            let src = &work.z[(r + self.mh - 1) * tn + self.nh - 1..];
+            let at = (r + self.mh - 1) * tn + self.nh - 1;
             let (one, two) = row[j0..j0 + widths[0] + widths[1]].split_at_mut(widths[0]);
-            one.iter_mut()
-                .zip(src)
-                .for_each(|(o, y)| *o = y.re * scale + a);
-            two.iter_mut()
-                .zip(src)
-                .for_each(|(o, y)| *o = y.im * scale + b);
+            let (re, im) = (&work.re[at..], &work.im[at..]);
+            one.iter_mut().zip(re).for_each(|(o, y)| *o = y * scale + a);
+            two.iter_mut().zip(im).for_each(|(o, y)| *o = y * scale + b);
         }
+    }
+}
+
+/// `W_N^j = exp(−2πi j / N)` for `j < N / 2`, `N` a power of two, computed by a fixed
+/// sequence of IEEE operations (a Taylor series on the first octant, exact symmetries for the
+/// rest; no libm), so that the same bits come out on every machine.
+struct Twiddles {
+    n: usize,
+    re: Vec<f64>,
+    im: Vec<f64>,
+}
+
+impl Twiddles {
+    fn new(n: usize) -> Twiddles {
+        assert!(n.is_power_of_two(), "tile sides are powers of two");
+        // θ_j = 2π j / N; for j ≤ N / 8 directly, the other octants by the exact symmetries
+        // θ = π/2 − x, π/2 + x and π − x with 0 ≤ x ≤ π/4.
+        let angle = |j: usize| j as f64 * (std::f64::consts::TAU / n as f64);
+        let (re, im) = (0..n / 2)
+            .map(|j| {
+                let (c, s) = if 8 * j <= n {
+                    cos_sin(angle(j))
+                } else if 4 * j <= n {
+                    let (c, s) = cos_sin(angle(n / 4 - j));
+                    (s, c)
+                } else if 8 * j <= 3 * n {
+                    let (c, s) = cos_sin(angle(j - n / 4));
+                    (-s, c)
+                } else {
+                    let (c, s) = cos_sin(angle(n / 2 - j));
+                    (-c, s)
+                };
+                (c, -s)
+            })
+            .unzip();
+        Twiddles { n, re, im }
+    }
+}
+
+/// `(cos x, sin x)` for `0 ≤ x ≤ π/4` by their Taylor series to the term in `x²¹` (below
+/// 10⁻²⁰), in Horner form: within an ulp or two.
+fn cos_sin(x: f64) -> (f64, f64) {
+    let x2 = x * x;
+    let (mut c, mut s) = (0.0, 0.0);
+    // From the highest term down: c = Σ (−1)^k x^2k / (2k)!, s = x Σ (−1)^k x^2k / (2k + 1)!.
+    for k in (0..=10).rev() {
+        let sign = if k % 2 == 0 { 1.0 } else { -1.0 };
+        let (even, odd) = (factorial(2 * k), factorial(2 * k + 1));
+        c = c * x2 + sign / even;
+        s = s * x2 + sign / odd;
+    }
+    (c, s * x)
+}
+
+/// `k!` as an `f64` (exact up to 22!).
+fn factorial(k: usize) -> f64 {
+    (1..=k).fold(1.0, |f, i| f * i as f64)
+}
+
+/// In place, the transform along the first axis of the `len × width` planes `re`, `im`
+/// (`len` a power of two): decimation in frequency, radix 2, natural order in, bit-reversed
+/// order out. Each butterfly combines two whole rows, so the loop over the `width` columns is
+/// what the compiler vectorises.
+fn dif(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
+    dispatch!(
+        dif_rows,
+        dif_avx2,
+        (re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles)
+    );
+}
+
+#[inline(always)]
+fn dif_rows(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
+    let mut l = len;
+    while l >= 2 {
+        let (h, step) = (l / 2, tw.n / l);
+        for b in (0..len).step_by(l) {
+            for i in 0..h {
+                let (wr, wi) = (tw.re[i * step], tw.im[i * step]);
+                let (a, c) = ((b + i) * width, (b + i + h) * width);
+                let (re_a, re_c) = re.split_at_mut(c);
+                let (im_a, im_c) = im.split_at_mut(c);
+                let rows = re_a[a..a + width]
+                    .iter_mut()
+                    .zip(&mut im_a[a..a + width])
+                    .zip(re_c[..width].iter_mut().zip(&mut im_c[..width]));
+                for ((ar, ai), (cr, ci)) in rows {
+                    let (dr, di) = (*ar - *cr, *ai - *ci);
+                    *ar += *cr;
+                    *ai += *ci;
+                    *cr = dr * wr - di * wi;
+                    *ci = dr * wi + di * wr;
+                }
+            }
+        }
+        l = h;
+    }
+}
+
+/// The unnormalised inverse of [`dif`]: decimation in time with the conjugate twiddles,
+/// bit-reversed order in, natural order out.
+fn dit_inverse(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
+    dispatch!(
+        dit_rows,
+        dit_avx2,
+        (re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles)
+    );
+}
+
+#[inline(always)]
+fn dit_rows(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
+    let mut l = 2;
+    while l <= len {
+        let (h, step) = (l / 2, tw.n / l);
+        for b in (0..len).step_by(l) {
+            for i in 0..h {
+                let (wr, wi) = (tw.re[i * step], -tw.im[i * step]);
+                let (a, c) = ((b + i) * width, (b + i + h) * width);
+                let (re_a, re_c) = re.split_at_mut(c);
+                let (im_a, im_c) = im.split_at_mut(c);
+                let rows = re_a[a..a + width]
+                    .iter_mut()
+                    .zip(&mut im_a[a..a + width])
+                    .zip(re_c[..width].iter_mut().zip(&mut im_c[..width]));
+                for ((ar, ai), (cr, ci)) in rows {
+                    let (tr, ti) = (*cr * wr - *ci * wi, *cr * wi + *ci * wr);
+                    *cr = *ar - tr;
+                    *ci = *ai - ti;
+                    *ar += tr;
+                    *ai += ti;
+                }
+            }
+        }
+        l *= 2;
+    }
+}
+
+/// `(re + i im) ·= (gr + i gi)`, elementwise.
+fn multiply(re: &mut [f64], im: &mut [f64], gr: &[f64], gi: &[f64]) {
+    dispatch!(
+        multiply_planes,
+        multiply_avx2,
+        (re: &mut [f64], im: &mut [f64], gr: &[f64], gi: &[f64])
+    );
+}
+
+#[inline(always)]
+fn multiply_planes(re: &mut [f64], im: &mut [f64], gr: &[f64], gi: &[f64]) {
+    for ((r, i), (&a, &b)) in re.iter_mut().zip(im).zip(gr.iter().zip(gi)) {
+        let (x, y) = (*r, *i);
+        *r = x * a - y * b;
+        *i = x * b + y * a;
     }
 }
 
@@ -449,42 +583,5 @@ mod tests {
         assert!(worth_it((2048, 2048), (31, 31)));
         assert!(worth_it((542, 542), (31, 31)));
         assert!(!worth_it((40, 40), (31, 31)));
-    }
-}
-#[cfg(test)]
-mod probe {
-    use super::*;
-    #[test]
-    fn time_whole() {
-        let a =
-            ndarray::Array2::from_shape_fn((4126, 4126), |(i, j)| ((i * 7 + j * 13) % 255) as f64);
-        let p = Padded::unpadded(a.view());
-        let h: Vec<f64> = (0..31 * 31).map(|i| (i % 7) as f64 - 3.0).collect();
-        for _ in 0..3 {
-            let s = std::time::Instant::now();
-            let tiles = Tiles::choose((4096, 4096), (31, 31));
-            let plan = Plan::new(tiles, &h, (31, 31));
-            let t1 = s.elapsed().as_secs_f64();
-            let out = correlate_padded(&p, &h, (31, 31));
-            let t2 = s.elapsed().as_secs_f64();
-            std::hint::black_box(out);
-            let s = std::time::Instant::now();
-            let mut work = Work::new(&plan);
-            let mut n = 0;
-            for down in 0..tiles.down {
-                for pair in 0..tiles.across.div_ceil(2) {
-                    let mut band = vec![0.0; 98 * 4096];
-                    plan.pair(&mut work, &p, down, 2 * pair, &mut band);
-                    n += 1;
-                }
-            }
-            let t3 = s.elapsed().as_secs_f64();
-            eprintln!(
-                "{tiles:?} plan {:.1} ms, whole {:.1} ms, serial pairs {:.1} ms ({n})",
-                t1 * 1e3,
-                (t2 - t1) * 1e3,
-                t3 * 1e3
-            );
-        }
     }
 }
