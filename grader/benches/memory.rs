@@ -3,8 +3,10 @@
 //! making the canonical files) and of `npar-grade <assignment> DIR --fixtures FIXTURES`
 //! (grading those files), each run as a child process and measured by `wait4`'s `ru_maxrss`.
 //!
-//! `cargo bench -p npar-grade --bench memory [-- 512|2048 ... a1 .. a8 ...]`: without
-//! arguments every assignment at both sizes. The photo is the fixture photo `astronaut`
+//! `cargo bench -p npar-grade --bench memory [-- 256|512|2048 ... a1 .. a8 ...]`: without
+//! arguments every assignment at 512² and 2048². Each row also gives the grading run's CPU
+//! time in user mode and in the kernel (page faults, `munmap`), and the closing lines the
+//! exponent of CPU time against pixels between the smallest and the largest size. The photo is the fixture photo `astronaut`
 //! resized (Catmull-Rom) into a temporary fixtures folder, deleted afterwards. Not a Criterion
 //! benchmark: memory is not timing, and one run of each is exact enough.
 
@@ -20,6 +22,9 @@ struct Usage {
     peak: u64,
     /// Wall clock, seconds.
     seconds: f64,
+    /// CPU time in user mode and in the kernel (`ru_utime`, `ru_stime`), seconds.
+    user: f64,
+    system: f64,
 }
 
 /// Runs `cmd` to completion; its peak resident set from `wait4`. Panics when it fails.
@@ -50,10 +55,13 @@ fn run(cmd: &mut Command) -> Usage {
         libc::WIFEXITED(status) && libc::WEXITSTATUS(status) == 0,
         "{shown} failed (status {status}): {stderr}"
     );
+    let secs = |t: libc::timeval| t.tv_sec as f64 + t.tv_usec as f64 * 1e-6;
     Usage {
         // Linux reports kilobytes.
         peak: usage.ru_maxrss as u64 * 1024,
         seconds: started.elapsed().as_secs_f64(),
+        user: secs(usage.ru_utime),
+        system: secs(usage.ru_stime),
     }
 }
 
@@ -139,9 +147,12 @@ fn main() {
         .expect("the fixture photo astronaut.png")
         .to_rgb8();
     let tmp = tempfile::tempdir().expect("a temporary folder");
-    println!("peak resident set (wait4 ru_maxrss), MB; photo = astronaut resized to N × N");
-    println!("| assignment | N | reference | grader | grader / reference | score | grading s |");
-    println!("|---|---|---|---|---|---|---|");
+    println!("peak resident set (wait4 ru_maxrss), MB; photo = astronaut resized to N × N;");
+    println!("user / system: CPU seconds of the grading run (wait4 ru_utime / ru_stime)");
+    println!("| assignment | N | reference | grader | grader / reference | score | grading s | user s | system s | system / user |");
+    println!("|---|---|---|---|---|---|---|---|---|---|");
+    // Grading seconds per assignment and size, for the exponents of time against pixels.
+    let mut times: Vec<(Assignment, u32, f64)> = Vec::new();
     for &n in &sizes {
         let fixtures = tmp.path().join(format!("fixtures-{n}"));
         let inputs = fixtures.join("inputs");
@@ -174,15 +185,34 @@ fn main() {
                 serde_json::from_str(&std::fs::read_to_string(&report).expect("report"))
                     .expect("report JSON");
             println!(
-                "| {} | {n} | {:.0} | {:.0} | {:.2} | {}/{} | {:.1} |",
+                "| {} | {n} | {:.0} | {:.0} | {:.2} | {}/{} | {:.2} | {:.2} | {:.2} | {:.2} |",
                 a.id(),
                 mb(made.peak),
                 mb(graded.peak),
                 graded.peak as f64 / made.peak as f64,
                 json["score"],
                 json["max_score"],
-                graded.seconds
+                graded.seconds,
+                graded.user,
+                graded.system,
+                graded.system / graded.user.max(1e-9)
             );
+            times.push((a, n, graded.user + graded.system));
+        }
+    }
+    // log(t₂ / t₁) / log(pixels₂ / pixels₁) between the smallest and the largest size.
+    let (Some(&small), Some(&large)) = (sizes.iter().min(), sizes.iter().max()) else {
+        return;
+    };
+    if small == large {
+        return;
+    }
+    println!("exponent of CPU time (user + system) against pixels, {small}² → {large}²:");
+    for &a in &assignments {
+        let at = |n| times.iter().find(|t| t.0 == a && t.1 == n).map(|t| t.2);
+        if let (Some(t1), Some(t2)) = (at(small), at(large)) {
+            let pixels = (large as f64 / small as f64).powi(2);
+            println!("  {}: {:.2}", a.id(), (t2 / t1).ln() / pixels.ln());
         }
     }
 }

@@ -279,3 +279,105 @@ fn column_pass_w<const W: usize>(out: &mut [f64], rows: &[f64], width: usize, w:
         *o = acc;
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::filters::convolve::{pad, Boundary};
+    use ndarray::{Array2, ArrayView2};
+
+    /// Deterministic values in [−0.5, 0.5) (a 64-bit LCG), row-major.
+    fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
+        let mut state = seed;
+        Array2::from_shape_simple_fn(shape, || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
+        })
+    }
+
+    /// The textbook loop, in the order the module documents.
+    fn textbook(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Vec<f64> {
+        let ((mp, np), (mh, nh)) = (p.dim(), h.dim());
+        let mut out = Vec::new();
+        for i in 0..mp + 1 - mh {
+            for j in 0..np + 1 - nh {
+                let mut acc = 0.0;
+                for k in 0..mh {
+                    for l in 0..nh {
+                        acc += h[(k, l)] * p[(i + k, j + l)];
+                    }
+                }
+                out.push(acc);
+            }
+        }
+        out
+    }
+
+    /// Bit patterns, so that −0.0 and NaN payloads count.
+    fn bits(v: &[f64]) -> Vec<u64> {
+        v.iter().map(|x| x.to_bits()).collect()
+    }
+
+    #[test]
+    fn the_direct_sum_is_the_textbook_loop_bit_for_bit() {
+        // Widths around the register blocks (16 and 32) and the strips, serial and parallel,
+        // from a padded image ('replicate', filled band by band) and in place.
+        for ((m, n), (mh, nh)) in [
+            ((5, 3), (1, 1)),
+            ((40, 47), (3, 3)),
+            ((70, 33), (7, 5)),
+            ((150, 161), (15, 15)),
+            ((64, 300), (31, 2)),
+        ] {
+            let a = noise((m, n), 1) * 255.0;
+            let h = noise((mh, nh), 2);
+            let hs: Vec<f64> = h.iter().copied().collect();
+            let (before, after) = ((mh / 2, nh / 2), (mh - 1 - mh / 2, nh - 1 - nh / 2));
+            let padded = Padded::new(a.view(), before, after, Boundary::Replicate);
+            let copy = pad(a.view(), before, after, Boundary::Replicate);
+            let want = textbook(copy.view(), h.view());
+            assert_eq!(bits(&correlate(&padded, &hs, (mh, nh))), bits(&want));
+            let in_place = Padded::unpadded(copy.view());
+            assert_eq!(bits(&correlate(&in_place, &hs, (mh, nh))), bits(&want));
+        }
+    }
+
+    #[test]
+    fn the_two_passes_sum_in_their_documented_order() {
+        let a = noise((90, 77), 3);
+        let (v, u) = (noise((7, 1), 4), noise((1, 9), 5));
+        let p = Padded::unpadded(a.view());
+        let got = correlate_separable(&p, v.as_slice().unwrap(), u.as_slice().unwrap());
+        // Row pass then column pass, each a 1-D textbook sum.
+        let rows = Array2::from_shape_vec((90, 69), textbook(a.view(), u.view())).unwrap();
+        let want = textbook(rows.view(), v.view());
+        assert_eq!(bits(&got), bits(&want));
+    }
+
+    #[test]
+    fn the_bytes_do_not_depend_on_the_thread_count() {
+        let a = noise((300, 280), 6) * 255.0;
+        let h = noise((9, 11), 7);
+        let hs: Vec<f64> = h.iter().copied().collect();
+        let p = Padded::new(a.view(), (4, 5), (4, 5), Boundary::Symmetric);
+        let (v, u) = (noise((13, 1), 8), noise((1, 13), 9));
+        let (vs, us) = (v.as_slice().unwrap(), u.as_slice().unwrap());
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                (
+                    bits(&correlate(&p, &hs, (9, 11))),
+                    bits(&correlate_separable(&p, vs, us)),
+                )
+            })
+        };
+        let one = run(1);
+        assert_eq!(run(2), one);
+        assert_eq!(run(5), one);
+    }
+}

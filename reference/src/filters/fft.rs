@@ -27,15 +27,25 @@
 //! inverse adds `γ_F ‖z‖₁ ‖h‖₁`: with `‖z‖₁ ≤ √2 n M`, every output is within
 //! `(3γ_F + γ₅) √2 n M ‖h‖₁ + γ_{mh·nh+1} |c| ‖h‖₁` of the exact sum, and the direct sum within
 //! `γ_{mh·nh} ‖h‖₁ max|p|` of it. This holds for any image magnitude and any kernel, and is a
-//! worst case: measured errors are some 10⁻⁵ of it (a 0–255 image and `fspecial('log', 31, 5)`
-//! at 4096², in the tests: within 2e-15 of the largest output; it was 9e-6 with one transform
-//! of the whole image, the kernel in its imaginary part).
+//! worst case. Measured in the tests on a photo-like 0–255 image filtered with
+//! `fspecial('log', 31, 5)` at 4096², against a nearly exact sum: the transform errs by
+//! 3.0e-15 (1.5e-14 of the largest output, 7e-7 of the bound), the textbook direct sum by
+//! 8.3e-15; the previous whole-image transform (the kernel in its imaginary part, no midrange)
+//! erred by 9.0e-6 of the largest output.
 //!
-//! **Determinism.** rustfft's scalar planner is used on purpose: its auto-detecting planner
-//! picks AVX or SSE code by the CPU, and the rounding would then differ between machines; the
-//! course's outputs are byte-identical everywhere. Tile pairs go over rayon's threads; each is
-//! the same computation whatever thread runs it. A non-finite input makes its whole tile
-//! non-finite (the direct sum keeps it to the outputs whose window holds it).
+//! **The transform** is this module's own: radix 2, decimation in frequency forward (natural
+//! order in, bit-reversed out) and in time inverse (bit-reversed in, natural out), so no
+//! permutation is ever made; the spectrum's product is taken in the bit-reversed order both
+//! sides share. Along a tile's columns each butterfly combines two whole rows, so the loop
+//! over a row is what the compiler vectorises (AVX2 where the CPU has it, [`super::isa`]);
+//! the rows' transforms run on the transposed tile. Two consecutive stages share one pass
+//! over memory.
+//!
+//! **Determinism.** The same IEEE operations in the same order whatever the machine: no FMA
+//! (see [`super::isa`]), twiddle factors by a fixed Taylor series rather than the platform's
+//! `sin` / `cos`, vector width across independent columns only. Tile rows go over rayon's
+//! threads; each is the same computation whatever thread runs it. A non-finite input makes
+//! its whole tile non-finite (the direct sum keeps it to the outputs whose window holds it).
 
 use rayon::prelude::*;
 
@@ -380,7 +390,9 @@ fn factorial(k: usize) -> f64 {
 /// In place, the transform along the first axis of the `len × width` planes `re`, `im`
 /// (`len` a power of two): decimation in frequency, radix 2, natural order in, bit-reversed
 /// order out. Each butterfly combines two whole rows, so the loop over the `width` columns is
-/// what the compiler vectorises.
+/// what the compiler vectorises; two consecutive stages are done in one pass over the planes
+/// (the four rows they combine are held together), which performs the very operations of the
+/// two passes, in the same order, with half the memory traffic.
 fn dif(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
     dispatch!(
         dif_rows,
@@ -389,36 +401,106 @@ fn dif(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) 
     );
 }
 
+/// The twiddle `W_l^i` of a stage combining blocks of `l` rows (`conj` for the inverse).
+#[inline(always)]
+fn twiddle(tw: &Twiddles, l: usize, i: usize, conj: bool) -> (f64, f64) {
+    let j = i * (tw.n / l);
+    (tw.re[j], if conj { -tw.im[j] } else { tw.im[j] })
+}
+
+/// Rows `r` (increasing) of the plane `x` (`width` columns), as disjoint slices.
+#[inline(always)]
+fn rows<const R: usize>(x: &mut [f64], width: usize, r: [usize; R]) -> [&mut [f64]; R] {
+    let mut rest = x;
+    let mut at = 0;
+    r.map(|row| {
+        let (_, tail) = std::mem::take(&mut rest).split_at_mut((row - at) * width);
+        let (this, tail) = tail.split_at_mut(width);
+        rest = tail;
+        at = row + 1;
+        this
+    })
+}
+
+/// The decimation-in-frequency butterfly `a, c ← a + c, (a − c) · w` on rows of equal length.
+#[inline(always)]
+fn dif_pair(ar: &mut [f64], ai: &mut [f64], cr: &mut [f64], ci: &mut [f64], (wr, wi): (f64, f64)) {
+    let n = ar.len();
+    let (ai, cr, ci) = (&mut ai[..n], &mut cr[..n], &mut ci[..n]);
+    for x in 0..n {
+        let (dr, di) = (ar[x] - cr[x], ai[x] - ci[x]);
+        ar[x] += cr[x];
+        ai[x] += ci[x];
+        cr[x] = dr * wr - di * wi;
+        ci[x] = dr * wi + di * wr;
+    }
+}
+
+/// The decimation-in-time butterfly `t = w · c; a, c ← a + t, a − t` on rows of equal length.
+#[inline(always)]
+fn dit_pair(ar: &mut [f64], ai: &mut [f64], cr: &mut [f64], ci: &mut [f64], (wr, wi): (f64, f64)) {
+    let n = ar.len();
+    let (ai, cr, ci) = (&mut ai[..n], &mut cr[..n], &mut ci[..n]);
+    for x in 0..n {
+        let (tr, ti) = (cr[x] * wr - ci[x] * wi, cr[x] * wi + ci[x] * wr);
+        cr[x] = ar[x] - tr;
+        ci[x] = ai[x] - ti;
+        ar[x] += tr;
+        ai[x] += ti;
+    }
+}
+
+/// Column blocks of the fused passes: four rows' blocks of `BLOCK` values (eight planes' worth,
+/// 8 KiB) stay in L1 between the two stages.
+const BLOCK: usize = 128;
+
 #[inline(always)]
 fn dif_rows(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
     let mut l = len;
-    while l >= 2 {
-        let (h, step) = (l / 2, tw.n / l);
+    // Stages l and l / 2 together: rows b + i, + q, + 2q, + 3q (q = l / 4).
+    while l >= 4 {
+        let q = l / 4;
         for b in (0..len).step_by(l) {
-            for i in 0..h {
-                let (wr, wi) = (tw.re[i * step], tw.im[i * step]);
-                let (a, c) = ((b + i) * width, (b + i + h) * width);
-                let (re_a, re_c) = re.split_at_mut(c);
-                let (im_a, im_c) = im.split_at_mut(c);
-                let rows = re_a[a..a + width]
-                    .iter_mut()
-                    .zip(&mut im_a[a..a + width])
-                    .zip(re_c[..width].iter_mut().zip(&mut im_c[..width]));
-                for ((ar, ai), (cr, ci)) in rows {
-                    let (dr, di) = (*ar - *cr, *ai - *ci);
-                    *ar += *cr;
-                    *ai += *ci;
-                    *cr = dr * wr - di * wi;
-                    *ci = dr * wi + di * wr;
+            for i in 0..q {
+                let at = [b + i, b + i + q, b + i + 2 * q, b + i + 3 * q];
+                let [r0, r1, r2, r3] = rows(re, width, at);
+                let [i0, i1, i2, i3] = rows(im, width, at);
+                let (w1, w2) = (twiddle(tw, l, i, false), twiddle(tw, l, i + q, false));
+                let w3 = twiddle(tw, l / 2, i, false);
+                for x in (0..width).step_by(BLOCK) {
+                    let x = x..(x + BLOCK).min(width);
+                    let (r0, r1, r2, r3) = (
+                        &mut r0[x.clone()],
+                        &mut r1[x.clone()],
+                        &mut r2[x.clone()],
+                        &mut r3[x.clone()],
+                    );
+                    let (i0, i1, i2, i3) = (
+                        &mut i0[x.clone()],
+                        &mut i1[x.clone()],
+                        &mut i2[x.clone()],
+                        &mut i3[x],
+                    );
+                    dif_pair(r0, i0, r2, i2, w1);
+                    dif_pair(r1, i1, r3, i3, w2);
+                    dif_pair(r0, i0, r1, i1, w3);
+                    dif_pair(r2, i2, r3, i3, w3);
                 }
             }
         }
-        l = h;
+        l /= 4;
+    }
+    if l == 2 {
+        for b in (0..len).step_by(2) {
+            let [r0, r1] = rows(re, width, [b, b + 1]);
+            let [i0, i1] = rows(im, width, [b, b + 1]);
+            dif_pair(r0, i0, r1, i1, twiddle(tw, 2, 0, false));
+        }
     }
 }
 
 /// The unnormalised inverse of [`dif`]: decimation in time with the conjugate twiddles,
-/// bit-reversed order in, natural order out.
+/// bit-reversed order in, natural order out; two stages per pass as in [`dif`].
 fn dit_inverse(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
     dispatch!(
         dit_rows,
@@ -429,29 +511,48 @@ fn dit_inverse(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Tw
 
 #[inline(always)]
 fn dit_rows(re: &mut [f64], im: &mut [f64], len: usize, width: usize, tw: &Twiddles) {
+    // Stages 2, 4, ..., len; an odd count starts with stage 2 alone.
     let mut l = 2;
-    while l <= len {
-        let (h, step) = (l / 2, tw.n / l);
-        for b in (0..len).step_by(l) {
-            for i in 0..h {
-                let (wr, wi) = (tw.re[i * step], -tw.im[i * step]);
-                let (a, c) = ((b + i) * width, (b + i + h) * width);
-                let (re_a, re_c) = re.split_at_mut(c);
-                let (im_a, im_c) = im.split_at_mut(c);
-                let rows = re_a[a..a + width]
-                    .iter_mut()
-                    .zip(&mut im_a[a..a + width])
-                    .zip(re_c[..width].iter_mut().zip(&mut im_c[..width]));
-                for ((ar, ai), (cr, ci)) in rows {
-                    let (tr, ti) = (*cr * wr - *ci * wi, *cr * wi + *ci * wr);
-                    *cr = *ar - tr;
-                    *ci = *ai - ti;
-                    *ar += tr;
-                    *ai += ti;
+    if len.trailing_zeros() % 2 == 1 {
+        for b in (0..len).step_by(2) {
+            let [r0, r1] = rows(re, width, [b, b + 1]);
+            let [i0, i1] = rows(im, width, [b, b + 1]);
+            dit_pair(r0, i0, r1, i1, twiddle(tw, 2, 0, true));
+        }
+        l = 4;
+    }
+    // Stages l and 2l together: rows b + i, + q, + 2q, + 3q (q = l / 2).
+    while l < len {
+        let q = l / 2;
+        for b in (0..len).step_by(2 * l) {
+            for i in 0..q {
+                let at = [b + i, b + i + q, b + i + 2 * q, b + i + 3 * q];
+                let [r0, r1, r2, r3] = rows(re, width, at);
+                let [i0, i1, i2, i3] = rows(im, width, at);
+                let wa = twiddle(tw, l, i, true);
+                let (wb, wc) = (twiddle(tw, 2 * l, i, true), twiddle(tw, 2 * l, i + q, true));
+                for x in (0..width).step_by(BLOCK) {
+                    let x = x..(x + BLOCK).min(width);
+                    let (r0, r1, r2, r3) = (
+                        &mut r0[x.clone()],
+                        &mut r1[x.clone()],
+                        &mut r2[x.clone()],
+                        &mut r3[x.clone()],
+                    );
+                    let (i0, i1, i2, i3) = (
+                        &mut i0[x.clone()],
+                        &mut i1[x.clone()],
+                        &mut i2[x.clone()],
+                        &mut i3[x],
+                    );
+                    dit_pair(r0, i0, r1, i1, wa);
+                    dit_pair(r2, i2, r3, i3, wa);
+                    dit_pair(r0, i0, r2, i2, wb);
+                    dit_pair(r1, i1, r3, i3, wc);
                 }
             }
         }
-        l *= 2;
+        l *= 4;
     }
 }
 
@@ -583,5 +684,158 @@ mod tests {
         assert!(worth_it((2048, 2048), (31, 31)));
         assert!(worth_it((542, 542), (31, 31)));
         assert!(!worth_it((40, 40), (31, 31)));
+    }
+
+    #[test]
+    fn twiddles_are_the_libm_values_within_two_ulps() {
+        for n in [16, 1024, 8192] {
+            let tw = Twiddles::new(n);
+            for j in 0..n / 2 {
+                let theta = std::f64::consts::TAU * j as f64 / n as f64;
+                // libm rounds θ first (half an ulp of up to π), so two ulps of 1 between them.
+                assert!((tw.re[j] - theta.cos()).abs() <= 4.5e-16, "{n} {j}");
+                assert!((tw.im[j] + theta.sin()).abs() <= 4.5e-16, "{n} {j}");
+            }
+        }
+    }
+
+    #[test]
+    fn the_transform_is_the_dft_in_bit_reversed_order_and_inverts() {
+        // Along the first axis of a 32 × 3 array: every column is its own transform.
+        let (len, width) = (32usize, 3usize);
+        let re0: Vec<f64> = noise((len, width), 3).into_raw_vec_and_offset().0;
+        let im0: Vec<f64> = noise((len, width), 4).into_raw_vec_and_offset().0;
+        let tw = Twiddles::new(len);
+        let (mut re, mut im) = (re0.clone(), im0.clone());
+        dif(&mut re, &mut im, len, width, &tw);
+        let reverse = |k: usize| k.reverse_bits() >> (usize::BITS - len.trailing_zeros());
+        for x in 0..width {
+            for k in 0..len {
+                let (mut sr, mut si) = (0.0, 0.0);
+                for t in 0..len {
+                    let a = -std::f64::consts::TAU * (k * t % len) as f64 / len as f64;
+                    let (c, s) = (a.cos(), a.sin());
+                    let (xr, xi) = (re0[t * width + x], im0[t * width + x]);
+                    sr += xr * c - xi * s;
+                    si += xr * s + xi * c;
+                }
+                let at = reverse(k) * width + x;
+                assert!((re[at] - sr).abs() < 1e-13 && (im[at] - si).abs() < 1e-13);
+            }
+        }
+        dit_inverse(&mut re, &mut im, len, width, &tw);
+        for t in 0..len * width {
+            assert!((re[t] / len as f64 - re0[t]).abs() < 1e-15);
+            assert!((im[t] / len as f64 - im0[t]).abs() < 1e-15);
+        }
+    }
+
+    #[test]
+    fn the_bytes_do_not_depend_on_the_thread_count() {
+        let p = noise((400, 333), 5) * 255.0;
+        let h = noise((21, 17), 6);
+        let run = |threads: usize| {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(threads)
+                .build()
+                .unwrap();
+            let out = pool.install(|| by_fft(p.view(), h.view()));
+            out.iter().map(|x| x.to_bits()).collect::<Vec<u64>>()
+        };
+        let one = run(1);
+        assert_eq!(run(2), one);
+        assert_eq!(run(7), one);
+    }
+
+    #[test]
+    fn a_log_kernel_on_a_0_255_image_at_4096_is_within_the_bound() {
+        // The case that was 9e-6 of the largest output: a photo-like 0–255 image (smooth
+        // shading, texture and noise, rounded to integers) filtered with fspecial('log', 31, 5)
+        // ('replicate') at 4096²; the direct sum on every 64th row.
+        use crate::filters::{fspecial, imfilter, pad, Boundary, ImfilterOptions, Kernel};
+        let n = 4096;
+        let texture = noise((n, n), 7);
+        let a = Array2::from_shape_fn((n, n), |(i, j)| {
+            let (x, y) = (i as f64 / 97.0, j as f64 / 61.0);
+            (127.5 + 90.0 * x.sin() * y.cos() + 30.0 * texture[(i, j)])
+                .round()
+                .clamp(0.0, 255.0)
+        });
+        let h = fspecial(&Kernel::Log {
+            hsize: (31, 31),
+            sigma: 5.0,
+        })
+        .unwrap();
+        let opts = ImfilterOptions {
+            boundary: Boundary::Replicate,
+            ..Default::default()
+        };
+        let padded = pad(a.view(), (15, 15), (15, 15), Boundary::Replicate);
+        assert!(
+            worth_it(padded.dim(), (31, 31)),
+            "imfilter takes the transform"
+        );
+        let got = imfilter(a.view(), h.view(), &opts);
+        let h_l1: f64 = h.iter().map(|x| x.abs()).sum();
+        let bound = error_bound(
+            tile_points(padded.dim(), (31, 31)),
+            31 * 31,
+            h_l1,
+            (0.0, 255.0),
+        );
+        // Against a nearly exact sum (error-free products by fused multiply-add, compensated
+        // summation), the direct sum's error beside the transform's.
+        let (mut fft_err, mut direct_err, mut largest) = (0.0f64, 0.0f64, 0.0f64);
+        for i in (0..n).step_by(64) {
+            let rows = padded.slice(ndarray::s![i..i + 31, ..]);
+            let exact = accurate(rows, h.view());
+            let (d, m) = worst_row(got.row(i), exact.row(0));
+            let (e, _) = worst_row(direct(rows, h.view()).row(0), exact.row(0));
+            fft_err = fft_err.max(d);
+            direct_err = direct_err.max(e);
+            largest = largest.max(m);
+        }
+        assert!(fft_err <= bound, "{fft_err:e} above the bound {bound:e}");
+        // Measured: the transform 3.0e-15 from the exact sum (1.5e-14 of the largest output,
+        // 0.2: a smooth image's outputs are small), the textbook sum 8.3e-15, the bound 4.1e-9;
+        // one transform of the whole image, the kernel in its imaginary part, was 9.0e-6 of
+        // the largest output.
+        assert!(
+            fft_err <= 2e-14 * largest,
+            "{fft_err:e} of the largest output {largest:e}"
+        );
+        assert!(fft_err <= direct_err, "{fft_err:e} against {direct_err:e}");
+    }
+
+    /// The correlation nearly exactly: each product split into its rounded value and its
+    /// error by a fused multiply-add, all summed with Neumaier's compensation.
+    fn accurate(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Array2<f64> {
+        let ((mp, np), (mh, nh)) = (p.dim(), h.dim());
+        Array2::from_shape_fn((mp + 1 - mh, np + 1 - nh), |(i, j)| {
+            let (mut sum, mut carry) = (0.0f64, 0.0f64);
+            let mut add = |x: f64| {
+                let t = sum + x;
+                carry += if sum.abs() >= x.abs() {
+                    (sum - t) + x
+                } else {
+                    (x - t) + sum
+                };
+                sum = t;
+            };
+            for k in 0..mh {
+                for l in 0..nh {
+                    let prod = h[(k, l)] * p[(i + k, j + l)];
+                    add(prod);
+                    add(h[(k, l)].mul_add(p[(i + k, j + l)], -prod));
+                }
+            }
+            sum + carry
+        })
+    }
+
+    fn worst_row(a: ndarray::ArrayView1<'_, f64>, b: ndarray::ArrayView1<'_, f64>) -> (f64, f64) {
+        a.iter().zip(b).fold((0.0f64, 0.0f64), |(d, m), (x, y)| {
+            (d.max((x - y).abs()), m.max(y.abs()))
+        })
     }
 }
