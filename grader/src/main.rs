@@ -318,6 +318,7 @@ fn cli() -> Command {
 }
 
 fn main() -> ExitCode {
+    npar_ref::heap::keep();
     let matches = cli().get_matches();
     match run(&matches) {
         Ok(code) => code,

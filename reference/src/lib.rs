@@ -11,6 +11,7 @@ pub mod filters;
 pub mod fixtures;
 pub mod formats;
 pub mod halftone;
+pub mod heap;
 pub mod impressionist;
 pub mod line_drawing;
 pub mod oil;

@@ -721,6 +721,7 @@ fn parse_threshold(s: &str) -> Result<Threshold, String> {
 }
 
 fn main() -> ExitCode {
+    npar_ref::heap::keep();
     match run(Cli::parse()) {
         Ok(code) => code,
         Err(message) => {

@@ -394,9 +394,6 @@ fn rot180(h: ArrayView2<'_, f64>) -> Array2<f64> {
     h.slice(s![..;-1, ..;-1]).to_owned()
 }
 
-/// Relative tolerance of the rank-1 test in [`separate`].
-const SEPARABLE_TOLERANCE: f64 = 1e-12;
-
 /// Correlation over the positions where the kernel lies wholly inside the padded image `p`:
 /// `out(i, j) = Σ_k Σ_l h(k, l) · p(i + k, j + l)`, of size `(mp − mh + 1) × (np − nh + 1)`
 /// (0 when the kernel is larger).
@@ -462,8 +459,19 @@ fn contiguous<'a>(a: &'a ArrayView2<'_, f64>) -> Cow<'a, [f64]> {
 }
 
 /// Splits a rank-1 kernel into a column `v` and a row `u` with `h(k, l) ≈ v(k) · u(l)`:
-/// with the pivot `h(r, c)` of largest magnitude, `v = h(:, c)` and `u = h(r, :) / h(r, c)`.
-/// `None` unless every entry matches within `SEPARABLE_TOLERANCE · |pivot|`.
+/// with the pivot `h(r, c)` of largest magnitude (the first in row-major order), `v = h(:, c)`
+/// and `u = h(r, :) / h(r, c)`.
+///
+/// `None` unless `h` is exactly separable up to the rounding of its own entries:
+/// `Σ |h(k, l) − v(k) · u(l)| ≤ mh · nh · u · Σ |h(k, l)|` (`u = 2⁻⁵³`), i.e. replacing `h` by
+/// `v uᵀ` moves no output by more than the direct sum's own rounding bound
+/// (`γ_{mh·nh} ‖h‖₁ max|p|`). `fspecial`'s average, Sobel and Prewitt kernels meet it with no
+/// difference at all, its Gaussians (sampled `exp(−(x² + y²) / 2σ²)`, each entry rounded on
+/// its own) within a ninth of it (every size up to 61 × 61, σ from 0.3 to 10); a kernel that is
+/// only close to rank 1 (a Gaussian plus a small perturbation, a truncated SVD) stays on the
+/// direct sum. The test is IEEE arithmetic on the kernel's values in a fixed order, so the
+/// choice of path, like the outputs, is the same on every machine. MATLAB's `imfilter` also
+/// splits a kernel whose numerical rank is 1.
 fn separate(h: ArrayView2<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
     let mut pivot = (0, 0);
     for ((i, j), &x) in h.indexed_iter() {
@@ -480,11 +488,13 @@ fn separate(h: ArrayView2<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
     }
     let v: Vec<f64> = h.column(pivot.1).to_vec();
     let u: Vec<f64> = h.row(pivot.0).iter().map(|x| x / scale).collect();
-    let tolerance = SEPARABLE_TOLERANCE * scale.abs();
-    let rank_one = h
-        .indexed_iter()
-        .all(|((i, j), &x)| (x - v[i] * u[j]).abs() <= tolerance);
-    rank_one.then_some((v, u))
+    let (mut off, mut l1) = (0.0, 0.0);
+    for ((i, j), &x) in h.indexed_iter() {
+        off += (x - v[i] * u[j]).abs();
+        l1 += x.abs();
+    }
+    let unit = f64::EPSILON / 2.0;
+    (off <= h.len() as f64 * unit * l1).then_some((v, u))
 }
 
 #[cfg(test)]
@@ -601,12 +611,35 @@ mod tests {
                 assert!(worst <= 1e-12, "{:?}: {worst}", h.dim());
             }
         }
-        // Rank 2, and rank 1 plus 1e-9 in one entry, are not separable.
+        // Rank 2, and rank 1 plus 1e-13 in one entry (four times the rounding bound of this
+        // 15 × 15 kernel, whose entries sum to 1), are not separable.
         assert!(separate(array![[1.0, 0.0], [0.0, 1.0]].view()).is_none());
         let mut nearly = kernels[0].clone();
-        nearly[(3, 4)] += 1e-9;
+        nearly[(3, 4)] += 1e-13;
         assert!(separate(nearly.view()).is_none());
         assert!(separate(Array2::zeros((3, 3)).view()).is_none());
+    }
+
+    #[test]
+    fn every_fspecial_gaussian_is_exactly_separable() {
+        for side in 2..=61 {
+            for sigma in [0.3, 0.5, 0.8, 1.0, 1.6, 2.56, 5.0, 10.0] {
+                let h = fspecial(&Kernel::Gaussian {
+                    hsize: (side, side),
+                    sigma,
+                })
+                .unwrap();
+                assert!(separate(h.view()).is_some(), "{side} × {side}, σ = {sigma}");
+            }
+        }
+        for h in [
+            fspecial(&Kernel::Prewitt).unwrap(),
+            fspecial(&Kernel::Average { hsize: (5, 7) }).unwrap(),
+        ] {
+            let (v, u) = separate(h.view()).unwrap();
+            // No difference at all: the direct sum's kernel is the product itself.
+            assert!(h.indexed_iter().all(|((i, j), &x)| x == v[i] * u[j]));
+        }
     }
 
     #[test]
