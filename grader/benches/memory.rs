@@ -6,7 +6,10 @@
 //! `cargo bench -p npar-grade --bench memory [-- 256|512|2048 ... a1 .. a8 ...]`: without
 //! arguments every assignment at 512² and 2048². Each row also gives the grading run's CPU
 //! time in user mode and in the kernel (page faults, `munmap`), and the closing lines the
-//! exponent of CPU time against pixels between the smallest and the largest size. The photo is the fixture photo `astronaut`
+//! exponent of CPU time against pixels between the smallest and the largest size. Each photo
+//! is graded twice, first with glibc's default heap (`NPAR_HEAP=glibc`, the baseline) and then
+//! as shipped (freed blocks kept for reuse, `npar_ref::heap`); the row gives both runs' peak
+//! and CPU times and the speed-up of the shipped run. The photo is the fixture photo `astronaut`
 //! resized (Catmull-Rom) into a temporary fixtures folder, deleted afterwards. Not a Criterion
 //! benchmark: memory is not timing, and one run of each is exact enough.
 
@@ -148,9 +151,10 @@ fn main() {
         .to_rgb8();
     let tmp = tempfile::tempdir().expect("a temporary folder");
     println!("peak resident set (wait4 ru_maxrss), MB; photo = astronaut resized to N × N;");
-    println!("user / system: CPU seconds of the grading run (wait4 ru_utime / ru_stime)");
-    println!("| assignment | N | reference | grader | grader / reference | score | grading s | user s | system s | system / user |");
-    println!("|---|---|---|---|---|---|---|---|---|---|");
+    println!("user / system: CPU seconds of the grading run (wait4 ru_utime / ru_stime);");
+    println!("glibc: the same grading with glibc's default heap (NPAR_HEAP=glibc), in this run");
+    println!("| assignment | N | reference | grader | grader / reference | score | grading s | user s | system s | system / user | glibc: grader MB | user s | system s | speed-up (user + system) |");
+    println!("|---|---|---|---|---|---|---|---|---|---|---|---|---|---|");
     // Grading seconds per assignment and size, for the exponents of time against pixels.
     let mut times: Vec<(Assignment, u32, f64)> = Vec::new();
     for &n in &sizes {
@@ -173,19 +177,28 @@ fn main() {
                 .args(options(&root, a))
                 .env("NPAR_HOME", root.path()));
             let report = tmp.path().join("report.json");
-            let graded = run(Command::new(&grader)
-                .arg(a.id())
-                .arg(fixtures.join(a.folder()))
-                .arg("--fixtures")
-                .arg(&fixtures)
-                .args(["--format", "json", "--out"])
-                .arg(&report)
-                .env("NPAR_HOME", root.path()));
+            let grade = |heap: Option<&str>| {
+                let mut cmd = Command::new(&grader);
+                cmd.arg(a.id())
+                    .arg(fixtures.join(a.folder()))
+                    .arg("--fixtures")
+                    .arg(&fixtures)
+                    .args(["--format", "json", "--out"])
+                    .arg(&report)
+                    .env("NPAR_HOME", root.path())
+                    .env_remove("NPAR_HEAP");
+                if let Some(heap) = heap {
+                    cmd.env("NPAR_HEAP", heap);
+                }
+                run(&mut cmd)
+            };
+            let baseline = grade(Some("glibc"));
+            let graded = grade(None);
             let json: serde_json::Value =
                 serde_json::from_str(&std::fs::read_to_string(&report).expect("report"))
                     .expect("report JSON");
             println!(
-                "| {} | {n} | {:.0} | {:.0} | {:.2} | {}/{} | {:.2} | {:.2} | {:.2} | {:.2} |",
+                "| {} | {n} | {:.0} | {:.0} | {:.2} | {}/{} | {:.2} | {:.2} | {:.2} | {:.2} | {:.0} | {:.2} | {:.2} | {:.2} |",
                 a.id(),
                 mb(made.peak),
                 mb(graded.peak),
@@ -195,7 +208,11 @@ fn main() {
                 graded.seconds,
                 graded.user,
                 graded.system,
-                graded.system / graded.user.max(1e-9)
+                graded.system / graded.user.max(1e-9),
+                mb(baseline.peak),
+                baseline.user,
+                baseline.system,
+                (baseline.user + baseline.system) / (graded.user + graded.system).max(1e-9)
             );
             times.push((a, n, graded.user + graded.system));
         }

@@ -17,10 +17,16 @@
 //! kernel after a delay; `mallopt` is the documented interface for exactly this. It changes
 //! where memory comes from, never a value, so outputs stay byte-identical. Elsewhere (macOS,
 //! musl) [`keep`] does nothing.
+//!
+//! `NPAR_HEAP=glibc` in the environment leaves glibc's defaults: the memory bench grades each
+//! photo both ways in one run, so the gain is measured against its baseline.
 
 /// Asks glibc to keep freed photo-sized blocks in the heap for reuse. Call it first in
 /// `main`, before any thread starts; calling it again changes nothing.
 pub fn keep() {
+    if std::env::var_os("NPAR_HEAP").is_some_and(|v| v == "glibc") {
+        return;
+    }
     #[cfg(all(target_os = "linux", target_env = "gnu"))]
     // SAFETY: `mallopt` only changes two of malloc's settings, under malloc's own lock; it
     // touches no memory of ours. A refused setting (return value 0) leaves glibc's default,
