@@ -18,6 +18,7 @@ pub mod filters;
 pub mod fixtures;
 pub mod formats;
 pub mod halftone;
+pub mod heap;
 pub mod impressionist;
 #[cfg(feature = "instructor")]
 pub mod kit;
