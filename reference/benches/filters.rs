@@ -13,21 +13,13 @@
 //! comparison with OpenCV and SciPy is the `peers` bench.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use ndarray::{Array2, ArrayView2};
+use ndarray::ArrayView2;
 use npar_ref::filters::{correlate_valid_by, fspecial, pad, Boundary, Kernel, Method};
 use rayon::prelude::*;
 use std::hint::black_box;
 
-/// Deterministic values in [0, 1) (a 64-bit LCG).
-fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
-    let mut state = seed;
-    Array2::from_shape_simple_fn(shape, || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    })
-}
+mod support;
+use support::noise;
 
 /// The previous release's direct and separable paths, the baseline of this bench.
 mod baseline {

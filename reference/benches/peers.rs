@@ -19,20 +19,11 @@ use std::path::Path;
 use std::process::{Child, ChildStdin, ChildStdout, Command, Stdio};
 use std::time::Instant;
 
-use ndarray::Array2;
 use npar_ref::filters::{imfilter, Boundary, ImfilterOptions};
 use npar_ref::formats::npy;
 
-/// Deterministic values in [0, 1) (a 64-bit LCG).
-fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
-    let mut state = seed;
-    Array2::from_shape_simple_fn(shape, || {
-        state = state
-            .wrapping_mul(6364136223846793005)
-            .wrapping_add(1442695040888963407);
-        (state >> 11) as f64 / (1u64 << 53) as f64
-    })
-}
+mod support;
+use support::noise;
 
 /// The `peers.py` process and what it found.
 struct Peers {

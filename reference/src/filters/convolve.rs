@@ -501,18 +501,8 @@ fn separate(h: ArrayView2<'_, f64>) -> Option<(Vec<f64>, Vec<f64>)> {
 mod tests {
     use super::*;
     use crate::filters::{fspecial, Kernel};
+    use crate::testing::noise;
     use ndarray::array;
-
-    /// Deterministic values in [−0.5, 0.5) (a 64-bit LCG), row-major.
-    fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
-        let mut state = seed;
-        Array2::from_shape_simple_fn(shape, || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        })
-    }
 
     /// The textbook loop the fast paths replace.
     fn textbook(p: &Array2<f64>, h: &Array2<f64>) -> Array2<f64> {

@@ -284,18 +284,8 @@ fn column_pass_w<const W: usize>(out: &mut [f64], rows: &[f64], width: usize, w:
 mod tests {
     use super::*;
     use crate::filters::convolve::{pad, Boundary};
+    use crate::testing::noise;
     use ndarray::{Array2, ArrayView2};
-
-    /// Deterministic values in [−0.5, 0.5) (a 64-bit LCG), row-major.
-    fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
-        let mut state = seed;
-        Array2::from_shape_simple_fn(shape, || {
-            state = state
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (state >> 11) as f64 / (1u64 << 53) as f64 - 0.5
-        })
-    }
 
     /// The textbook loop, in the order the module documents.
     fn textbook(p: ArrayView2<'_, f64>, h: ArrayView2<'_, f64>) -> Vec<f64> {

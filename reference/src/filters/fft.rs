@@ -578,6 +578,7 @@ fn multiply_planes(re: &mut [f64], im: &mut [f64], gr: &[f64], gi: &[f64]) {
 mod tests {
     use super::*;
     use crate::filters::convolve::Padded;
+    use crate::testing::noise;
     use ndarray::{Array2, ArrayView2};
 
     /// The textbook sum.
@@ -591,16 +592,6 @@ mod tests {
                 }
             }
             acc
-        })
-    }
-
-    fn noise(shape: (usize, usize), seed: u64) -> Array2<f64> {
-        let mut s = seed;
-        Array2::from_shape_simple_fn(shape, || {
-            s = s
-                .wrapping_mul(6364136223846793005)
-                .wrapping_add(1442695040888963407);
-            (s >> 11) as f64 / (1u64 << 53) as f64 - 0.5
         })
     }
 
