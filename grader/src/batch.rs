@@ -184,9 +184,13 @@ pub fn grade_roster_with(
     })
 }
 
+/// The `student` of the gradebook's first row, which holds the points possible.
+pub const POINTS_POSSIBLE: &str = "(points possible)";
+
 /// The gradebook as CSV: a header `student,<a1>,...,total,max_total,percent,note` with one
-/// column per assignment that any student has a folder for (course order), then one row per
-/// student: points per assignment, the total, the course maximum (the sum of those
+/// column per assignment that any student has a folder for (course order), a row
+/// [`POINTS_POSSIBLE`] with each assignment's maximum (the largest any student's report has),
+/// then one row per student: points per assignment, the total, the course maximum (the sum of those
 /// assignments' maximum scores, the same for every student), the total in percent of it,
 /// and a note. Missing work is 0 points, written `0` like any score, so every row adds up:
 /// total = the sum of its columns; the note names it (`no folder for a2, a3`, or `no
@@ -210,6 +214,17 @@ pub fn gradebook_csv(grades: &[StudentGrade]) -> Result<Vec<u8>, GradeError> {
     header.extend(["total", "max_total", "percent", "note"].map(String::from));
     let csv_error = |e: csv::Error| GradeError(format!("{GRADEBOOK}: {e}"));
     writer.write_record(&header).map_err(csv_error)?;
+    // The points possible, first (as spreadsheet gradebooks put them): each assignment's
+    // maximum, and the total's.
+    let mut possible = vec![POINTS_POSSIBLE.to_string()];
+    possible.extend(columns.iter().map(|(_, max)| format_score(*max)));
+    possible.extend([
+        format_score(max_total),
+        format_score(max_total),
+        format_score(if max_total > 0.0 { 100.0 } else { 0.0 }),
+        "the maximum of each column".to_string(),
+    ]);
+    writer.write_record(&possible).map_err(csv_error)?;
     for grade in grades {
         let mut row = vec![grade.student.clone()];
         let mut total = 0.0;

@@ -10,8 +10,9 @@
 //! - **files**: `run_autograder` grades the uploaded files in `/autograder/submission`, the
 //!   folder holding the photo folders found even a few levels down ([`crate::locate`]);
 //! - **program** (`--run CMD`): `run_autograder` runs the uploaded program once per bundled
-//!   photo under the limits (`npar-grade A --run CMD`, with `{submission}` = the upload) and
-//!   grades what it wrote; with `--python MODULE.py` the uploaded module's functions are run
+//!   photo under the limits (`npar-grade A --run CMD --submission /autograder/submission`,
+//!   with `{submission}` = the upload's folder holding the command's file, found below a zip's
+//!   top folders with `__MACOSX/` skipped) and grades what it wrote; with `--python MODULE.py` the uploaded module's functions are run
 //!   through the assignment's driver (`npar-grade A --python`, `setup.sh` installs numpy and
 //!   Pillow). With private fixtures the photos are named "hidden photo 1, 2, ..."
 //!   in every message (`--hide-inputs`) and their checks get the chosen visibility.
@@ -68,9 +69,10 @@ pub enum Program {
 /// interpreter `/usr/bin/python3` (the program runs as the unprivileged user `nobody`) with
 /// numpy and Pillow: what is missing is installed from Debian/Ubuntu's packages (`bubblewrap`,
 /// `python3-numpy`, `python3-pil`) in one `apt-get install`; pip is the fallback only when the
-/// packages did not give the interpreter numpy and Pillow, retried with
-/// `--break-system-packages` when it refuses an externally managed interpreter (PEP 668), so
-/// no step fails under `set -e` on such an image. Already present, nothing is installed. The
+/// packages did not give the interpreter numpy and Pillow (`python3-pip` installed first if
+/// pip is missing), with `--break-system-packages` exactly when the interpreter is externally
+/// managed (PEP 668's `EXTERNALLY-MANAGED` marker, Ubuntu 24.04, Debian 12), so no step fails
+/// under `set -e` on such an image. Already present, nothing is installed. The
 /// bundle's folder is then made root's alone (`chmod -R go-rwx`): where Gradescope's container
 /// refuses namespaces (the sandbox's fallback) the program's own uid cannot read it.
 fn setup_sh(mode: &BundleMode) -> String {
@@ -87,8 +89,16 @@ if [ "${#need[@]}" -gt 0 ]; then
   apt-get install -y -qq --no-install-recommends "${need[@]}"
 fi
 if ! /usr/bin/python3 -c 'import numpy, PIL' 2>/dev/null; then
-  /usr/bin/python3 -m pip install --quiet numpy pillow \
-    || /usr/bin/python3 -m pip install --quiet --break-system-packages numpy pillow
+  # The distribution's packages did not give this interpreter numpy and Pillow: pip, with
+  # --break-system-packages only where the interpreter is externally managed (PEP 668: an
+  # EXTERNALLY-MANAGED file in its standard library's folder), where pip refuses without it.
+  /usr/bin/python3 -m pip --version >/dev/null 2>&1 \
+    || apt-get install -y -qq --no-install-recommends python3-pip
+  flag=()
+  if /usr/bin/python3 -c 'import os, sys, sysconfig; sys.exit(not os.path.isfile(os.path.join(sysconfig.get_path("stdlib"), "EXTERNALLY-MANAGED")))'; then
+    flag=(--break-system-packages)
+  fi
+  /usr/bin/python3 -m pip install --quiet "${flag[@]}" numpy pillow
 fi
 /usr/bin/python3 -c 'import numpy, PIL'
 bwrap --version
@@ -140,17 +150,9 @@ fn run_autograder(assignment: Assignment, mode: &BundleMode) -> String {
                 }
             }
             format!(
-                r#"# The program is run from the uploaded folder (a single top folder of a zip is entered).
-dir="$submission"
-for _ in 1 2 3; do
-  entries=("$dir"/*)
-  if [ "${{#entries[@]}}" -eq 1 ] && [ -d "${{entries[0]}}" ]; then dir="${{entries[0]}}"; else break; fi
-done
-if ! cd "$dir"; then
-  printf '{{"score": 0, "output": "Not graded: nothing was uploaded."}}\n' > "$results"
-  exit 0
-fi
-NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} {run} \
+                r#"# {{submission}} is the upload's folder holding the program (found below a zip's top folders,
+# __MACOSX/ skipped); a missing program is said in results.json.
+NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} {run} --submission "$submission" \
   --time-limit {time_limit} --fixtures "$source/project/fixtures" --format gradescope --out "$results"{extra}"#
             )
         }
@@ -161,7 +163,6 @@ NPAR_HOME="$source/project" "$source/bin/npar-grade" {{id}} {run} \
 # Gradescope autograder for npar-grade {id} ({name}): grades the submission against the bundled
 # fixtures and writes results/results.json. AUTOGRADER_ROOT replaces /autograder (for tests).
 set -uo pipefail
-shopt -s nullglob dotglob
 root="${{AUTOGRADER_ROOT:-/autograder}}"
 source="$root/source"
 submission="$root/submission"

@@ -181,6 +181,7 @@ pub fn calibrate(
     opts: &Options,
     progress: &(dyn Fn(&str) + Sync),
 ) -> Result<Vec<AssignmentCalibration>, GradeError> {
+    check_cases(opts)?;
     // The grader reads each input photo from `<fixtures>/inputs/`.
     let photo_dir = opts.work.join("fixtures/inputs");
     let _ = std::fs::remove_dir_all(&photo_dir);
@@ -232,6 +233,39 @@ pub fn steps(opts: &Options) -> usize {
         .iter()
         .map(|&a| photos + 1 + selected(a, opts).len())
         .sum()
+}
+
+/// Refuses `opts.only_cases` ids that name no case of `opts.assignments` (a typo would
+/// otherwise calibrate nothing and report "0 violations"), listing the cases there are.
+pub fn check_cases(opts: &Options) -> Result<(), GradeError> {
+    let known: Vec<&'static str> = opts
+        .assignments
+        .iter()
+        .flat_map(|&a| calibration::cases(a))
+        .map(|c| c.id)
+        .collect();
+    let unknown: Vec<&String> = opts
+        .only_cases
+        .iter()
+        .filter(|o| !known.contains(&o.as_str()))
+        .collect();
+    if unknown.is_empty() {
+        return Ok(());
+    }
+    let assignments: Vec<&str> = opts.assignments.iter().map(|a| a.id()).collect();
+    let mut listed: Vec<&str> = known.clone();
+    listed.sort_unstable();
+    listed.dedup();
+    Err(GradeError(format!(
+        "--cases {}: no calibration case of {} has this id; the cases are {}",
+        unknown
+            .iter()
+            .map(|u| u.as_str())
+            .collect::<Vec<_>>()
+            .join(","),
+        assignments.join(", "),
+        listed.join(", ")
+    )))
 }
 
 fn selected(a: Assignment, opts: &Options) -> Vec<Case> {
@@ -929,5 +963,28 @@ mod tests {
                 "variant v scores 85.0 % on p (at least 90 %)".into(),
             ]
         );
+    }
+
+    #[test]
+    fn unknown_case_ids_are_refused_with_the_cases_there_are() {
+        let opts = |cases: &[&str]| Options {
+            assignments: vec![Assignment::ALL[0]],
+            photos: Vec::new(),
+            large: false,
+            working_size: None,
+            only_cases: cases.iter().map(|c| c.to_string()).collect(),
+            work: PathBuf::from("unused"),
+        };
+        let first = calibration::cases(Assignment::ALL[0])[0].id;
+        assert!(check_cases(&opts(&[first])).is_ok());
+        assert!(check_cases(&opts(&[])).is_ok());
+        let message = check_cases(&opts(&[first, "nonexistent"])).unwrap_err().0;
+        assert!(
+            message.starts_with(
+                "--cases nonexistent: no calibration case of a1 has this id; the cases are "
+            ),
+            "{message}"
+        );
+        assert!(message.contains(first), "{message}");
     }
 }

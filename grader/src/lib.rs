@@ -5,8 +5,8 @@
 //! with the [`metrics`]; [`grade`] scores the measurements into one [`report::Report`], which
 //! every output format writes. [`run`] runs a student's program on the fixture inputs under
 //! limits before grading, [`driver`] a student's Python module through the handout's functions; [`batch`] grades a whole class into one gradebook;
-//! [`bundle`] packs a Gradescope autograder; [`locate`] finds the submission folder in what
-//! a student gave; `calibrate` (feature `instructor`, the default) proves every check against
+//! [`bundle`] packs a Gradescope autograder; [`locate`] finds the submission folder (or the program) in what
+//! a student gave, [`preflight`] says whether a program run got far enough to be graded; `calibrate` (feature `instructor`, the default) proves every check against
 //! the legitimate variants and typical bugs of `npar_ref::calibration`. Without that feature
 //! (the student build) nothing here writes a canonical file for a photo.
 
@@ -20,6 +20,7 @@ pub mod driver;
 pub mod grade;
 pub mod locate;
 pub mod metrics;
+pub mod preflight;
 pub mod report;
 pub mod rubric;
 pub mod run;

@@ -3,6 +3,11 @@
 //! an extra top folder, `hw1/a1/camera/...`), and one clear message when there is none: no
 //! such folder, what was found instead, or that the files are another assignment's.
 //!
+//! The same for a program ([`locate_program`]): the folder of an upload that holds the file a
+//! run command names (`{submission}/main.py`) or the Python module of `--python`, so that a
+//! Finder zip (`hw/lines.py` beside `__MACOSX/`) is graded like a flat upload, and a misnamed
+//! file (`Lines.py`) is named in the one message.
+//!
 //! The search is bounded by the layout, never by the upload: at most [`MAX_DEPTH`] levels
 //! and [`MAX_FOLDERS`] folders are looked at, hidden folders and `__MACOSX` skipped.
 
@@ -95,8 +100,27 @@ pub fn locate(
     Ok(Found { dir, note })
 }
 
+/// What a student is told when [`locate`] finds nothing in `given`, naming neither `given`'s
+/// path on the server nor the fixture photos (private photos keep their names): what the
+/// upload's top holds, and whose files they look like.
+pub fn nothing_to_grade(root: &ProjectRoot, assignment: Assignment, given: &Path) -> String {
+    let mut message = format!(
+        "no submission to grade: the upload holds no photo folders with {}'s files, at its top or up to {MAX_DEPTH} levels below; its top holds {}",
+        assignment.id(),
+        list(entries(given).into_iter().filter(|n| n != "__MACOSX/" && !n.starts_with('.')))
+    );
+    message.push_str(&looks_like(root, assignment, given));
+    message
+}
+
 /// The shallowest folder at or below `given` with a subfolder named after one of `stems`.
 fn photo_folder(given: &Path, stems: &[String]) -> Option<PathBuf> {
+    shallowest(given, |dir| stems.iter().any(|s| dir.join(s).is_dir()))
+}
+
+/// The shallowest folder at or below `given` (breadth first, ties in name order, hidden folders
+/// and `__MACOSX` skipped, within [`MAX_DEPTH`] and [`MAX_FOLDERS`]) for which `wanted` holds.
+fn shallowest(given: &Path, wanted: impl Fn(&Path) -> bool) -> Option<PathBuf> {
     let mut queue = VecDeque::from([(given.to_path_buf(), 0)]);
     let mut seen = 0;
     while let Some((dir, depth)) = queue.pop_front() {
@@ -104,28 +128,152 @@ fn photo_folder(given: &Path, stems: &[String]) -> Option<PathBuf> {
         if seen > MAX_FOLDERS {
             return None;
         }
-        if stems.iter().any(|s| dir.join(s).is_dir()) {
+        if wanted(&dir) {
             return Some(dir);
         }
-        if depth == MAX_DEPTH {
-            continue;
+        if depth < MAX_DEPTH {
+            queue.extend(subfolders(&dir).into_iter().map(|c| (c, depth + 1)));
         }
-        let mut children: Vec<PathBuf> = std::fs::read_dir(&dir)
-            .into_iter()
-            .flatten()
-            .filter_map(Result::ok)
-            .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
-            .filter(|e| {
-                let name = e.file_name();
-                let name = name.to_string_lossy();
-                !name.starts_with('.') && name != "__MACOSX"
-            })
-            .map(|e| e.path())
-            .collect();
-        children.sort();
-        queue.extend(children.into_iter().map(|c| (c, depth + 1)));
     }
     None
+}
+
+/// The folders in `dir` a search enters (not hidden, not `__MACOSX`), sorted.
+fn subfolders(dir: &Path) -> Vec<PathBuf> {
+    let mut children: Vec<PathBuf> = std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(Result::ok)
+        .filter(|e| e.file_type().is_ok_and(|t| t.is_dir()))
+        .filter(|e| {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            !name.starts_with('.') && name != "__MACOSX"
+        })
+        .map(|e| e.path())
+        .collect();
+    children.sort();
+    children
+}
+
+/// Where a program was found in an upload ([`locate_program`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct FoundProgram {
+    /// The folder that stands for `{submission}`.
+    pub dir: PathBuf,
+    /// What was found, for the report: `hw/lines.py`, or `the upload` when no file was asked.
+    pub shown: String,
+}
+
+/// The folder of the upload `upload` that a run stands in (`{submission}`): the shallowest
+/// folder holding the regular file `file` (a path relative to it, e.g. `main.py` of
+/// `{submission}/main.py` or the module of `--python`), hidden folders and `__MACOSX` skipped;
+/// with no `file`, the upload after entering a single top folder (up to [`MAX_DEPTH`] times,
+/// `__MACOSX` and hidden entries not counted). Messages name paths inside the upload only.
+///
+/// Errors: the upload holds nothing; `file` is nowhere in it (listing what the top holds, and
+/// naming files of the same name in another case or with the same extension).
+pub fn locate_program(upload: &Path, file: Option<&str>) -> Result<FoundProgram, String> {
+    let relative = |dir: &Path| -> String {
+        dir.strip_prefix(upload)
+            .ok()
+            .filter(|p| !p.as_os_str().is_empty())
+            .map_or_else(String::new, |p| format!("{}/", p.display()))
+    };
+    let top = visible_entries(upload);
+    if top.is_empty() {
+        return Err(
+            "the upload is empty (hidden files and __MACOSX/ do not count): upload your files"
+                .into(),
+        );
+    }
+    let Some(file) = file else {
+        let mut dir = upload.to_path_buf();
+        for _ in 0..MAX_DEPTH {
+            match visible_entries(&dir).as_slice() {
+                [only] if only.is_dir() => dir = only.clone(),
+                _ => break,
+            }
+        }
+        let shown = match relative(&dir) {
+            r if r.is_empty() => "the upload's top folder".to_string(),
+            r => format!("{r} of the upload"),
+        };
+        return Ok(FoundProgram { dir, shown });
+    };
+    let is_file = |p: &Path| std::fs::symlink_metadata(p).is_ok_and(|m| m.is_file());
+    if let Some(dir) = shallowest(upload, |dir| is_file(&dir.join(file))) {
+        let shown = format!("{}{file}", relative(&dir));
+        return Ok(FoundProgram { dir, shown });
+    }
+    let mut message = format!(
+        "no {file} in the upload or up to {MAX_DEPTH} folders below (__MACOSX/ and hidden folders skipped); its top holds {}",
+        list(entries(upload).into_iter().filter(|n| n != "__MACOSX/" && !n.starts_with('.')))
+    );
+    let name = Path::new(file)
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
+    let extension = Path::new(file).extension().map(|e| e.to_os_string());
+    let mut near = Vec::new();
+    near_files(upload, upload, 0, &name, extension.as_deref(), &mut near);
+    if !near.is_empty() {
+        near.sort();
+        near.truncate(6);
+        message.push_str(&format!(
+            "; found {} instead: the file must be named exactly {name}",
+            near.join(", ")
+        ));
+    }
+    Err(message)
+}
+
+/// The entries of `dir` that count as uploaded: not hidden, not `__MACOSX`.
+fn visible_entries(dir: &Path) -> Vec<PathBuf> {
+    std::fs::read_dir(dir)
+        .into_iter()
+        .flatten()
+        .filter_map(Result::ok)
+        .filter(|e| {
+            let name = e.file_name();
+            let name = name.to_string_lossy();
+            !name.starts_with('.') && name != "__MACOSX"
+        })
+        .map(|e| e.path())
+        .collect()
+}
+
+/// Paths (relative to `upload`) of regular files within [`MAX_DEPTH`] levels of `dir` named
+/// `name` in another case, or with the extension `extension`; at most 50, hidden folders and
+/// `__MACOSX` skipped.
+fn near_files(
+    upload: &Path,
+    dir: &Path,
+    depth: usize,
+    name: &str,
+    extension: Option<&std::ffi::OsStr>,
+    out: &mut Vec<String>,
+) {
+    for path in visible_entries(dir) {
+        if out.len() >= 50 {
+            return;
+        }
+        let Ok(meta) = std::fs::symlink_metadata(&path) else {
+            continue;
+        };
+        if meta.is_dir() && depth < MAX_DEPTH {
+            near_files(upload, &path, depth + 1, name, extension, out);
+        } else if meta.is_file() {
+            let own = path.file_name().map(|n| n.to_string_lossy().into_owned());
+            let same_name = own.is_some_and(|n| n.eq_ignore_ascii_case(name));
+            let same_extension = extension.is_some() && path.extension() == extension;
+            if same_name || same_extension {
+                if let Ok(rel) = path.strip_prefix(upload) {
+                    out.push(rel.display().to_string());
+                }
+            }
+        }
+    }
 }
 
 /// The names in `dir` (folders with a trailing `/`), sorted, at most 12 then `...`.
@@ -221,5 +369,60 @@ fn collect_names(dir: &Path, depth: usize, out: &mut Vec<String>) {
             Ok(t) if t.is_dir() && depth > 0 => collect_names(&entry.path(), depth - 1, out),
             _ => {}
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn write(root: &Path, rel: &str) {
+        let path = root.join(rel);
+        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
+        std::fs::write(path, "x").unwrap();
+    }
+
+    #[test]
+    fn a_program_is_found_below_a_finder_zips_top_and_macosx_is_ignored() {
+        let tmp = tempfile::tempdir().unwrap();
+        let upload = tmp.path();
+        write(upload, "__MACOSX/hw/._lines.py");
+        write(upload, "hw/lines.py");
+        write(upload, ".DS_Store");
+        let found = locate_program(upload, Some("lines.py")).unwrap();
+        assert_eq!(found.dir, upload.join("hw"));
+        assert_eq!(found.shown, "hw/lines.py");
+        // No file named: the single top folder is entered, __MACOSX/ not counted.
+        let found = locate_program(upload, None).unwrap();
+        assert_eq!(found.dir, upload.join("hw"));
+        assert_eq!(found.shown, "hw/ of the upload");
+        // A flat upload: the top itself.
+        let flat = tempfile::tempdir().unwrap();
+        write(flat.path(), "lines.py");
+        let found = locate_program(flat.path(), Some("lines.py")).unwrap();
+        assert_eq!(
+            (found.dir.as_path(), found.shown.as_str()),
+            (flat.path(), "lines.py")
+        );
+    }
+
+    #[test]
+    fn a_misnamed_program_is_named_without_server_paths() {
+        let tmp = tempfile::tempdir().unwrap();
+        let upload = tmp.path();
+        write(upload, "hw/Lines.py");
+        write(upload, "hw/notes.txt");
+        write(upload, "__MACOSX/hw/._Lines.py");
+        let message = locate_program(upload, Some("lines.py")).unwrap_err();
+        assert_eq!(
+            message,
+            "no lines.py in the upload or up to 4 folders below (__MACOSX/ and hidden folders skipped); its top holds hw/; found hw/Lines.py instead: the file must be named exactly lines.py"
+        );
+        assert!(!message.contains(&upload.display().to_string()));
+        let empty = tempfile::tempdir().unwrap();
+        write(empty.path(), "__MACOSX/._x");
+        assert!(locate_program(empty.path(), Some("main.py"))
+            .unwrap_err()
+            .starts_with("the upload is empty"));
     }
 }

@@ -22,7 +22,7 @@ use npar_grade::calibrate;
 use npar_grade::compare::{compare, CompareMetric, Ink};
 use npar_grade::driver::PythonModule;
 use npar_grade::grade::{fixture_inputs, grade, grade_all, GradeContext};
-use npar_grade::locate::locate;
+use npar_grade::locate::{locate, locate_program, nothing_to_grade};
 use npar_grade::report::{
     color_from_env, render, render_failure, render_html, write_report, Format, InputPhoto, Report,
     Visibility, WriteOptions,
@@ -36,8 +36,7 @@ use npar_ref::assignment::{Assignment, ProjectRoot};
 #[derive(Args, Debug)]
 struct GradeArgs {
     /// The submission folder: one subfolder per fixture photo (camera/, coffee/, ...), or a
-    /// folder holding it a few levels down (hw1/a1/camera/...). For `all`, the repository
-    /// holding a1/ .. a8/ (or the assignment folder names).
+    /// folder holding it a few levels down (hw1/a1/camera/...).
     dir: Option<PathBuf>,
     /// Fixtures folder to grade against (default: the project's fixtures/; an instructor's
     /// private ones made by `npar-ref fixtures --inputs PHOTOS --out DIR`).
@@ -92,6 +91,13 @@ struct RunArgs {
     /// (with numpy and Pillow).
     #[arg(long, value_name = "MODULE.py", conflicts_with_all = ["dir", "run"])]
     python: Option<PathBuf>,
+    /// With --run or --python: the uploaded folder the program comes from. {submission} (and
+    /// the module of --python) is then its folder that holds the command's file
+    /// ({submission}/main.py) or the module, found up to 4 levels below (__MACOSX/ and hidden
+    /// folders skipped), and the report's pre-flight tests say where. Default: {submission} is
+    /// the working folder.
+    #[arg(long, value_name = "DIR", conflicts_with = "dir")]
+    submission: Option<PathBuf>,
     /// CPU seconds each run may use, summed over the program and all its processes; it is
     /// killed then, or after 3 times as much wall-clock time (default: the rubric's [run]
     /// time_limit, else 60).
@@ -179,15 +185,16 @@ struct BundleArgs {
     /// [run] time_limit, else 60).
     #[arg(long, value_name = "SECONDS")]
     time_limit: Option<f64>,
-    /// With --fixtures: the visibility of the private photos' checks on Gradescope (visible,
-    /// after_due_date, after_published, hidden, or rubric to keep the rubric's).
+    /// With --fixtures: the visibility on Gradescope of the checks on the private photos, which
+    /// are named "hidden photo 1, 2, ..." (visible, after_due_date, after_published, hidden, or
+    /// rubric to keep the rubric's); the same option as the grading commands'.
     #[arg(
         long,
         value_name = "VISIBILITY",
         default_value = "after_published",
         requires = "fixtures"
     )]
-    private_visibility: String,
+    hidden_visibility: String,
     /// The npar-grade binary to put in the bundle: a student build (`cargo build --release -p
     /// npar-grade --no-default-features --target-dir target/student`, or the student wheel's),
     /// checked by its --version. Default: this binary, when it is a student build.
@@ -219,7 +226,7 @@ struct CalibrateArgs {
     #[arg(long)]
     large: bool,
     /// Photos whose longer side exceeds PX are first resized to PX, as `npar-ref fixtures
-    /// --working-size PX` does (default: the course's working size, 256); 0 or "full" keeps
+    /// --working-size PX` does (the default is the course's working size); 0 or "full" keeps
     /// the full size.
     #[arg(long, value_name = "PX", default_value_t = npar_ref::fixtures::WorkingSize::default())]
     working_size: npar_ref::fixtures::WorkingSize,
@@ -322,7 +329,11 @@ fn cli() -> Command {
                      the names such as filters/, or the folder names such as a1-filters/) \
                      into one report whose check ids start with the assignment.",
                 )
-                .mut_arg("dir", |a| a.required(true)),
+                .mut_arg("dir", |a| {
+                    a.required(true).help(
+                        "The student repository: a1/ .. a8/ (or the assignment names or folder names) in it",
+                    )
+                }),
         );
     #[cfg(feature = "instructor")]
     {
@@ -405,13 +416,60 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
         return bundle(sub);
     }
     let args = GradeArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
+    match grade_command(name, sub, &args) {
+        Ok(code) => Ok(code),
+        Err(Failed { message, student }) => {
+            if name != "all" {
+                emit_failure(&args, student.as_deref().unwrap_or(&message))?;
+            }
+            Err(message)
+        }
+    }
+}
+
+/// Why `npar-grade A` could not grade: `message` for stderr, and `student` when the file a
+/// platform shows the student says less (no photo names on private photos).
+struct Failed {
+    message: String,
+    student: Option<String>,
+}
+
+impl From<String> for Failed {
+    fn from(message: String) -> Self {
+        Self {
+            message,
+            student: None,
+        }
+    }
+}
+
+/// `npar-grade A` and `npar-grade all`: grades, reports, and the exit status.
+fn grade_command(name: &str, sub: &ArgMatches, args: &GradeArgs) -> Result<ExitCode, Failed> {
     let root = ProjectRoot::discover()?;
     let fixtures = args.fixtures.clone().unwrap_or_else(|| root.fixtures_dir());
     let ctx = GradeContext { root, fixtures };
-    refuse_output_inside(&args)?;
+    refuse_output_inside(args)?;
+    let stems = match name {
+        "all" => Vec::new(),
+        _ => {
+            let assignment: Assignment = name.parse()?;
+            fixture_inputs(&ctx.fixtures.join(assignment.folder())).map_err(|e| e.to_string())?
+        }
+    };
+    let hide = |e: String| -> Failed {
+        let student = args
+            .hide_inputs
+            .then(|| npar_grade::report::hide_words(&e, &stems));
+        Failed {
+            message: e,
+            student,
+        }
+    };
     let mut report = match (name, &args.dir) {
         ("all", _) if args.hide_inputs => {
-            return Err("--hide-inputs grades one assignment at a time, not `all`".into())
+            return Err("--hide-inputs grades one assignment at a time, not `all`"
+                .to_string()
+                .into())
         }
         ("all", Some(dir)) => grade_all(&ctx, dir).map_err(|e| e.to_string())?,
         (_, Some(dir)) => {
@@ -421,21 +479,18 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
                     return Err(format!(
                         "--{} needs --run or --python (it limits a run of your program)",
                         option.replace('_', "-")
-                    ));
+                    )
+                    .into());
                 }
             }
-            let stems = fixture_inputs(&ctx.fixtures.join(assignment.folder()))
-                .map_err(|e| e.to_string())?;
             let found = match locate(&ctx.root, assignment, &stems, dir) {
                 Ok(found) => found,
                 Err(message) => {
-                    let message = if args.hide_inputs {
-                        format!("{}: no submission to grade", dir.display())
-                    } else {
-                        message
-                    };
-                    emit_failure(&args, &message)?;
-                    return Err(message);
+                    // PrairieLearn shows its message to the student: no server path, no photo
+                    // names (nor with --hide-inputs anywhere).
+                    let student = (args.hide_inputs || args.format == Format::Prairielearn)
+                        .then(|| nothing_to_grade(&ctx.root, assignment, dir));
+                    return Err(Failed { message, student });
                 }
             };
             if let Some(note) = &found.note {
@@ -445,16 +500,18 @@ fn run(matches: &ArgMatches) -> Result<ExitCode, String> {
         }
         (_, None) => {
             let assignment: Assignment = name.parse()?;
-            run_and_grade(&ctx, assignment, sub)?
+            run_and_grade(&ctx, assignment, sub).map_err(hide)?
         }
     };
     if args.hide_inputs {
         let assignment: Assignment = name.parse()?;
-        let stems =
-            fixture_inputs(&ctx.fixtures.join(assignment.folder())).map_err(|e| e.to_string())?;
         report.hide_inputs(&stems, args.hidden_visibility);
+        // Canonical files of private photos are nowhere a student could open them.
+        let rubric =
+            Rubric::load(&ctx.root.manifest_path(assignment)).map_err(|e| e.to_string())?;
+        report.drop_hints(&rubric.hints_naming_fixtures());
     }
-    emit(&report, &args, &ctx)?;
+    emit(&report, args, &ctx)?;
     let percent = report.percentage().unwrap_or(0.0);
     match args.fail_under {
         Some(limit) if percent < limit => Ok(ExitCode::from(1)),
@@ -499,7 +556,7 @@ fn bundle(sub: &ArgMatches) -> Result<ExitCode, String> {
         Some(program) => {
             let time_limit = run_time(args.time_limit, &ctx, assignment)?.as_secs_f64();
             let hidden = if private {
-                Some(match args.private_visibility.as_str() {
+                Some(match args.hidden_visibility.as_str() {
                     "rubric" => None,
                     other => Some(parse_visibility(other)?),
                 })
@@ -678,11 +735,29 @@ fn run_and_grade(
     sub: &ArgMatches,
 ) -> Result<Report, String> {
     let args = RunArgs::from_arg_matches(sub).map_err(|e| e.to_string())?;
-    let template = match (&args.run, &args.python) {
-        (Some(command), _) => CommandTemplate::parse(command)?,
-        (None, Some(module)) => CommandTemplate::python(
-            &PythonModule::new(&ctx.root, assignment, module).map_err(|e| e.to_string())?,
-        ),
+    let (template, found) = match (&args.run, &args.python) {
+        (Some(command), _) => {
+            let template = CommandTemplate::parse(command)?;
+            match &args.submission {
+                Some(upload) => {
+                    let found = locate_program(upload, template.submission_file())?;
+                    (template.with_submission(found.dir.clone()), Some(found))
+                }
+                None => (template, None),
+            }
+        }
+        (None, Some(module)) => {
+            let (path, found) = match &args.submission {
+                Some(upload) => {
+                    let found = locate_program(upload, Some(&module.to_string_lossy()))?;
+                    (found.dir.join(module), Some(found))
+                }
+                None => (module.clone(), None),
+            };
+            let module =
+                PythonModule::new(&ctx.root, assignment, &path).map_err(|e| e.to_string())?;
+            (CommandTemplate::python(&module), found)
+        }
         (None, None) => return Err("give a SUBMISSION_DIR, --run CMD or --python MODULE.py".into()),
     };
     let time = run_time(args.time_limit, ctx, assignment)?;
@@ -702,7 +777,10 @@ fn run_and_grade(
             outcome.describe(&limits).lines().next().unwrap_or_default()
         );
     }
-    Ok(graded.report)
+    let preflight = npar_grade::preflight::tests(found.as_ref(), args.python.is_some(), &graded);
+    let mut report = graded.report;
+    report.preflight = preflight;
+    Ok(report)
 }
 
 /// The grader never writes into a submission.

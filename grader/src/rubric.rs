@@ -373,6 +373,16 @@ struct RawCheck {
 const NPY_DTYPES: [&str; 6] = ["bool", "uint8", "int32", "int64", "float32", "float64"];
 
 impl Rubric {
+    /// The checks' hints that name a file of the fixtures (`fixtures/...`): canonical files a
+    /// student graded on private photos does not have ([`crate::report::Report::drop_hints`]).
+    pub fn hints_naming_fixtures(&self) -> Vec<String> {
+        self.checks
+            .iter()
+            .filter_map(|c| c.hint.clone())
+            .filter(|h| h.contains("fixtures/"))
+            .collect()
+    }
+
     /// Parses and validates the rubric part of an `assignment.toml`.
     pub fn parse(path: &Path, text: &str) -> Result<Self, FileError> {
         let raw: RawManifest = toml::from_str(text).map_err(|e| toml_error(path, text, &e))?;

@@ -108,6 +108,42 @@ impl CommandTemplate {
         })
     }
 
+    /// The file the command names inside the submission folder: what follows `{submission}/`
+    /// in the first word holding it (`main.py` of `python3 {submission}/main.py ...`).
+    pub fn submission_file(&self) -> Option<&str> {
+        self.words.iter().find_map(|w| {
+            let (_, rest) = w.split_once(&format!("{SUBMISSION}/"))?;
+            Some(rest).filter(|r| !r.is_empty() && !r.contains('{'))
+        })
+    }
+
+    /// The command with `{submission}` standing for `dir` (the upload's folder that holds the
+    /// program, [`crate::locate::locate_program`]) instead of the working folder.
+    pub fn with_submission(mut self, dir: PathBuf) -> Self {
+        self.submission = dir;
+        self
+    }
+
+    /// What to say when a run failed and the command names a file by a relative path that is
+    /// in the submission folder: the program runs in a scratch folder of its own, where that
+    /// path does not lead (`sh lines.sh` fails with "cannot open lines.sh"); empty otherwise.
+    pub fn relative_file_note(&self) -> String {
+        let named: Vec<&String> = self
+            .words
+            .iter()
+            .filter(|w| !w.contains('{') && !w.starts_with('-') && Path::new(w).is_relative())
+            .filter(|w| {
+                std::fs::symlink_metadata(self.submission.join(w)).is_ok_and(|m| m.is_file())
+            })
+            .collect();
+        match named.as_slice() {
+            [] => String::new(),
+            [first, ..] => format!(
+                " The command names {first} by a relative path: it is in the submission folder, but the program runs in a scratch folder of its own (holding the photo), where {first} is not; write {SUBMISSION}/{first} in the command."
+            ),
+        }
+    }
+
     /// The command that runs a student's Python module through the driver
     /// ([`crate::driver::PythonModule`]), the driver's files staged beside the runs.
     pub fn python(module: &crate::driver::PythonModule) -> Self {
@@ -1370,8 +1406,48 @@ pub struct ProgramGrade {
     pub report: Report,
     /// Each fixture input's run, in input order.
     pub runs: Vec<(String, RunOutcome)>,
+    /// What each run left for grading, in input order.
+    pub outputs: Vec<RunOutput>,
     /// How the runs were contained.
     pub containment: Containment,
+}
+
+/// What one run left for grading: the pre-flight tests' evidence
+/// ([`crate::preflight`]).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct RunOutput {
+    /// The rubric's files it wrote (regular files), in rubric order.
+    pub files: Vec<String>,
+    /// The rubric's files it did not write, in rubric order.
+    pub missing: Vec<String>,
+    /// The Python driver's record says importing the module failed: its message.
+    pub import_failure: Option<String>,
+}
+
+impl RunOutput {
+    /// What the folder `graded` (one photo's output) holds of `rubric`'s files, and whether
+    /// the driver's record there says the module could not be imported.
+    fn read(graded: &Path, rubric: &Rubric) -> Self {
+        let (files, missing) = rubric
+            .files
+            .iter()
+            .map(|f| f.name.clone())
+            .partition(|name| {
+                std::fs::symlink_metadata(graded.join(name)).is_ok_and(|m| m.is_file())
+            });
+        let import_failure = crate::driver::Record::read(&graded.join(crate::driver::RECORD))
+            .and_then(|r| {
+                r.functions
+                    .into_iter()
+                    .find(|c| c.status == "import_failed")
+                    .map(|c| c.message)
+            });
+        Self {
+            files,
+            missing,
+            import_failure,
+        }
+    }
 }
 
 /// Runs the student's program once per fixture input of `assignment` (the subfolders of
@@ -1549,6 +1625,18 @@ pub fn grade_program(
         fixtures: snapshot,
     };
     let mut report = grade_with(&private_ctx, assignment, &rubric, &submission, "")?;
+    let outputs = inputs
+        .iter()
+        .map(|stem| RunOutput::read(&submission.join(stem), &rubric))
+        .collect();
+    let note = template.relative_file_note();
+    let describe = |outcome: &RunOutcome| {
+        let mut text = outcome.describe(limits);
+        if !outcome.succeeded() {
+            text.push_str(&note);
+        }
+        text
+    };
     // The run is described once per photo: on its first check when the run failed (every
     // check of the photo is then blocked by it), on its first error otherwise. A run of the
     // Python driver that ended badly (the time limit, a crash) but wrote only into its folder
@@ -1578,13 +1666,13 @@ pub fn grade_program(
             && stopped_in.contains(&stem.as_str())
             && crate::driver::stopped_inside(&check.message);
         if running {
-            check.message = format!("{} {}", check.message.trim_end(), outcome.describe(limits));
+            check.message = format!("{} {}", check.message.trim_end(), describe(outcome));
         } else if !outcome.succeeded() && !kept {
             check.status = Status::Error;
             check.score = 0.0;
             check.value = None;
             check.images = None;
-            check.message = format!("Not graded: {}", outcome.describe(limits));
+            check.message = format!("Not graded: {}", describe(outcome));
         } else if check.status == Status::Error
             && !described.contains(&stem.as_str())
             && !(kept && (outcome.succeeded() || stopped_in.contains(&stem.as_str())))
@@ -1596,7 +1684,7 @@ pub fn grade_program(
             } else {
                 "."
             };
-            check.message = format!("{own}{stop} {}", outcome.describe(limits));
+            check.message = format!("{own}{stop} {}", describe(outcome));
         }
     }
     let mut report = Report::new(report.assignment, report.checks);
@@ -1604,6 +1692,7 @@ pub fn grade_program(
     Ok(ProgramGrade {
         report,
         runs,
+        outputs,
         containment,
     })
 }

@@ -42,6 +42,7 @@ struct Cli {
 enum Command {
     /// Assignment 1: MATLAB-style conv2, imfilter, padarray, fspecial, imgradient,
     /// imgradientxy, edge.
+    #[command(visible_alias = "a1", alias = "a1-filters")]
     Filters(FiltersCommand),
     /// All eight assignments into OUT/<assignment folder>/<input stem>/.
     All {
@@ -53,20 +54,27 @@ enum Command {
         out: PathBuf,
     },
     /// Assignment 2: halftoning by recursive density subdivision (Ahmed 2014).
+    #[command(visible_alias = "a2", alias = "a2-halftone")]
     Halftone(HalftoneCommand),
     /// Assignment 3: coherent line drawing, ETF + FDoG (Kang, Lee, Chui, NPAR 2007).
+    #[command(visible_alias = "a3", alias = "a3-lines")]
     Lines(LinesCommand),
     /// Assignment 5: weighted Voronoi stippling and Voronoi mosaics by Lloyd's method
     /// (Secord 2002).
+    #[command(visible_alias = "a5", alias = "a5-mosaic")]
     Mosaic(MosaicCommand),
     /// Assignment 6: impressionist strokes (Litwinowicz 1997).
+    #[command(visible_alias = "a6", alias = "a6-impressionist")]
     Impressionist(ImpressionistCommand),
     /// Assignment 7: oil-paint relief (Hertzmann, "Fast Paint Texture", NPAR 2002).
+    #[command(visible_alias = "a7", alias = "a7-oil")]
     Oil(OilCommand),
     /// Assignment 4: tessellation by particles tracing curves (Li & Mould 2011).
+    #[command(visible_alias = "a4", alias = "a4-tessellation")]
     Tessellation(TessellationCommand),
     /// Assignment 8: pixel art by SLIC superpixels and a deterministic-annealing palette
     /// (Gerstner et al. 2012).
+    #[command(visible_alias = "a8", alias = "a8-pixelart")]
     Pixelart(PixelartCommand),
     /// Regenerate the fixtures from assignments/*/assignment.toml.
     ///
@@ -154,7 +162,7 @@ struct HalftoneCommand {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// Subdivision depth: 2^depth regions (default 12: 4,096 dots).
+    /// Subdivision depth: 2^depth regions (12: 4,096 dots).
     #[arg(long, default_value_t = HalftoneParams::default().depth)]
     depth: u32,
     /// Dot radius in px (dots style).
@@ -180,34 +188,34 @@ struct LinesCommand {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// ETF neighbourhood radius r in px, ‖x − y‖ < r (Eq. 2; default 5, the authors' kernel).
+    /// ETF neighbourhood radius r in px, ‖x − y‖ < r (Eq. 2; 5 is the authors' kernel).
     #[arg(long, default_value_t = EtfParams::default().radius)]
     etf_radius: f64,
-    /// ETF magnitude-weight steepness η (Eq. 3; default 1, Kang et al. 2007 Sec. 2).
+    /// ETF magnitude-weight steepness η (Eq. 3; Kang et al. 2007 Sec. 2).
     #[arg(long, default_value_t = EtfParams::default().eta)]
     eta: f64,
-    /// ETF refinement passes (Eq. 1; default 3, the paper iterates 2 or 3 times, Sec. 2).
+    /// ETF refinement passes (Eq. 1; the paper iterates 2 or 3 times, Sec. 2).
     #[arg(long, default_value_t = EtfParams::default().iterations)]
     etf_iterations: u32,
-    /// σ_m in px, Gaussian along the flow (Eq. 7; default 3.0, the paper's typical setting).
+    /// σ_m in px, Gaussian along the flow (Eq. 7; the default is the paper's typical setting).
     #[arg(long, default_value_t = FdogParams::default().sigma_m)]
     sigma_m: f64,
-    /// σ_c in px, DoG centre across the flow, σ_s = 1.6 σ_c (Eq. 8; default 1.0, the paper's typical setting).
+    /// σ_c in px, DoG centre across the flow, σ_s = 1.6 σ_c (Eq. 8; the default is the paper's typical setting).
     #[arg(long, default_value_t = FdogParams::default().sigma_c)]
     sigma_c: f64,
-    /// ρ, weight of the surround Gaussian (Eq. 8; default 0.99, Sec. 3.1).
+    /// ρ, weight of the surround Gaussian (Eq. 8; Sec. 3.1).
     #[arg(long, default_value_t = FdogParams::default().rho)]
     rho: f64,
-    /// τ: black where H < 0 and 1 + tanh(H) < τ (Eq. 10; default 0.99 for gray in [0, 1]).
+    /// τ: black where H < 0 and 1 + tanh(H) < τ (Eq. 10; the default is for gray in [0, 1]).
     #[arg(long, default_value_t = FdogParams::default().tau)]
     tau: f64,
-    /// FDoG passes, lines superimposed on the photo between passes (Sec. 3.2; default 1).
+    /// FDoG passes, lines superimposed on the photo between passes (Sec. 3.2).
     #[arg(long, default_value_t = FdogParams::default().iterations)]
     fdog_iterations: u32,
-    /// Half length in steps of the LIC kernel of etf_lic.png (default 10).
+    /// Half length in steps of the LIC kernel of etf_lic.png.
     #[arg(long, default_value_t = LinesParams::default().lic_length)]
     lic_length: usize,
-    /// Seed of the LIC noise (default 1).
+    /// Seed of the LIC noise.
     #[arg(long, default_value_t = LinesParams::default().seed)]
     seed: u64,
 }
@@ -257,29 +265,29 @@ struct TessellationCommand {
     /// (N, 2) seeds (x, y) in px, grown in this order, instead of the computed layout.
     #[arg(long)]
     seeds: Option<PathBuf>,
-    /// Fields to tessellate with (default both: Li & Mould's image-guided and Lorentz tilings).
+    /// Fields to tessellate with (both: Li & Mould's image-guided and Lorentz tilings).
     #[arg(long, value_enum, default_value_t = FieldArg::Both)]
     field: FieldArg,
-    /// Seed layout when --seeds is absent (default halftone: Assignment 2's points).
+    /// Seed layout when --seeds is absent (halftone: Assignment 2's points).
     #[arg(long, value_enum, default_value_t = LayoutArg::Halftone)]
     seed_layout: LayoutArg,
-    /// Halftone depth: 2^depth seeds (default 9: 512 seeds, tiles of 10–20 px on 256 px).
+    /// Halftone depth: 2^depth seeds (9: 512 seeds, tiles of 10–20 px on 256 px).
     #[arg(long, default_value_t = TessellationParams::default().seed_depth)]
     seed_depth: u32,
-    /// Grid spacing in px of the grid layout (default 16).
+    /// Grid spacing in px of the grid layout.
     #[arg(long, default_value_t = TessellationParams::default().grid_spacing)]
     grid_spacing: f64,
-    /// Particle step in px, in (0, 1] (default 1: 8-connected curves).
+    /// Particle step in px, in (0, 1] (1: 8-connected curves).
     #[arg(long, default_value_t = TessellationParams::default().step)]
     step: f64,
-    /// Steps of each half-curve, at most 500 (default 500: q(t) = s (500 - t)^0.8 needs t <= 500).
+    /// Steps of each half-curve, at most 500 (500: q(t) = s (500 - t)^0.8 needs t <= 500).
     #[arg(long, default_value_t = TessellationParams::default().max_steps)]
     max_steps: usize,
-    /// Charge scale s of q(t) = s (500 - t)^0.8, 1/px (default 5e-4: turning radius 14 px at
+    /// Charge scale s of q(t) = s (500 - t)^0.8, 1/px (5e-4: turning radius 14 px at
     /// the start; Xu & Mould 2009).
     #[arg(long, default_value_t = TessellationParams::default().charge_scale)]
     charge_scale: f64,
-    /// Seed of the random order of the computed seeds (default 0).
+    /// Seed of the random order of the computed seeds.
     #[arg(long, default_value_t = 0)]
     seed: u64,
 }
@@ -305,49 +313,49 @@ struct PixelartCommand {
     /// Output folder.
     #[arg(long)]
     out: PathBuf,
-    /// Output width in pixels (paper Fig. 1: 22).
+    /// Output width in pixels (paper Fig. 1).
     #[arg(long, default_value_t = PixelartParams::default().width)]
     width: usize,
-    /// Output height in pixels (paper Fig. 1: 32).
+    /// Output height in pixels (paper Fig. 1).
     #[arg(long, default_value_t = PixelartParams::default().height)]
     height: usize,
-    /// Palette size K (paper Fig. 1: 8).
+    /// Palette size K (paper Fig. 1).
     #[arg(long, default_value_t = PixelartParams::default().colors)]
     colors: usize,
     /// More settings WxH:K, comma-separated, written as pixelart_WxH.png etc.; `none` for none.
     #[arg(long, value_delimiter = ',', default_value = "11x16:6", value_parser = parse_setting)]
     also: Vec<Option<Setting>>,
-    /// m of Eq. 1, weight of the spatial distance (paper §4.2: 45).
+    /// m of Eq. 1, weight of the spatial distance (paper §4.2).
     #[arg(long, default_value_t = PixelartParams::default().m)]
     m: f64,
-    /// Cooling factor α (paper §4.4: 0.7).
+    /// Cooling factor α (paper §4.4).
     #[arg(long, default_value_t = PixelartParams::default().alpha)]
     alpha: f64,
-    /// Final temperature T_f (paper §4.4: 1).
+    /// Final temperature T_f (paper §4.4).
     #[arg(long, default_value_t = PixelartParams::default().t_final)]
     t_final: f64,
-    /// Palette convergence ε_palette, Lab units (paper §4.4: 1).
+    /// Palette convergence ε_palette, Lab units (paper §4.4).
     #[arg(long, default_value_t = PixelartParams::default().epsilon_palette)]
     epsilon_palette: f64,
-    /// Sub-cluster split distance ε_cluster, Lab units (authors' code: 1.6).
+    /// Sub-cluster split distance ε_cluster, Lab units (the authors' code's).
     #[arg(long, default_value_t = PixelartParams::default().epsilon_cluster)]
     epsilon_cluster: f64,
-    /// Sub-cluster perturbation δ, Lab units (authors' code: 0.8).
+    /// Sub-cluster perturbation δ, Lab units (the authors' code's).
     #[arg(long, default_value_t = PixelartParams::default().perturbation)]
     perturbation: f64,
-    /// Laplacian smoothing of superpixel positions (authors' code: 0.4).
+    /// Laplacian smoothing of superpixel positions (the authors' code's).
     #[arg(long, default_value_t = PixelartParams::default().smooth_position)]
     smooth_position: f64,
-    /// Bilateral σ of superpixel colours, Lab units (authors' code: 0.87).
+    /// Bilateral σ of superpixel colours, Lab units (the authors' code's).
     #[arg(long, default_value_t = PixelartParams::default().sigma_color)]
     sigma_color: f64,
-    /// Bilateral σ of superpixel positions, output pixels (authors' code: 0.87).
+    /// Bilateral σ of superpixel positions, output pixels (the authors' code's).
     #[arg(long, default_value_t = PixelartParams::default().sigma_position)]
     sigma_position: f64,
-    /// Saturation post-process β on a*, b* (paper, post-process: 1.1).
+    /// Saturation post-process β on a*, b* (paper, post-process).
     #[arg(long, default_value_t = PixelartParams::default().saturation)]
     saturation: f64,
-    /// Safety cap on iterations (1000).
+    /// Safety cap on iterations.
     #[arg(long, default_value_t = PixelartParams::default().max_iterations)]
     max_iterations: usize,
 }
@@ -378,31 +386,31 @@ struct ImpressionistFlags {
     /// Grid spacing of the stroke centres in px (paper: a few px).
     #[arg(long, default_value_t = ImpressionistParams::default().spacing)]
     spacing: usize,
-    /// Shortest stroke length in px (paper: 4).
+    /// Shortest stroke length in px (the paper's).
     #[arg(long, default_value_t = ImpressionistParams::default().length_min)]
     length_min: f64,
-    /// Longest stroke length in px (paper: 10).
+    /// Longest stroke length in px (the paper's).
     #[arg(long, default_value_t = ImpressionistParams::default().length_max)]
     length_max: f64,
-    /// Smallest brush radius in px (paper: 1.5).
+    /// Smallest brush radius in px (the paper's).
     #[arg(long, default_value_t = ImpressionistParams::default().radius_min)]
     radius_min: f64,
-    /// Largest brush radius in px (paper: 2.0).
+    /// Largest brush radius in px (the paper's).
     #[arg(long, default_value_t = ImpressionistParams::default().radius_max)]
     radius_max: f64,
-    /// Largest angle perturbation in degrees (paper: 15).
+    /// Largest angle perturbation in degrees (the paper's).
     #[arg(long, default_value_t = ImpressionistParams::default().angle_jitter)]
     angle_jitter: f64,
-    /// Largest r, g, b perturbation in levels of 255 (paper: 15).
+    /// Largest r, g, b perturbation in levels of 255 (the paper's).
     #[arg(long, default_value_t = ImpressionistParams::default().colour_jitter)]
     colour_jitter: f64,
     /// Largest relative intensity change (paper: 0.15, scale in [0.85, 1.15]).
     #[arg(long, default_value_t = ImpressionistParams::default().intensity_jitter)]
     intensity_jitter: f64,
-    /// Gaussian smoothing σ in px before the Sobel gradients (our choice: 2).
+    /// Gaussian smoothing σ in px before the Sobel gradients (our choice).
     #[arg(long, default_value_t = ImpressionistParams::default().sigma)]
     sigma: f64,
-    /// Edge magnitude from which strokes are clipped (Sobel units; our choice: 0.5).
+    /// Edge magnitude from which strokes are clipped (Sobel units; our choice).
     #[arg(long, default_value_t = ImpressionistParams::default().edge_threshold)]
     edge_threshold: f64,
     /// Seed of the random generator (ChaCha8).
@@ -443,22 +451,22 @@ struct OilCommand {
     /// Assignment 6's painting.png, painted from --strokes.
     #[arg(long, requires = "strokes")]
     painting: Option<PathBuf>,
-    /// Direction towards the light, X,Y,Z (x right, y down, z to the viewer; default -1,-1,2).
+    /// Direction towards the light, X,Y,Z (x right, y down, z to the viewer).
     #[arg(long, value_parser = parse_light, default_value = "-1,-1,2")]
     light: [f64; 3],
-    /// Ambient coefficient ka (our choice: 0.25).
+    /// Ambient coefficient ka (our choice).
     #[arg(long, default_value_t = OilParams::default().ambient)]
     ambient: f64,
-    /// Diffuse coefficient kd (our choice: 0.9).
+    /// Diffuse coefficient kd (our choice).
     #[arg(long, default_value_t = OilParams::default().diffuse)]
     diffuse: f64,
-    /// Specular coefficient ks (our choice: 0.3).
+    /// Specular coefficient ks (our choice).
     #[arg(long, default_value_t = OilParams::default().specular)]
     specular: f64,
-    /// Phong exponent (our choice: 20).
+    /// Phong exponent (our choice).
     #[arg(long, default_value_t = OilParams::default().shininess)]
     shininess: f64,
-    /// Paint height in px of a height-map texel of 1 (our choice: 1).
+    /// Paint height in px of a height-map texel of 1 (our choice).
     #[arg(long, default_value_t = OilParams::default().height_scale)]
     height_scale: f64,
     /// Seed of the procedural brush texture (ChaCha8).

@@ -442,3 +442,160 @@ fn halftone_writes_its_files_and_takes_a_concorde_tour() {
         String::from_utf8_lossy(&bad.stderr)
     );
 }
+
+/// The subcommands `name --help` lists under "Commands:" (`help` left out), each with the
+/// one-line description shown beside it (aliases dropped).
+fn commands(name: &str) -> Vec<(String, String)> {
+    let help = stdout(&run_ok(name, &["--help"]));
+    help.lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        .filter_map(|l| {
+            let (command, about) = l.trim().split_once(' ')?;
+            let about = about.trim();
+            let about = about.split(" [alias").next().unwrap_or(about);
+            (command != "help").then(|| (command.to_string(), about.to_string()))
+        })
+        .collect()
+}
+
+/// Every subcommand of both binaries: `-h` starts with the description its parent lists,
+/// `--help` starts with a description of its own (no two alike, none an options struct's doc
+/// comment), and no option states its default twice (in its text and as `[default: ...]`).
+#[test]
+fn every_subcommands_help_starts_with_its_own_description() {
+    for binary in ["npar-grade", "npar-ref"] {
+        let listed = commands(binary);
+        assert!(listed.len() >= 9, "{binary}: {listed:?}");
+        let mut firsts = Vec::new();
+        for (command, about) in &listed {
+            let short = stdout(&run_ok(binary, &[command, "-h"]));
+            assert_eq!(
+                short.lines().next(),
+                Some(about.as_str()),
+                "{binary} {command}"
+            );
+            let long = stdout(&run_ok(binary, &[command, "--help"]));
+            let first = long.lines().next().unwrap_or_default().to_string();
+            for struct_doc in ["Options of", "What to grade", "`npar-grade", "`npar-ref"] {
+                assert!(
+                    !first.starts_with(struct_doc),
+                    "{binary} {command}: {first}"
+                );
+            }
+            assert!(!firsts.contains(&first), "{binary} {command}: {first}");
+            firsts.push(first);
+            // One option's block: from its `-x, --name` line to the next.
+            let mut blocks: Vec<String> = Vec::new();
+            for line in long.lines() {
+                if line.trim_start().starts_with('-') || blocks.is_empty() {
+                    blocks.push(String::new());
+                }
+                if let Some(block) = blocks.last_mut() {
+                    block.push_str(line);
+                    block.push('\n');
+                }
+            }
+            for block in blocks {
+                assert!(
+                    !(block.contains("[default: ") && block.contains("(default")),
+                    "{binary} {command}: the default twice: {block}"
+                );
+            }
+        }
+    }
+    // An assignment's folder is a submission, not a repository; `all`'s is the repository.
+    let a3 = stdout(&run_ok("npar-grade", &["a3", "--help"]));
+    assert!(!a3.contains("repository"), "{a3}");
+    let all = stdout(&run_ok("npar-grade", &["all", "--help"]));
+    assert!(all.contains("The student repository: a1/ .. a8/"), "{all}");
+    // The bundle's visibility option has the grading commands' name.
+    let bundle = stdout(&run_ok("npar-grade", &["gradescope-bundle", "--help"]));
+    assert!(
+        bundle.contains("--hidden-visibility <VISIBILITY>"),
+        "{bundle}"
+    );
+    assert!(!bundle.contains("--private-visibility"), "{bundle}");
+}
+
+/// `npar-ref` takes the ids (a3) and folder names (a3-lines) the README says work everywhere.
+#[test]
+fn npar_ref_takes_assignment_ids_and_folder_names() {
+    let lines = stdout(&run_ok("npar-ref", &["lines", "--help"]));
+    for alias in ["a3", "a3-lines"] {
+        assert_eq!(
+            stdout(&run_ok("npar-ref", &[alias, "--help"])),
+            lines,
+            "{alias}"
+        );
+    }
+    let help = stdout(&run_ok("npar-ref", &["--help"]));
+    for (id, name) in [("a1", "filters"), ("a5", "mosaic"), ("a8", "pixelart")] {
+        let line = help
+            .lines()
+            .find(|l| l.trim_start().starts_with(&format!("{name} ")))
+            .unwrap_or_else(|| panic!("{name}: {help}"));
+        assert!(line.ends_with(&format!("[alias: {id}]")), "{line}");
+    }
+}
+
+/// `calibrate --cases` with an id no case has is refused (exit 2, naming it), not "0
+/// violations".
+#[test]
+fn calibrate_refuses_unknown_cases() {
+    let tmp = tempfile::tempdir().unwrap();
+    let written = tmp.path().join("calibration");
+    let out = run(
+        "npar-grade",
+        &[
+            "calibrate",
+            "a1",
+            "--cases",
+            "nonexistent",
+            "--out",
+            written.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("--cases nonexistent: no calibration case of a1 has this id"),
+        "{stderr}"
+    );
+    assert!(!written.exists());
+}
+
+/// PrairieLearn shows the not-gradable message to the student: it names what the upload holds,
+/// but neither the server's path nor the fixture photos.
+#[test]
+fn prairielearn_not_gradable_names_no_server_path_or_photo() {
+    let tmp = tempfile::tempdir().unwrap();
+    let upload = tmp.path().join("student");
+    std::fs::create_dir_all(upload.join("hw")).unwrap();
+    std::fs::write(upload.join("hw/notes.txt"), "x").unwrap();
+    let results = tmp.path().join("results.json");
+    let out = run(
+        "npar-grade",
+        &[
+            "a1",
+            upload.to_str().unwrap(),
+            "--format",
+            "prairielearn",
+            "--out",
+            results.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(out.status.code(), Some(2));
+    let value: serde_json::Value =
+        serde_json::from_slice(&std::fs::read(&results).unwrap()).unwrap();
+    assert_eq!(value["gradable"], false);
+    let message = value["message"].as_str().unwrap();
+    assert_eq!(
+        message,
+        "Not graded: no submission to grade: the upload holds no photo folders with a1's files, at its top or up to 4 levels below; its top holds hw/"
+    );
+    // The instructor's stderr keeps the full story.
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(stderr.contains("no folder camera/, coffee/"), "{stderr}");
+}

@@ -247,14 +247,20 @@ fn batch_grades_a_roster_of_modules_into_the_gradebook() {
     let gradebook = std::fs::read_to_string(out.path().join("gradebook.csv")).unwrap();
     let rows: Vec<Vec<&str>> = gradebook.lines().map(|l| l.split(',').collect()).collect();
     assert_eq!(rows[0][..3], ["student", "a1", "a3"], "{gradebook}");
+    // The points possible first: each assignment's maximum on its two photos.
+    assert_eq!(
+        rows[1][..4],
+        ["(points possible)", "200", "200", "400"],
+        "{gradebook}"
+    );
     let a1_of = |row: &[&str]| row[1].parse::<f64>().unwrap();
-    assert_eq!(rows[1][0], "alice");
-    assert_eq!(a1_of(&rows[1]), score, "{gradebook}");
-    assert_eq!(rows[2][0], "bob");
+    assert_eq!(rows[2][0], "alice");
     assert_eq!(a1_of(&rows[2]), score, "{gradebook}");
-    assert_eq!(rows[2][2], "0", "bob's a3 starter scores 0: {gradebook}");
+    assert_eq!(rows[3][0], "bob");
+    assert_eq!(a1_of(&rows[3]), score, "{gradebook}");
+    assert_eq!(rows[3][2], "0", "bob's a3 starter scores 0: {gradebook}");
     assert!(
-        rows[1].last().unwrap().contains("a3"),
+        rows[2].last().unwrap().contains("a3"),
         "alice has no a3 module: {gradebook}"
     );
 }

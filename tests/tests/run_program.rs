@@ -436,3 +436,33 @@ fn file_names_never_reach_a_shell() {
         assert!(!fixtures.path().join(name).exists());
     }
 }
+
+/// `--run 'sh prog.sh ...'` run from the upload: the program runs in a scratch folder, where
+/// `prog.sh` is not, and the failed run's message says to write `{submission}/prog.sh`.
+#[test]
+fn a_relative_path_to_the_uploads_program_is_named_with_submission() {
+    let upload = tempfile::tempdir().unwrap();
+    std::fs::write(upload.path().join("prog.sh"), "exit 0\n").unwrap();
+    world(upload.path(), 0o755);
+    let (report, _) = grade_run(
+        "sh prog.sh {input} {outdir}",
+        &["--submission", upload.path().to_str().unwrap()],
+    );
+    all_errors(
+        &report,
+        "camera",
+        &[
+            "Not graded: The program exited with status",
+            "The command names prog.sh by a relative path: it is in the submission folder, but the program runs in a scratch folder of its own (holding the photo), where prog.sh is not; write {submission}/prog.sh in the command.",
+        ],
+    );
+    // With {submission}/prog.sh the same upload runs (and writes nothing): no such advice.
+    let (report, _) = grade_run(
+        "sh {submission}/prog.sh {input} {outdir}",
+        &["--submission", upload.path().to_str().unwrap()],
+    );
+    assert!(
+        !report.to_string().contains("by a relative path"),
+        "{report}"
+    );
+}

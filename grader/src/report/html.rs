@@ -4,11 +4,14 @@
 //! expected, submitted and difference pictures side by side as `data:` URLs (RFC 2397), with
 //! the legend of their colours right beside them (a colour bar with its end values, the
 //! orientation wheel, or the ink colours). The colours are those of `images.rs`; the same
-//! figures go into Gradescope's `html` output ([`figures`]).
+//! figures go into Gradescope's `html` output ([`figures`]). The page stays under
+//! [`SIZE_BUDGET`] while it carries pictures ([`fit_pictures`]).
 
 use std::fmt::Write as _;
 
-use super::images::{colour_bar_png, render_artifacts, wheel_png, INK_EXTRA, INK_MISSING};
+use super::images::{
+    colour_bar_png, fit_pictures, render_artifacts, wheel_png, INK_EXTRA, INK_MISSING,
+};
 use super::prairielearn::data_url;
 use super::{
     format_score, format_value, validate, ArtifactKind, CheckResult, Format, Look, Picture, Report,
@@ -42,8 +45,29 @@ pub fn render_html(
     render(&model, inputs)
 }
 
-/// The page, for a validated report.
+/// The most bytes a page holds while it carries pictures: 4 MiB (an A1 report with 22 failed
+/// checks on 2 photos was 9.4 MB), so it opens quickly and can be mailed or uploaded; the text
+/// alone may exceed it.
+pub const SIZE_BUDGET: usize = 4 << 20;
+
+/// The page, for a validated report, at most [`SIZE_BUDGET`] bytes while pictures can be
+/// shrunk or left out ([`fit_pictures`]; the summary says which).
 pub(super) fn render(report: &Report, inputs: &[InputPhoto]) -> Result<Vec<u8>, ReportError> {
+    fit_pictures(
+        report,
+        SIZE_BUDGET,
+        "4 MiB",
+        "`npar-grade --format json --out DIR/report.json` writes every picture beside the report.",
+        &|model, note| render_page(model, inputs, note),
+    )
+}
+
+/// The page for `report` as it is, with `note` after the summary.
+fn render_page(
+    report: &Report,
+    inputs: &[InputPhoto],
+    note: Option<String>,
+) -> Result<Vec<u8>, ReportError> {
     let mut pngs = render_artifacts(report)?;
     let mut page = String::new();
     let title = format!("npar-grade {}", report.assignment);
@@ -54,7 +78,11 @@ pub(super) fn render(report: &Report, inputs: &[InputPhoto]) -> Result<Vec<u8>, 
          <p class=\"summary\">{}</p>\n",
         escape(&title),
         escape(&title),
-        escape(&report.summary())
+        escape(&format!(
+            "{}.{}",
+            report.summary(),
+            note.unwrap_or_default()
+        ))
     );
     page.push_str(
         "<table>\n<tr><th>status</th><th>check</th><th>points</th><th>message</th></tr>\n",
@@ -277,12 +305,17 @@ pub(super) fn escape(text: &str) -> String {
     out
 }
 
+/// The page's style. Alignment and line breaking are `!important`: in Jupyter the page is
+/// shown inside the notebook, whose own rules are more specific than the page's
+/// (`.jp-RenderedHTMLCommon td, th {text-align: right}`, `word-break: break-all` on
+/// outputs); without it the table is right-aligned and messages break mid-word there.
 const STYLE: &str = "body{font-family:system-ui,sans-serif;margin:2em;max-width:80em}\
-table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.2em .5em;text-align:left}\
+table{border-collapse:collapse}td,th{border:1px solid #ccc;padding:.2em .5em;\
+text-align:left!important;vertical-align:top;word-break:normal!important;overflow-wrap:break-word}\
 tr.passed td:first-child{color:#060}tr.partial td:first-child{color:#a60}\
 tr.failed td:first-child,tr.error td:first-child{color:#b00}\
 section{border-top:1px solid #ccc;margin-top:1.5em}h2 span{font-weight:normal;font-size:.8em}\
-pre{white-space:pre-wrap}";
+pre{white-space:pre-wrap!important;word-break:normal!important;overflow-wrap:break-word}";
 
 #[cfg(test)]
 mod tests {
@@ -391,5 +424,62 @@ mod tests {
             escape(r#"<a href="x">&'</a>"#),
             "&lt;a href=&quot;x&quot;&gt;&amp;&#39;&lt;/a&gt;"
         );
+    }
+
+    #[test]
+    fn a_page_with_many_pictures_stays_under_the_cap_keeping_the_costliest_checks_pictures() {
+        use crate::report::{CheckImages, GrayImage};
+        let mut report = sample();
+        let template = report.checks[1].clone();
+        let mut state = 12345u64;
+        let mut noise = |side: usize| {
+            let pixels = (0..side * side)
+                .map(|_| {
+                    state = state
+                        .wrapping_mul(6364136223846793005)
+                        .wrapping_add(1442695040888963407);
+                    (state >> 40) as f64 / (1u64 << 24) as f64
+                })
+                .collect();
+            GrayImage {
+                width: side,
+                height: side,
+                pixels,
+            }
+        };
+        // 40 checks × 3 pictures of 256² noise (about 14 MB of data URLs); check i lost i + 1
+        // of its 50 points.
+        report.checks = (0..40)
+            .map(|i| {
+                let mut c = template.clone();
+                c.id = format!("photo/check{i}");
+                c.max_score = 50.0;
+                c.score = 49.0 - i as f64;
+                c.images = Some(Box::new(CheckImages {
+                    expected: Some(noise(256).into()),
+                    submitted: Some(noise(256).into()),
+                    difference: Some(noise(256).into()),
+                }));
+                c
+            })
+            .collect();
+        let report = Report::new("a1", report.checks);
+        let page = String::from_utf8(render(&report, &[]).unwrap()).unwrap();
+        assert!(page.len() <= SIZE_BUDGET, "{}", page.len());
+        let kept: Vec<usize> = (0..40)
+            .filter(|i| page.contains(&format!("alt=\"expected (photo/check{i})\"")))
+            .collect();
+        assert!(!kept.is_empty() && kept.len() < 40, "{kept:?}");
+        // The checks that lost most keep theirs: the last ones.
+        assert_eq!(kept, ((40 - kept.len())..40).collect::<Vec<_>>());
+        assert!(
+            page.contains(&format!(
+                "The pictures of the {} checks that lost the fewest points are left out to keep this result under 4 MiB.",
+                40 - kept.len()
+            )),
+            "the summary says so"
+        );
+        // Every check is still in the table.
+        assert_eq!(page.matches("<tr class=\"partial\">").count(), 40);
     }
 }

@@ -402,6 +402,130 @@ fn gray_byte(v: f64) -> u8 {
     }
 }
 
+/// The shortest long side a picture is shrunk to: smaller, a difference map is unreadable, so
+/// pictures are left out (those of the checks that lost the fewest points first) rather than
+/// shrunk further.
+pub const MIN_PICTURE_SIDE: usize = 256;
+
+/// `report` with every picture shrunk by `factor` ([`super::Picture::downscaled`]).
+fn scaled(report: &Report, factor: usize) -> Report {
+    let mut model = report.clone();
+    for check in &mut model.checks {
+        if let Some(images) = &mut check.images {
+            for image in [
+                &mut images.expected,
+                &mut images.submitted,
+                &mut images.difference,
+            ]
+            .into_iter()
+            .flatten()
+            {
+                *image = image.downscaled(factor);
+            }
+        }
+    }
+    model
+}
+
+/// Whether every picture of `report` keeps a long side of at least [`MIN_PICTURE_SIDE`] when
+/// shrunk by `factor`.
+fn shrinkable(report: &Report, factor: usize) -> bool {
+    report
+        .checks
+        .iter()
+        .filter_map(|c| c.images.as_deref())
+        .flat_map(|i| [&i.expected, &i.submitted, &i.difference])
+        .flatten()
+        .all(|p| p.width.max(p.height) / factor >= MIN_PICTURE_SIDE)
+}
+
+/// A writer's rendering of a report with a note after its summary.
+pub(super) type RenderWithNote<'a> =
+    &'a dyn Fn(&Report, Option<String>) -> Result<Vec<u8>, ReportError>;
+
+/// What `render` makes of `report` (given a note to put after its summary), at most `budget`
+/// bytes unless the text alone is larger: the pictures (only checks that lost points carry
+/// them) are first halved while they stay at least [`MIN_PICTURE_SIDE`] px on their long side,
+/// then the pictures of the checks that lost the fewest points are left out, one check at a
+/// time (ties: the later check first), so the checks that cost most keep readable pictures.
+/// The note says which, naming the limit as `under` ("PrairieLearn's 1 MB limit") and where
+/// the left-out pictures are as `elsewhere` (a sentence).
+pub(super) fn fit_pictures(
+    report: &Report,
+    budget: usize,
+    under: &str,
+    elsewhere: &str,
+    render: RenderWithNote,
+) -> Result<Vec<u8>, ReportError> {
+    let mut factor = 1;
+    let mut model = report.clone();
+    let mut size;
+    let shown = |factor: usize| {
+        (factor > 1).then(|| {
+            format!(
+                " Pictures are shown at 1/{factor} of their size to keep this result under {under}."
+            )
+        })
+    };
+    loop {
+        let bytes = render(&model, shown(factor))?;
+        if bytes.len() <= budget {
+            return Ok(bytes);
+        }
+        size = bytes.len();
+        if !shrinkable(report, factor * 2) {
+            break;
+        }
+        factor *= 2;
+        model = scaled(report, factor);
+    }
+    // The checks whose pictures go first: least points lost, then the later one.
+    let mut order: Vec<usize> = (0..model.checks.len())
+        .filter(|&i| model.checks[i].images.is_some())
+        .collect();
+    let lost = |i: usize| model.checks[i].max_score - model.checks[i].score;
+    order.sort_by(|&a, &b| lost(a).total_cmp(&lost(b)).then(b.cmp(&a)));
+    // Each check's pictures cost about their PNGs in base64 (plus the label): drop until the
+    // estimate fits, then check the real size and drop more while it does not.
+    let pngs = render_artifacts(&model)?;
+    let costs: Vec<usize> = model
+        .checks
+        .iter()
+        .map(|check| {
+            ArtifactKind::ALL
+                .into_iter()
+                .filter_map(|kind| {
+                    let name = kind.file_name(&check.id);
+                    pngs.iter()
+                        .find(|(n, _)| *n == name)
+                        .map(|(_, p)| p.len() * 4 / 3 + 200)
+                })
+                .sum()
+        })
+        .collect();
+    let mut excess = size - budget;
+    let mut dropped = 0;
+    let mut queue = order.into_iter();
+    loop {
+        while excess > 0 {
+            let Some(i) = queue.next() else { break };
+            excess = excess.saturating_sub(costs[i]);
+            model.checks[i].images = None;
+            dropped += 1;
+        }
+        let note = format!(
+            "{} The pictures of the {dropped} check{} that lost the fewest points are left out to keep this result under {under}. {elsewhere}",
+            shown(factor).unwrap_or_default(),
+            if dropped == 1 { "" } else { "s" }
+        );
+        let bytes = render(&model, Some(note))?;
+        if bytes.len() <= budget || model.checks.iter().all(|c| c.images.is_none()) {
+            return Ok(bytes);
+        }
+        excess = bytes.len() - budget;
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

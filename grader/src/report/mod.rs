@@ -74,6 +74,21 @@ pub struct Report {
     pub max_score: f64,
     /// Every check, in rubric order, for every fixture input.
     pub checks: Vec<CheckResult>,
+    /// The pre-flight tests of a program run ([`crate::preflight`]); not part of the JSON
+    /// model: the Gradescope format shows them, visible and worth 0 points, before the checks.
+    #[serde(skip)]
+    pub preflight: Vec<Preflight>,
+}
+
+/// One pre-flight test: did the upload, the program or its files get far enough to be graded?
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Preflight {
+    /// What is tested, e.g. `Pre-flight: the program started`.
+    pub name: String,
+    /// Whether it passed.
+    pub passed: bool,
+    /// What was found.
+    pub message: String,
 }
 
 /// How a check ended.
@@ -364,6 +379,7 @@ impl Report {
             score,
             max_score,
             checks,
+            preflight: Vec::new(),
         }
     }
 
@@ -502,6 +518,9 @@ impl Report {
     /// their checks `visibility` when it is `Some` and drops their pictures: how a bundle
     /// grading on private photos keeps their names and contents from students.
     pub fn hide_inputs(&mut self, stems: &[String], visibility: Option<Visibility>) {
+        for test in &mut self.preflight {
+            test.message = hide_words(&test.message, stems);
+        }
         for check in &mut self.checks {
             let mut touched = false;
             for (n, stem) in stems.iter().enumerate() {
@@ -523,6 +542,17 @@ impl Report {
                 // show what its name hides.
                 check.images = None;
                 check.artifacts.clear();
+            }
+        }
+    }
+
+    /// Removes each ` Hint: {hint}` of `hints` from the checks' messages: on private photos, the
+    /// hints that name a canonical file (`fixtures/a3-lines/<input>/lines.png`) the student
+    /// does not have ([`crate::rubric::Rubric::hints_naming_fixtures`]).
+    pub fn drop_hints(&mut self, hints: &[String]) {
+        for check in &mut self.checks {
+            for hint in hints {
+                check.message = check.message.replace(&format!(" Hint: {hint}"), "");
             }
         }
     }
@@ -570,6 +600,17 @@ pub struct StatusCounts {
     pub failed: usize,
     /// Checks whose file could not be graded.
     pub error: usize,
+}
+
+/// `text` with the inputs `stems` named `hidden photo 1`, `hidden photo 2`, ... (whole words
+/// only), as [`Report::hide_inputs`] names them: for a message about private photos.
+pub fn hide_words(text: &str, stems: &[String]) -> String {
+    stems
+        .iter()
+        .enumerate()
+        .fold(text.to_owned(), |text, (n, stem)| {
+            replace_word(&text, stem, &format!("hidden photo {}", n + 1))
+        })
 }
 
 /// `text` with every occurrence of `word` that is not part of a longer word (no ASCII letter,
@@ -840,7 +881,8 @@ pub fn render(
 
 /// The file a platform reads when no submission could be graded (`message` says why), for
 /// the formats a platform reads from a file: Gradescope (`score` 0 with `message` as the
-/// output) and PrairieLearn (`gradable: false`, which costs the student no attempt). `None`
+/// output and as one failed, visible pre-flight test, so students see it whatever the
+/// visibility of the checks) and PrairieLearn (`gradable: false`, which costs the student no attempt). `None`
 /// for the other formats, whose readers see the grader's error on stderr.
 pub fn render_failure(format: Format, message: &str) -> Option<Vec<u8>> {
     let value = match format {
@@ -850,7 +892,17 @@ pub fn render_failure(format: Format, message: &str) -> Option<Vec<u8>> {
             "output_format": "text",
             "visibility": "visible",
             "stdout_visibility": "hidden",
-            "tests": [],
+            "tests": [{
+                "name": "Pre-flight: the submission can be graded",
+                "name_format": "text",
+                "score": 0.0,
+                "max_score": 0.0,
+                "status": "failed",
+                "output": message,
+                "output_format": "text",
+                "visibility": "visible",
+                "tags": ["preflight"],
+            }],
         }),
         Format::Prairielearn => serde_json::json!({
             "gradable": false,

@@ -6,14 +6,15 @@
 //!
 //! One test per check; a check that did not pass shows its expected / submitted / difference
 //! images inline. PrairieLearn refuses results over 1 MB, so the file is kept under
-//! [`SIZE_BUDGET`]: when the images make it larger they are shown at 1/2, 1/4, then 1/8 of
-//! their size, and if that is still too much they are left out; the top-level `message` says
-//! which. (Only checks that lost points carry images.)
+//! [`SIZE_BUDGET`]: when the images make it larger they are halved while they stay at least
+//! [`super::images::MIN_PICTURE_SIDE`] px, then the pictures of the checks that lost the fewest points are
+//! left out first; the top-level `message` says which. (Only checks that lost points carry
+//! images.)
 
 use base64::Engine;
 use serde::Serialize;
 
-use super::images::{legend_text, render_artifacts};
+use super::images::{fit_pictures, legend_text, render_artifacts};
 use super::{format_score, ArtifactKind, Format, Report, ReportError};
 
 #[derive(Serialize)]
@@ -56,48 +57,16 @@ pub const SIZE_BUDGET: usize = 900 * 1024;
 
 /// Renders `report` as PrairieLearn `results.json`, pretty, ending in a newline. `score` is
 /// `score / max_score` (0 when nothing is available). At most [`SIZE_BUDGET`] bytes unless
-/// the text alone is larger.
+/// the text alone is larger ([`fit_pictures`]: pictures halved while they keep
+/// [`super::images::MIN_PICTURE_SIDE`] px, then those of the checks that lost the fewest points
+/// left out); the top-level `message` says which.
 pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
-    for factor in [1, 2, 4, 8] {
-        let note = (factor > 1).then(|| {
-            format!(
-                " Images are shown at 1/{factor} of their size to keep this result under PrairieLearn's 1 MB limit; `npar-grade --format html` shows them in full."
-            )
-        });
-        let bytes = if factor == 1 {
-            render_with(report, note)?
-        } else {
-            let mut model = report.clone();
-            for check in &mut model.checks {
-                if let Some(images) = &mut check.images {
-                    for image in [
-                        &mut images.expected,
-                        &mut images.submitted,
-                        &mut images.difference,
-                    ]
-                    .into_iter()
-                    .flatten()
-                    {
-                        *image = image.downscaled(factor);
-                    }
-                }
-            }
-            render_with(&model, note)?
-        };
-        if bytes.len() <= SIZE_BUDGET {
-            return Ok(bytes);
-        }
-    }
-    let mut model = report.clone();
-    for check in &mut model.checks {
-        check.images = None;
-    }
-    render_with(
-        &model,
-        Some(
-            " Images are left out to keep this result under PrairieLearn's 1 MB limit; `npar-grade --format html` shows them."
-                .to_string(),
-        ),
+    fit_pictures(
+        report,
+        SIZE_BUDGET,
+        "PrairieLearn's 1 MB limit",
+        "`npar-grade --format html` shows them all.",
+        &render_with,
     )
 }
 
@@ -307,24 +276,68 @@ mod size_tests {
         report
     }
 
+    /// The tests of a rendered result, and the long side of each test's pictures (0: none).
+    fn picture_sides(bytes: &[u8]) -> (serde_json::Value, Vec<u32>) {
+        let value: serde_json::Value = serde_json::from_slice(bytes).unwrap();
+        let sides = value["tests"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|t| {
+                t["images"].as_array().unwrap().iter().fold(0, |side, i| {
+                    let url = i["url"].as_str().unwrap();
+                    let b64 = url.strip_prefix("data:image/png;base64,").unwrap();
+                    let png = base64::engine::general_purpose::STANDARD
+                        .decode(b64)
+                        .unwrap();
+                    let picture = image::load_from_memory(&png).unwrap();
+                    side.max(picture.width().max(picture.height()))
+                })
+            })
+            .collect();
+        (value, sides)
+    }
+
     #[test]
-    fn large_images_are_downscaled_then_dropped_under_the_budget() {
-        // Small: images kept at full size, no note.
-        let small: serde_json::Value =
-            serde_json::from_slice(&render(&noisy(1, 64)).unwrap()).unwrap();
+    fn pictures_stay_at_least_256_px_and_the_least_lost_checks_lose_theirs_first() {
+        // Small: pictures kept at full size, no note.
+        let (small, sides) = picture_sides(&render(&noisy(1, 64)).unwrap());
         assert!(!small["message"].as_str().unwrap().contains("1 MB"));
-        // 6 checks × 3 images of 256² noise ≈ 1.5 MB of PNG: downscaled, and said so.
-        let bytes = render(&noisy(6, 256)).unwrap();
+        assert_eq!(sides, [64]);
+        // 6 checks × 3 pictures of 512² noise: halved to 256 px, then the pictures of the
+        // checks that lost the fewest points (check0 lost least) left out, never smaller.
+        let mut report = noisy(6, 512);
+        for (i, check) in report.checks.iter_mut().enumerate() {
+            check.score = 9.0 - i as f64;
+        }
+        let bytes = render(&report).unwrap();
         assert!(bytes.len() <= SIZE_BUDGET, "{}", bytes.len());
-        let value: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
+        let (value, sides) = picture_sides(&bytes);
         let message = value["message"].as_str().unwrap();
-        assert!(message.contains("Images are shown at 1/2"), "{message}");
-        assert_eq!(value["tests"][0]["images"].as_array().unwrap().len(), 3);
-        // Far too many: left out, and said so.
+        assert!(message.contains("Pictures are shown at 1/2"), "{message}");
+        let kept = sides.iter().filter(|&&s| s > 0).count();
+        assert!((1..6).contains(&kept), "{sides:?}");
+        assert!(
+            message.contains(&format!(
+                "The pictures of the {} checks that lost the fewest points are left out",
+                6 - kept
+            )),
+            "{message}"
+        );
+        // The kept ones are the checks that lost most, at 256 px.
+        assert!(sides[..6 - kept].iter().all(|&s| s == 0), "{sides:?}");
+        assert!(sides[6 - kept..].iter().all(|&s| s == 256), "{sides:?}");
+        // Already 256 px: never shrunk; equal losses drop the later checks' pictures first.
+        let (value, sides) = picture_sides(&render(&noisy(6, 256)).unwrap());
+        assert!(!value["message"].as_str().unwrap().contains("shown at"));
+        assert_eq!(sides[0], 256, "{sides:?}");
+        assert_eq!(sides[5], 0, "{sides:?}");
+        // Far too many: a few keep theirs, under the budget.
         let bytes = render(&noisy(400, 256)).unwrap();
         assert!(bytes.len() <= SIZE_BUDGET, "{}", bytes.len());
-        let value: serde_json::Value = serde_json::from_slice(&bytes).unwrap();
-        assert!(value["message"].as_str().unwrap().contains("left out"));
-        assert!(value["tests"][0]["images"].as_array().unwrap().is_empty());
+        let (_, sides) = picture_sides(&bytes);
+        let kept = sides.iter().filter(|&&s| s > 0).count();
+        assert!((1..10).contains(&kept), "{kept}");
+        assert!(sides.iter().all(|&s| s == 0 || s == 256));
     }
 }

@@ -7,12 +7,20 @@
 # organisation or repository:
 #   NPAR_ASSIGNMENTS   the assignment folders to grade, e.g. "a1" or "a1 a2"
 # Each push installs npar-grade from the kit's wheel (seconds, no compile), grades, writes the
-# Markdown report with the points to the job summary, annotates every check that lost points,
-# and uploads the reports (HTML with images) as the `npar-reports` artifact. The job fails only
-# when the grader could not grade (exit status 2), never for a low score. It grades the
+# Markdown report with the points to the job summary (pictures as links to the artifact),
+# annotates the checks that lost points (with their files; GitHub shows 10 per kind and step,
+# shared among the assignments, the last saying how many more), outputs points_<a> and
+# max_points_<a> per assignment, and uploads the reports (HTML with images) as the
+# `npar-reports` artifact. The job fails only when the grader could not grade (exit status 2),
+# never for a low score. It grades the
 # student's own repository against its own copy of the rubrics: feedback, not a grade the
 # student cannot change (grade on a platform for that; see the course README).
-# Courses still on GitHub Classroom's grading reporter set NPAR_CLASSROOM_REPORTER to "true".
+# Courses still on GitHub Classroom's grading reporter set NPAR_CLASSROOM_REPORTER to "true": one
+# result for all the assignments; the reporter's step turns the job red for lost points only when
+# NPAR_CLASSROOM_FAIL_ON_LOST_POINTS is "true" too (else only a grader failure does).
+# actions/checkout@v7 (v7.0.0, https://github.com/actions/checkout/releases/tag/v7.0.0) and
+# actions/setup-python@v7 (v7.0.0, https://github.com/actions/setup-python/releases/tag/v7.0.0)
+# are the current majors (looked up 2026-12-25).
 name: npar-grade
 "on":
   push:
@@ -26,8 +34,8 @@ jobs:
     timeout-minutes: 20
     steps:
       - name: Check out the student's repository (a copy of the kit)
-        uses: actions/checkout@v6
-      - uses: actions/setup-python@v6
+        uses: actions/checkout@v7
+      - uses: actions/setup-python@v7
         with:
           python-version: "3.12"
       - name: Install npar-grade from the kit's wheel
@@ -43,8 +51,12 @@ jobs:
           ASSIGNMENTS: ${{ vars.NPAR_ASSIGNMENTS }}
         run: |
           set -uo pipefail
+          read -ra assignments <<< "$ASSIGNMENTS"
+          # GitHub shows 10 annotations per kind and step: shared among the assignments.
+          count=${#assignments[@]}
+          export NPAR_ANNOTATIONS=$(( count > 10 ? 1 : 10 / (count > 0 ? count : 1) ))
           status=0
-          for a in $ASSIGNMENTS; do
+          for a in "${assignments[@]}"; do
             bash tools/grade.sh "$a" || status=$?
           done
           exit "$status"
@@ -60,13 +72,14 @@ jobs:
         if: vars.NPAR_CLASSROOM_REPORTER == 'true'
         env:
           NPAR_HOME: ${{ github.workspace }}
-          ASSIGNMENT: ${{ vars.NPAR_ASSIGNMENTS }}
+          ASSIGNMENTS: ${{ vars.NPAR_ASSIGNMENTS }}
         run: |
-          set -euo pipefail
-          npar-grade "$ASSIGNMENT" "$ASSIGNMENT" --format classroom --out "$RUNNER_TEMP/classroom.b64"
-          echo "result=$(cat "$RUNNER_TEMP/classroom.b64")" >> "$GITHUB_OUTPUT"
+          set -uo pipefail
+          read -ra assignments <<< "$ASSIGNMENTS"
+          bash tools/grade.sh --classroom "${assignments[@]}"
       - name: GitHub Classroom reporter (optional)
         if: vars.NPAR_CLASSROOM_REPORTER == 'true'
+        continue-on-error: ${{ vars.NPAR_CLASSROOM_FAIL_ON_LOST_POINTS != 'true' }}
         uses: classroom-resources/autograding-grading-reporter@v1
         env:
           NPAR_RESULTS: ${{ steps.classroom.outputs.result }}
