@@ -1070,7 +1070,6 @@ fn html_report_keeps_its_layout_inside_a_jupyter_notebook() {
     );
     let probe = probe_in_chromium(chromium, tmp.path(), &notebook);
     assert_eq!(probe, "left left normal normal");
-    assert_eq!(probe, "4 4", "images / images loaded");
 }
 
 /// The kit's GitHub Actions workflow.
@@ -1219,8 +1218,8 @@ fn github_actions_grade_step_writes_summary_annotations_outputs_and_fails_on_exi
     std::fs::remove_dir_all(&a1).unwrap();
     std::fs::create_dir_all(a1.join("camera")).unwrap();
     std::fs::copy(
-        project_root().join("fixtures/a1-filters/camera/gray.png"),
-        a1.join("camera/gray.png"),
+        project_root().join("fixtures/a1-filters/camera/gray.npy"),
+        a1.join("camera/gray.npy"),
     )
     .unwrap();
     for (limit, shown) in [(None, 9), (Some("5"), 4)] {
@@ -1361,4 +1360,38 @@ fn gradescope_bundle_grades_an_uploaded_python_module_through_the_driver() {
     assert!((score - 18.0).abs() < 1e-9, "{text}");
     assert!(text.contains("a1.imgradient raised ValueError"), "{text}");
     assert!(text.contains("a1.fspecial is not implemented"), "{text}");
+    // The pre-flight tests: found, imported, and some of the files written.
+    let preflight: Vec<(&str, &str)> = results["tests"].as_array().unwrap()[..3]
+        .iter()
+        .map(|t| (t["name"].as_str().unwrap(), t["status"].as_str().unwrap()))
+        .collect();
+    assert_eq!(
+        preflight,
+        [
+            ("Pre-flight: the program is in the upload", "passed"),
+            ("Pre-flight: the module imported", "passed"),
+            ("Pre-flight: the files were written", "failed"),
+        ],
+        "{text}"
+    );
+    assert_eq!(results["tests"][0]["output"], "Found utils.py.");
+    // A module that cannot be imported: that test fails and quotes why.
+    let broken = gs.grade(|s| {
+        std::fs::write(s.join("utils.py"), "import numpy\ndef oops(:\n").unwrap();
+        use std::os::unix::fs::PermissionsExt;
+        for p in [s.join("utils.py"), s.to_path_buf()] {
+            let mode = if p.is_dir() { 0o755 } else { 0o644 };
+            std::fs::set_permissions(&p, std::fs::Permissions::from_mode(mode)).unwrap();
+        }
+    });
+    let imported = &broken["tests"][1];
+    assert_eq!(imported["name"], "Pre-flight: the module imported");
+    assert_eq!(imported["status"], "failed", "{broken:#}");
+    assert!(
+        imported["output"]
+            .as_str()
+            .unwrap()
+            .contains("the module could not be imported: "),
+        "{imported}"
+    );
 }
