@@ -875,7 +875,52 @@ fn palette_delta_e(s: &[[u8; 3]], e: &[[u8; 3]], range: &str) -> Result<Measurem
         ));
     }
     summary.push('.');
-    Ok(Measurement::new(mean, summary))
+    Ok(Measurement {
+        value: mean,
+        summary,
+        images: Some(palette_swatches(s, e, &matched)),
+    })
+}
+
+/// Side in px of one colour's swatch in [`palette_swatches`].
+const SWATCH: usize = 32;
+
+/// The palettes as swatches, one column per canonical colour: the canonical colours
+/// (expected), the colour of yours matched to each (submitted), and their ΔE*ab (difference,
+/// 0 black to the largest ΔE, at least 10, pale yellow).
+fn palette_swatches(
+    s: &[[u8; 3]],
+    e: &[[u8; 3]],
+    matched: &[(usize, usize, f64)],
+) -> crate::report::CheckImages {
+    use crate::report::{Look, Picture};
+    let width = SWATCH * matched.len().max(1);
+    let strip = |colour: &dyn Fn(usize) -> Vec<f64>, look: Look| {
+        let mut values = Vec::with_capacity(width * SWATCH * look.channels());
+        for _ in 0..SWATCH {
+            for x in 0..width {
+                values.extend(colour(x / SWATCH));
+            }
+        }
+        Picture {
+            width,
+            height: SWATCH,
+            look,
+            values,
+        }
+    };
+    let rgb = |c: [u8; 3]| {
+        c.iter()
+            .map(|&v| f64::from(v) / 255.0)
+            .collect::<Vec<f64>>()
+    };
+    let at = |k: usize| matched.get(k).copied().unwrap_or((0, 0, 0.0));
+    let hi = matched.iter().map(|m| m.2).fold(10.0, f64::max);
+    crate::report::CheckImages {
+        expected: e.first().map(|_| strip(&|k| rgb(e[at(k).0]), Look::Rgb)),
+        submitted: s.first().map(|_| strip(&|k| rgb(s[at(k).1]), Look::Rgb)),
+        difference: Some(strip(&|k| vec![at(k).2], Look::Error { hi })),
+    }
 }
 
 /// The assignment of rows to distinct columns (`result[row] = column`) of least total cost,
@@ -1122,5 +1167,34 @@ mod tests {
             "pixelart.png"
         );
         assert!(sibling("art.png", "pixelart", "palette", ".png", ".npy").is_err());
+    }
+
+    #[test]
+    fn the_palette_check_shows_both_palettes_as_matched_swatches_and_their_delta_e() {
+        let canonical = [[255, 0, 0], [0, 0, 255]];
+        let yours = [[0, 0, 250], [250, 0, 0], [0, 255, 0]];
+        let m = palette_delta_e(&yours, &canonical, "range").unwrap();
+        let images = m.images.expect("swatches");
+        let expected = images.expected.unwrap();
+        let submitted = images.submitted.unwrap();
+        let difference = images.difference.unwrap();
+        assert_eq!((expected.width, expected.height), (2 * SWATCH, SWATCH));
+        let pixel = |p: &crate::report::Picture, x: usize| {
+            let c = p.look.channels();
+            p.values[x * c..x * c + c].to_vec()
+        };
+        // Column 0: canonical red, and your red (not your first colour, blue) beside it.
+        assert_eq!(pixel(&expected, 0), [1.0, 0.0, 0.0]);
+        assert_eq!(pixel(&submitted, 0), [250.0 / 255.0, 0.0, 0.0]);
+        assert_eq!(pixel(&expected, SWATCH), [0.0, 0.0, 1.0]);
+        assert_eq!(pixel(&submitted, SWATCH), [0.0, 0.0, 250.0 / 255.0]);
+        // The difference is each pair's ΔE, small here.
+        let d0 = pixel(&difference, 0)[0];
+        assert!(d0 > 0.0 && d0 < 5.0, "{d0}");
+        assert_eq!(
+            difference.look,
+            crate::report::Look::Error { hi: 10.0 },
+            "at least 10"
+        );
     }
 }
