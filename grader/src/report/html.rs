@@ -481,5 +481,27 @@ mod tests {
         );
         // Every check is still in the table.
         assert_eq!(page.matches("<tr class=\"partial\">").count(), 40);
+        // With the input photo beside each check's pictures (a quarter more per check): still
+        // the costliest checks keep theirs, not none.
+        let mut png = Vec::new();
+        image::GrayImage::from_fn(256, 256, |x, y| {
+            image::Luma([((x * 7919 + y * 104729) % 251) as u8])
+        })
+        .write_to(&mut std::io::Cursor::new(&mut png), image::ImageFormat::Png)
+        .unwrap();
+        let photo = InputPhoto {
+            key: "photo".to_string(),
+            png,
+        };
+        let page = String::from_utf8(render(&report, &[photo]).unwrap()).unwrap();
+        assert!(page.len() <= SIZE_BUDGET, "{}", page.len());
+        let with_photo: Vec<usize> = (0..40)
+            .filter(|i| page.contains(&format!("alt=\"expected (photo/check{i})\"")))
+            .collect();
+        assert!(!with_photo.is_empty(), "every check lost its pictures");
+        assert_eq!(
+            with_photo,
+            ((40 - with_photo.len())..40).collect::<Vec<_>>()
+        );
     }
 }

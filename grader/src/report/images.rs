@@ -503,6 +503,18 @@ pub(super) fn fit_pictures(
                 .sum()
         })
         .collect();
+    // Scaled to what the pictures really cost in this format (the HTML page adds the input
+    // photo beside each check's pictures): the size with them minus the size without.
+    let mut bare = model.clone();
+    for check in &mut bare.checks {
+        check.images = None;
+    }
+    let text = render(&bare, None)?.len();
+    let scale = size.saturating_sub(text) as f64 / costs.iter().sum::<usize>().max(1) as f64;
+    let costs: Vec<usize> = costs
+        .into_iter()
+        .map(|c| (c as f64 * scale) as usize)
+        .collect();
     let mut excess = size - budget;
     let mut dropped = 0;
     let mut queue = order.into_iter();
