@@ -10,9 +10,9 @@
 //! its message in a `<pre>`, and its pictures with their legend as PNG `data:` URLs
 //! (`html.rs`'s [`super::html::figures`], inline styles only). The Specifications name no
 //! size limit for `results.json`, so the writer keeps its own: the whole file at most
-//! [`SIZE_BUDGET`] bytes; over it the pictures are shown at 1/2, 1/4, then 1/8 of their
-//! size, and if that is still too much they are left out (those tests fall back to Markdown),
-//! and the top-level output says which. Checks on hidden photos carry no pictures at all
+//! [`SIZE_BUDGET`] bytes; over it the pictures are halved while they keep 256 px, then the
+//! pictures of the checks that lost the fewest points are left out (those tests fall back to
+//! Markdown), and the top-level output says which. Checks on hidden photos carry no pictures at all
 //! ([`super::Report::hide_inputs`]). Besides the documented
 //! fields, the top level carries `max_score` (the sum of the tests' maximums) for people
 //! reading the file.
@@ -29,7 +29,7 @@
 use serde::Serialize;
 
 use super::html::{escape, figures};
-use super::images::render_artifacts;
+use super::images::{fit_pictures, render_artifacts};
 use super::{format_score, Format, Report, ReportError, Status, Visibility};
 
 /// The most bytes a `results.json` of this writer holds while it carries pictures: 1 MiB,
@@ -135,45 +135,16 @@ fn input_count(report: &Report) -> usize {
 
 /// Renders `report` as Gradescope `results.json`, pretty, ending in a newline. The whole
 /// result is visible at once (per-test visibility comes from the rubric); the grader's stdout
-/// is for instructors only. At most [`SIZE_BUDGET`] bytes unless the text alone is larger.
+/// is for instructors only. At most [`SIZE_BUDGET`] bytes unless the text alone is larger
+/// ([`fit_pictures`]: pictures halved while they keep 256 px, then those of the checks that
+/// lost the fewest points left out, those tests falling back to Markdown).
 pub(super) fn render(report: &Report) -> Result<Vec<u8>, ReportError> {
-    for factor in [1, 2, 4, 8] {
-        let note = (factor > 1).then(|| {
-            format!(
-                " Pictures are shown at 1/{factor} of their size to keep this result under {} MiB; `npar-grade --format html` shows them in full.",
-                SIZE_BUDGET >> 20
-            )
-        });
-        let mut model = report.clone();
-        for check in &mut model.checks {
-            if let Some(images) = &mut check.images {
-                for picture in [
-                    &mut images.expected,
-                    &mut images.submitted,
-                    &mut images.difference,
-                ]
-                .into_iter()
-                .flatten()
-                {
-                    *picture = picture.downscaled(factor);
-                }
-            }
-        }
-        let bytes = render_with(&model, note)?;
-        if bytes.len() <= SIZE_BUDGET || !report.checks.iter().any(|c| c.images.is_some()) {
-            return Ok(bytes);
-        }
-    }
-    let mut model = report.clone();
-    for check in &mut model.checks {
-        check.images = None;
-    }
-    render_with(
-        &model,
-        Some(format!(
-            " Pictures are left out to keep this result under {} MiB; `npar-grade --format html` shows them.",
-            SIZE_BUDGET >> 20
-        )),
+    fit_pictures(
+        report,
+        SIZE_BUDGET,
+        "1 MiB",
+        "`npar-grade --format html` shows them.",
+        &render_with,
     )
 }
 
@@ -434,21 +405,31 @@ mod tests {
         let (size, value) = results(&noisy(1, 64));
         assert!(size <= SIZE_BUDGET);
         assert!(!value["output"].as_str().unwrap().contains("Pictures"));
-        // 6 checks × 3 pictures of 256² noise ≈ 1.5 MB of PNG: shown smaller, and said so.
-        let (size, value) = results(&noisy(6, 256));
+        // 2 checks × 3 pictures of 512² noise (about 2 MB): halved to 256 px, and said so.
+        let (size, value) = results(&noisy(2, 512));
         assert!(size <= SIZE_BUDGET, "{size}");
         let output = value["output"].as_str().unwrap();
         assert!(output.contains("Pictures are shown at 1/2"), "{output}");
         assert_eq!(value["tests"][0]["output_format"], "html");
-        // Far too many: left out (the tests fall back to Markdown), and said so.
+        // 256² noise is not shrunk: the later checks (equal losses) lose their pictures first,
+        // and those tests fall back to Markdown.
         let (size, value) = results(&noisy(300, 256));
         assert!(size <= SIZE_BUDGET, "{size}");
-        assert!(value["output"]
-            .as_str()
-            .unwrap()
-            .contains("Pictures are left out"));
+        let output = value["output"].as_str().unwrap();
+        assert!(
+            output.contains(
+                "that lost the fewest points are left out to keep this result under 1 MiB"
+            ),
+            "{output}"
+        );
         let tests = value["tests"].as_array().unwrap();
-        assert!(tests.iter().all(|t| t["output_format"] == "md"));
+        let html = tests
+            .iter()
+            .filter(|t| t["output_format"] == "html")
+            .count();
+        assert!((1..300).contains(&html), "{html}");
+        assert_eq!(tests[0]["output_format"], "html");
+        assert_eq!(tests[299]["output_format"], "md");
     }
 
     /// A report of `assignment`'s rubric on `photos` photos, each check scored `score(i)`
