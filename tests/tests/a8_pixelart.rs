@@ -356,3 +356,60 @@ fn bad_files_are_errors_of_their_checks_only() {
     assert_eq!(status(&report, "downsample"), "passed");
     assert_eq!(status(&report, "palette_11x16"), "passed");
 }
+
+/// A palette.npy that is not the palette the art was drawn with: the in-palette check shows
+/// the art as the palette would draw it (expected), the art (submitted) and where its colours
+/// are none of the palette's (difference, 1 there), each at the art's 22 × 32 px; the
+/// palette_match check shows both palettes as swatches.
+#[test]
+fn a_palette_that_did_not_draw_the_art_is_shown_in_pictures() {
+    let sub = canonical();
+    let dir = sub.path().join(STEM);
+    let shifted: Vec<[u8; 3]> = palette_of(&dir, "")
+        .into_iter()
+        .map(|c| c.map(|v| v.saturating_add(40)))
+        .collect();
+    write_palette(&dir, "", &shifted);
+    let out = tempfile::tempdir().unwrap();
+    let json = out.path().join("report.json");
+    let r = npar_tests::run(
+        "npar-grade",
+        &[
+            "a8",
+            sub.path().to_str().unwrap(),
+            "--format",
+            "json",
+            "--out",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let report: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_ne!(status(&report, "in_palette"), "passed", "{report:#}");
+    let artifacts = |id: &str| -> Vec<String> {
+        check(&report, &format!("{STEM}/{id}"))["artifacts"]
+            .as_array()
+            .unwrap()
+            .iter()
+            .map(|a| a.as_str().unwrap().to_string())
+            .collect()
+    };
+    let pictures = artifacts("in_palette");
+    assert_eq!(pictures.len(), 3, "{pictures:?}");
+    for name in &pictures {
+        let picture = png::read_rgb(&out.path().join(name)).unwrap();
+        assert_eq!(picture.dim().0, 32, "{name}");
+        assert_eq!(picture.dim().1, 22, "{name}");
+    }
+    assert_ne!(status(&report, "palette_match"), "passed", "{report:#}");
+    let swatches = artifacts("palette_match");
+    assert_eq!(swatches.len(), 3, "{swatches:?}");
+    // Eight colours, one 32 px swatch each.
+    let expected = png::read_rgb(&out.path().join(&swatches[0])).unwrap();
+    assert_eq!((expected.dim().0, expected.dim().1), (32, 8 * 32));
+}

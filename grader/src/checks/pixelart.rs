@@ -112,6 +112,10 @@ pub fn measure(
             let palette = palette_of(files, &palette_name, k)?;
             let (h, w, _) = s.dim();
             let mut outside: BTreeMap<[u8; 3], usize> = BTreeMap::new();
+            // The pictures: each pixel drawn with its nearest palette colour (what the palette
+            // can draw), and 1 where the pixel's own colour is none of the palette's.
+            let mut drawn = Vec::with_capacity(h * w * 3);
+            let mut off = Vec::with_capacity(h * w);
             for y in 0..h {
                 for x in 0..w {
                     let c = pixel8(s, y, x);
@@ -121,8 +125,30 @@ pub fn measure(
                     if !near {
                         *outside.entry(c).or_default() += 1;
                     }
+                    let nearest = palette
+                        .iter()
+                        .min_by_key(|p| (0..3).map(|k| p[k].abs_diff(c[k]) as u32).sum::<u32>())
+                        .copied()
+                        .unwrap_or(c);
+                    drawn.extend(nearest.map(|v| f64::from(v) / 255.0));
+                    off.push(if near { 0.0 } else { 1.0 });
                 }
             }
+            let images = crate::report::CheckImages {
+                expected: Some(crate::report::Picture {
+                    width: w,
+                    height: h,
+                    look: crate::report::Look::Rgb,
+                    values: drawn,
+                }),
+                submitted: super::picture3(s, crate::report::Look::Rgb),
+                difference: Some(crate::report::Picture {
+                    width: w,
+                    height: h,
+                    look: crate::report::Look::Error { hi: 1.0 },
+                    values: off,
+                }),
+            };
             let count: usize = outside.values().sum();
             let value = 1.0 - count as f64 / (h * w).max(1) as f64;
             let mut summary = format!(
@@ -137,7 +163,10 @@ pub fn measure(
                 ));
             }
             summary.push('.');
-            Ok(Measurement::new(value, summary))
+            Ok(Measurement {
+                images: Some(images),
+                ..Measurement::new(value, summary)
+            })
         }
         Metric::PaletteDistortion => {
             let palette = palette_of(files, &spec.file, k)?;
