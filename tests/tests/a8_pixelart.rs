@@ -413,3 +413,59 @@ fn a_palette_that_did_not_draw_the_art_is_shown_in_pictures() {
     let expected = png::read_rgb(&out.path().join(&swatches[0])).unwrap();
     assert_eq!((expected.dim().0, expected.dim().1), (32, 8 * 32));
 }
+
+/// A superpixel check that lost points shows the superpixels' boundaries over the photo: the
+/// canonical ones and yours, at the photo's 256 × 256 px.
+#[test]
+fn a_superpixel_check_shows_the_boundaries_over_the_photo() {
+    let sub = case("no-spatial-term");
+    let out = tempfile::tempdir().unwrap();
+    let json = out.path().join("report.json");
+    let r = npar_tests::run(
+        "npar-grade",
+        &[
+            "a8",
+            sub.path().to_str().unwrap(),
+            "--format",
+            "json",
+            "--out",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let report: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    assert_ne!(status(&report, "connected"), "passed", "{report:#}");
+    let pictures: Vec<String> = check(&report, &format!("{STEM}/connected"))["artifacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| a.as_str().unwrap().to_string())
+        .collect();
+    assert_eq!(pictures.len(), 2, "{pictures:?}");
+    let vermillion = |name: &str| {
+        let picture = png::read_rgb(&out.path().join(name)).unwrap();
+        assert_eq!((picture.dim().0, picture.dim().1), (256, 256), "{name}");
+        picture
+            .outer_iter()
+            .flat_map(|row| {
+                row.outer_iter()
+                    .map(|p| [p[0], p[1], p[2]])
+                    .collect::<Vec<_>>()
+            })
+            .filter(|p| {
+                (p[0] - 213.0 / 255.0).abs() < 0.01
+                    && (p[1] - 94.0 / 255.0).abs() < 0.01
+                    && p[2].abs() < 0.01
+            })
+            .count()
+    };
+    // Boundaries drawn on both, and not the same ones.
+    let (expected, yours) = (vermillion(&pictures[0]), vermillion(&pictures[1]));
+    assert!(expected > 1000 && yours > 1000, "{expected} {yours}");
+    assert_ne!(expected, yours);
+}

@@ -65,8 +65,72 @@ super::metric_family! {
     }
 }
 
-/// Measures one check of the family.
+/// Measures one check of the family; the superpixel checks (connected, compact, moved) show
+/// the superpixels' boundaries over the photo, the canonical ones and yours
+/// ([`superpixel_pictures`]).
 pub fn measure(
+    metric: Metric,
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+) -> Result<Measurement, String> {
+    let measured = measure_value(metric, spec, files)?;
+    if !matches!(metric, Metric::Connected | Metric::Compact | Metric::Moved)
+        || measured.images.is_some()
+    {
+        return Ok(measured);
+    }
+    Ok(Measurement {
+        images: superpixel_pictures(files, &spec.file),
+        ..measured
+    })
+}
+
+/// The photo with the boundaries of the superpixels of `name` drawn over it in vermillion
+/// ([`crate::report::INK_EXTRA`]; a pixel is on a boundary when its right or lower neighbour
+/// is in another superpixel): the canonical file's (expected) and yours (submitted). `None`
+/// when yours cannot be read or is not the photo's size.
+fn superpixel_pictures(files: &mut dyn Files, name: &str) -> Option<crate::report::CheckImages> {
+    let input = files.input_rgb().ok()?;
+    let photo = rgb(&input).ok()?;
+    let draw = |labels: &Array2<u32>| {
+        let (h, w) = labels.dim();
+        if photo.dim() != (h, w, 3) {
+            return None;
+        }
+        let ink = crate::report::INK_EXTRA.map(|v| f64::from(v) / 255.0);
+        let mut values = Vec::with_capacity(h * w * 3);
+        for ((y, x), &l) in labels.indexed_iter() {
+            let edge =
+                (x + 1 < w && labels[[y, x + 1]] != l) || (y + 1 < h && labels[[y + 1, x]] != l);
+            if edge {
+                values.extend(ink);
+            } else {
+                values.extend((0..3).map(|c| photo[[y, x, c]]));
+            }
+        }
+        Some(crate::report::Picture {
+            width: w,
+            height: h,
+            look: crate::report::Look::Rgb,
+            values,
+        })
+    };
+    let yours = label_image(&*files.submitted(name).ok()?, name).ok()?;
+    let submitted = Some(draw(&yours)?);
+    let expected = files
+        .expected(name)
+        .ok()
+        .and_then(|l| label_image(&l, name).ok())
+        .and_then(|labels| draw(&labels));
+    Some(crate::report::CheckImages {
+        expected,
+        submitted,
+        difference: None,
+    })
+}
+
+/// The measurement of one check of the family, before [`measure`] adds pictures.
+fn measure_value(
     metric: Metric,
     spec: &CheckSpec,
     files: &mut dyn Files,
