@@ -431,3 +431,71 @@ fn a_one_based_tour_costs_the_permutation_only_and_is_named() {
     assert!(m.contains("1-based indices?"), "{m}");
     assert!(message(&report, "camera/tour_length").contains("indices minus 1"));
 }
+
+/// `npar-grade a2 SUB --format json --out OUT/report.json`: the report, and the pictures of
+/// the check `id` (read back as RGB) by their artifact names.
+fn pictures_of(sub: &Path, out: &Path, id: &str) -> (Value, Vec<ndarray::Array3<f64>>) {
+    let json = out.join("report.json");
+    let r = npar_tests::run(
+        "npar-grade",
+        &[
+            "a2",
+            sub.to_str().unwrap(),
+            "--format",
+            "json",
+            "--out",
+            json.to_str().unwrap(),
+        ],
+    );
+    assert_eq!(
+        r.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&r.stderr)
+    );
+    let report: Value = serde_json::from_slice(&std::fs::read(&json).unwrap()).unwrap();
+    let pictures = check(&report, id)["artifacts"]
+        .as_array()
+        .unwrap()
+        .iter()
+        .map(|a| png::read_rgb(&out.join(a.as_str().unwrap())).unwrap())
+        .collect();
+    (report, pictures)
+}
+
+/// The structural checks show where: the tiling the pixels covered other than once (an
+/// uncovered strip where regions are missing), the density each region's ink over the mean.
+#[test]
+fn structural_checks_show_the_uncovered_strip_and_the_ink_per_region() {
+    // The last 64 of the 4,096 regions left out: a part of the photo in no region.
+    let sub = canonical_submission();
+    let path = sub.path().join("camera/regions.npy");
+    let regions = npy::read_f64_2d(&path).unwrap();
+    let kept = regions
+        .slice(ndarray::s![..regions.nrows() - 64, ..])
+        .to_owned();
+    npy::write_f64(&path, &kept).unwrap();
+    let out = tempfile::tempdir().unwrap();
+    let (report, pictures) = pictures_of(sub.path(), out.path(), "camera/tiling");
+    assert_ne!(check(&report, "camera/tiling")["status"], "passed");
+    assert_eq!(pictures.len(), 1, "the difference only");
+    let (h, w) = gray("camera").dim();
+    let coverage = &pictures[0];
+    assert_eq!((coverage.dim().0, coverage.dim().1), (h, w));
+    // Black (covered once) almost everywhere, bright where the left-out regions were.
+    let bright = coverage
+        .outer_iter()
+        .flat_map(|row| row.outer_iter().map(|p| p.sum()).collect::<Vec<_>>())
+        .filter(|&s| s > 1.5)
+        .count();
+    assert!(bright > 0 && bright < h * w / 8, "{bright} of {}", h * w);
+    // Midpoint splits: equal areas, not equal ink, in a per-region map.
+    let sub = canonical_submission();
+    let density = gray("camera").mapv(|v| 1.0 - v);
+    write_camera(sub.path(), &mutant_regions(&density, 12, Rule::Midpoint));
+    let out = tempfile::tempdir().unwrap();
+    let (report, pictures) = pictures_of(sub.path(), out.path(), "camera/density");
+    assert_eq!(check(&report, "camera/density")["status"], "failed");
+    assert_eq!(pictures.len(), 1, "the map of yours only");
+    assert_eq!((pictures[0].dim().0, pictures[0].dim().1), (h, w));
+}

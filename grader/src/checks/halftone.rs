@@ -88,6 +88,126 @@ pub fn measure(
     spec: &CheckSpec,
     files: &mut dyn Files,
 ) -> Result<Measurement, String> {
+    let measured = measure_value(metric, spec, files)?;
+    if !matches!(metric, Metric::RegionTiling | Metric::DensityCv) || measured.images.is_some() {
+        return Ok(measured);
+    }
+    Ok(Measurement {
+        images: region_pictures(metric, files),
+        ..measured
+    })
+}
+
+/// The picture of a structural check of `regions.npy`, per pixel (its centre) of the photo:
+/// for the tiling, how far from once each pixel is covered (`|regions covering it − 1|`,
+/// black when exactly once, pale yellow where none or two cover it: an uncovered strip or an
+/// overlap at a glance); for the density, the ink ∫∫(1 − I) of the region holding the pixel
+/// over the regions' mean (1 where it holds its share; viridis from 0 to 2, gray in no
+/// region). `None` when the regions cannot be read (or, for the density, cover the photo more
+/// than 4 times over). Cost: a few times the photo's pixels plus the regions (a difference
+/// table for the tiling).
+fn region_pictures(metric: Metric, files: &mut dyn Files) -> Option<super::CheckImages> {
+    use crate::report::{Look, Picture};
+    let input = files.input().ok()?;
+    let gray = image(&input).ok()?;
+    let (h, w) = gray.dim();
+    let depth = fixture_depth(files).ok()?;
+    let regions = rows::<4>(&sized(files, "regions.npy", depth).ok()?, "regions.npy").ok()?;
+    // The pixels whose centres lie in [x0, x1) × [y0, y1), as index ranges.
+    let span = |a: f64, b: f64, n: usize| {
+        let at = |v: f64| (v - 0.5).ceil().clamp(0.0, n as f64) as usize;
+        if a.is_finite() && b.is_finite() {
+            (at(a), at(b))
+        } else {
+            (0, 0)
+        }
+    };
+    match metric {
+        Metric::RegionTiling => {
+            let mut table = vec![0i64; (w + 1) * (h + 1)];
+            for r in &regions {
+                let ((x0, x1), (y0, y1)) = (span(r[0], r[2], w), span(r[1], r[3], h));
+                if x0 >= x1 || y0 >= y1 {
+                    continue;
+                }
+                table[y0 * (w + 1) + x0] += 1;
+                table[y0 * (w + 1) + x1] -= 1;
+                table[y1 * (w + 1) + x0] -= 1;
+                table[y1 * (w + 1) + x1] += 1;
+            }
+            // Prefix sums turn the corners into the count of regions over each pixel.
+            for y in 0..=h {
+                for x in 0..=w {
+                    let i = y * (w + 1) + x;
+                    let left = if x > 0 { table[i - 1] } else { 0 };
+                    let up = if y > 0 { table[i - (w + 1)] } else { 0 };
+                    let both = if x > 0 && y > 0 { table[i - w - 2] } else { 0 };
+                    table[i] += left + up - both;
+                }
+            }
+            let values = (0..h)
+                .flat_map(|y| (0..w).map(move |x| (y, x)))
+                .map(|(y, x)| (table[y * (w + 1) + x] - 1).unsigned_abs().min(2) as f64)
+                .collect();
+            Some(super::CheckImages {
+                expected: None,
+                submitted: None,
+                difference: Some(Picture {
+                    width: w,
+                    height: h,
+                    look: Look::Error { hi: 1.0 },
+                    values,
+                }),
+            })
+        }
+        Metric::DensityCv => {
+            let ink = PrefixSums::new(gray.mapv(|v| 1.0 - v).view());
+            let masses: Vec<f64> = regions
+                .iter()
+                .map(|r| {
+                    clip(r, w as f64, h as f64).map_or(0.0, |c| ink.mass(c[0], c[1], c[2], c[3]))
+                })
+                .collect();
+            let mean = masses.iter().sum::<f64>() / masses.len().max(1) as f64;
+            let mut values = vec![f64::NAN; h * w];
+            // Regions that cover the photo many times over (no tiling: the tiling check says
+            // so) get no map, so the work stays within a few times the photo's pixels.
+            let mut visited = 0usize;
+            for (r, m) in regions.iter().zip(&masses) {
+                let ((x0, x1), (y0, y1)) = (span(r[0], r[2], w), span(r[1], r[3], h));
+                visited += x1.saturating_sub(x0) * y1.saturating_sub(y0);
+                if visited > 4 * h * w {
+                    return None;
+                }
+                for y in y0..y1 {
+                    for value in &mut values[y * w + x0.min(x1)..y * w + x1] {
+                        if value.is_nan() {
+                            *value = m / mean.max(EPS);
+                        }
+                    }
+                }
+            }
+            Some(super::CheckImages {
+                expected: None,
+                submitted: Some(Picture {
+                    width: w,
+                    height: h,
+                    look: Look::Scalar { lo: 0.0, hi: 2.0 },
+                    values,
+                }),
+                difference: None,
+            })
+        }
+        _ => None,
+    }
+}
+
+/// The measurement of one check of the family, before [`measure`] adds pictures.
+fn measure_value(
+    metric: Metric,
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+) -> Result<Measurement, String> {
     let range = describe_range(spec);
     let input = files.input()?;
     let gray = image(&input)?;
