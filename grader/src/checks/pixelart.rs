@@ -65,8 +65,72 @@ super::metric_family! {
     }
 }
 
-/// Measures one check of the family.
+/// Measures one check of the family; the superpixel checks (connected, compact, moved) show
+/// the superpixels' boundaries over the photo, the canonical ones and yours
+/// ([`superpixel_pictures`]).
 pub fn measure(
+    metric: Metric,
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+) -> Result<Measurement, String> {
+    let measured = measure_value(metric, spec, files)?;
+    if !matches!(metric, Metric::Connected | Metric::Compact | Metric::Moved)
+        || measured.images.is_some()
+    {
+        return Ok(measured);
+    }
+    Ok(Measurement {
+        images: superpixel_pictures(files, &spec.file),
+        ..measured
+    })
+}
+
+/// The photo with the boundaries of the superpixels of `name` drawn over it in vermillion
+/// ([`crate::report::INK_EXTRA`]; a pixel is on a boundary when its right or lower neighbour
+/// is in another superpixel): the canonical file's (expected) and yours (submitted). `None`
+/// when yours cannot be read or is not the photo's size.
+fn superpixel_pictures(files: &mut dyn Files, name: &str) -> Option<crate::report::CheckImages> {
+    let input = files.input_rgb().ok()?;
+    let photo = rgb(&input).ok()?;
+    let draw = |labels: &Array2<u32>| {
+        let (h, w) = labels.dim();
+        if photo.dim() != (h, w, 3) {
+            return None;
+        }
+        let ink = crate::report::INK_EXTRA.map(|v| f64::from(v) / 255.0);
+        let mut values = Vec::with_capacity(h * w * 3);
+        for ((y, x), &l) in labels.indexed_iter() {
+            let edge =
+                (x + 1 < w && labels[[y, x + 1]] != l) || (y + 1 < h && labels[[y + 1, x]] != l);
+            if edge {
+                values.extend(ink);
+            } else {
+                values.extend((0..3).map(|c| photo[[y, x, c]]));
+            }
+        }
+        Some(crate::report::Picture {
+            width: w,
+            height: h,
+            look: crate::report::Look::Rgb,
+            values,
+        })
+    };
+    let yours = label_image(&*files.submitted(name).ok()?, name).ok()?;
+    let submitted = Some(draw(&yours)?);
+    let expected = files
+        .expected(name)
+        .ok()
+        .and_then(|l| label_image(&l, name).ok())
+        .and_then(|labels| draw(&labels));
+    Some(crate::report::CheckImages {
+        expected,
+        submitted,
+        difference: None,
+    })
+}
+
+/// The measurement of one check of the family, before [`measure`] adds pictures.
+fn measure_value(
     metric: Metric,
     spec: &CheckSpec,
     files: &mut dyn Files,
@@ -112,6 +176,10 @@ pub fn measure(
             let palette = palette_of(files, &palette_name, k)?;
             let (h, w, _) = s.dim();
             let mut outside: BTreeMap<[u8; 3], usize> = BTreeMap::new();
+            // The pictures: each pixel drawn with its nearest palette colour (what the palette
+            // can draw), and 1 where the pixel's own colour is none of the palette's.
+            let mut drawn = Vec::with_capacity(h * w * 3);
+            let mut off = Vec::with_capacity(h * w);
             for y in 0..h {
                 for x in 0..w {
                     let c = pixel8(s, y, x);
@@ -121,8 +189,30 @@ pub fn measure(
                     if !near {
                         *outside.entry(c).or_default() += 1;
                     }
+                    let nearest = palette
+                        .iter()
+                        .min_by_key(|p| (0..3).map(|k| p[k].abs_diff(c[k]) as u32).sum::<u32>())
+                        .copied()
+                        .unwrap_or(c);
+                    drawn.extend(nearest.map(|v| f64::from(v) / 255.0));
+                    off.push(if near { 0.0 } else { 1.0 });
                 }
             }
+            let images = crate::report::CheckImages {
+                expected: Some(crate::report::Picture {
+                    width: w,
+                    height: h,
+                    look: crate::report::Look::Rgb,
+                    values: drawn,
+                }),
+                submitted: super::picture3(s, crate::report::Look::Rgb),
+                difference: Some(crate::report::Picture {
+                    width: w,
+                    height: h,
+                    look: crate::report::Look::Error { hi: 1.0 },
+                    values: off,
+                }),
+            };
             let count: usize = outside.values().sum();
             let value = 1.0 - count as f64 / (h * w).max(1) as f64;
             let mut summary = format!(
@@ -137,7 +227,10 @@ pub fn measure(
                 ));
             }
             summary.push('.');
-            Ok(Measurement::new(value, summary))
+            Ok(Measurement {
+                images: Some(images),
+                ..Measurement::new(value, summary)
+            })
         }
         Metric::PaletteDistortion => {
             let palette = palette_of(files, &spec.file, k)?;
@@ -875,7 +968,52 @@ fn palette_delta_e(s: &[[u8; 3]], e: &[[u8; 3]], range: &str) -> Result<Measurem
         ));
     }
     summary.push('.');
-    Ok(Measurement::new(mean, summary))
+    Ok(Measurement {
+        value: mean,
+        summary,
+        images: Some(palette_swatches(s, e, &matched)),
+    })
+}
+
+/// Side in px of one colour's swatch in [`palette_swatches`].
+const SWATCH: usize = 32;
+
+/// The palettes as swatches, one column per canonical colour: the canonical colours
+/// (expected), the colour of yours matched to each (submitted), and their ΔE*ab (difference,
+/// 0 black to the largest ΔE, at least 10, pale yellow).
+fn palette_swatches(
+    s: &[[u8; 3]],
+    e: &[[u8; 3]],
+    matched: &[(usize, usize, f64)],
+) -> crate::report::CheckImages {
+    use crate::report::{Look, Picture};
+    let width = SWATCH * matched.len().max(1);
+    let strip = |colour: &dyn Fn(usize) -> Vec<f64>, look: Look| {
+        let mut values = Vec::with_capacity(width * SWATCH * look.channels());
+        for _ in 0..SWATCH {
+            for x in 0..width {
+                values.extend(colour(x / SWATCH));
+            }
+        }
+        Picture {
+            width,
+            height: SWATCH,
+            look,
+            values,
+        }
+    };
+    let rgb = |c: [u8; 3]| {
+        c.iter()
+            .map(|&v| f64::from(v) / 255.0)
+            .collect::<Vec<f64>>()
+    };
+    let at = |k: usize| matched.get(k).copied().unwrap_or((0, 0, 0.0));
+    let hi = matched.iter().map(|m| m.2).fold(10.0, f64::max);
+    crate::report::CheckImages {
+        expected: e.first().map(|_| strip(&|k| rgb(e[at(k).0]), Look::Rgb)),
+        submitted: s.first().map(|_| strip(&|k| rgb(s[at(k).1]), Look::Rgb)),
+        difference: Some(strip(&|k| vec![at(k).2], Look::Error { hi })),
+    }
 }
 
 /// The assignment of rows to distinct columns (`result[row] = column`) of least total cost,
@@ -1122,5 +1260,34 @@ mod tests {
             "pixelart.png"
         );
         assert!(sibling("art.png", "pixelart", "palette", ".png", ".npy").is_err());
+    }
+
+    #[test]
+    fn the_palette_check_shows_both_palettes_as_matched_swatches_and_their_delta_e() {
+        let canonical = [[255, 0, 0], [0, 0, 255]];
+        let yours = [[0, 0, 250], [250, 0, 0], [0, 255, 0]];
+        let m = palette_delta_e(&yours, &canonical, "range").unwrap();
+        let images = m.images.expect("swatches");
+        let expected = images.expected.unwrap();
+        let submitted = images.submitted.unwrap();
+        let difference = images.difference.unwrap();
+        assert_eq!((expected.width, expected.height), (2 * SWATCH, SWATCH));
+        let pixel = |p: &crate::report::Picture, x: usize| {
+            let c = p.look.channels();
+            p.values[x * c..x * c + c].to_vec()
+        };
+        // Column 0: canonical red, and your red (not your first colour, blue) beside it.
+        assert_eq!(pixel(&expected, 0), [1.0, 0.0, 0.0]);
+        assert_eq!(pixel(&submitted, 0), [250.0 / 255.0, 0.0, 0.0]);
+        assert_eq!(pixel(&expected, SWATCH), [0.0, 0.0, 1.0]);
+        assert_eq!(pixel(&submitted, SWATCH), [0.0, 0.0, 250.0 / 255.0]);
+        // The difference is each pair's ΔE, small here.
+        let d0 = pixel(&difference, 0)[0];
+        assert!(d0 > 0.0 && d0 < 5.0, "{d0}");
+        assert_eq!(
+            difference.look,
+            crate::report::Look::Error { hi: 10.0 },
+            "at least 10"
+        );
     }
 }
