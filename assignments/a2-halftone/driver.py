@@ -240,7 +240,7 @@ def drive(d):
     if regions is None:
         if not 0 <= depth <= MAX_STAND_IN_DEPTH:
             for function, files in DOWNSTREAM:
-                d.fail(function, "not run: a2.subdivide failed", files)
+                d.blocked(function, "subdivide", files)
             return
         regions = _midpoint_regions(np, width, height, depth)
         regions_why = ("the driver's midpoint subdivision (a2.subdivide failed; equal areas, "

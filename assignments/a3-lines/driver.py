@@ -63,7 +63,7 @@ def _stand_in(d, name, shape, upstream, downstream, files, failed=None):
     except Exception:  # noqa: BLE001 - no canonical file beside a photo outside the fixtures
         array = None
     if array is None or array.shape != shape:
-        d.fail(downstream, f"not run: a3.{failed or upstream} failed", files)
+        d.blocked(downstream, failed or upstream, files)
         return None, ""
     return array, (f"computed from the canonical {name} (a3.{upstream} failed), so that it "
                    f"grades a3.{downstream} alone.")

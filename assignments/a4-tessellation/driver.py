@@ -157,15 +157,15 @@ def drive(d):
                        max_steps=max_steps, charge_scale=charge_scale, files=[curves_png])
         curves = _curves(d, value, curves_png, shape) if d.ok(value) else None
         if curves is None or not d.save_png(curves_png, curves, "trace_curves"):
-            d.fail("label_regions", "not run: a4.trace_curves failed", [labels_npy])
-            d.fail("mosaic", "not run: a4.trace_curves failed", [mosaic_png])
+            d.blocked("label_regions", "trace_curves", [labels_npy])
+            d.blocked("mosaic", "trace_curves", [mosaic_png])
             continue
 
         value = d.call("label_regions", curves.copy(), files=[labels_npy])
         labels = _labels(d, value, labels_npy, shape) if d.ok(value) else None
         if labels is None or not d.save_npy(labels_npy, labels, "label_regions", dtype="int32",
                                             ndim=2):
-            d.fail("mosaic", "not run: a4.label_regions failed", [mosaic_png])
+            d.blocked("mosaic", "label_regions", [mosaic_png])
             continue
 
         value = d.call("mosaic", rgb.copy(), labels.copy(), files=[mosaic_png])

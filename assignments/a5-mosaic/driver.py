@@ -156,15 +156,6 @@ def _cells(d, value, n, h, w):
     return cells
 
 
-def _blocked(d, function, message, files):
-    """Reports `function` as not run because of an upstream failure; one the module does not
-    define (or cannot define: import failed) is reported as such instead."""
-    if d.module is None or not callable(getattr(d.module, function, None)):
-        d.call(function, files=files)  # records "missing" / "import_failed"; calls nothing
-    else:
-        d.fail(function, message, files)
-
-
 def _image(d, value, function, name, shape, what):
     """`value` with the (H, W[, 3]) `shape`, or None (reported); save_png checks the rest."""
     np = d.np
@@ -232,8 +223,7 @@ def drive(d):
 
     # stipple -> stipples.png
     if sites is None:
-        _blocked(d, "stipple", "not run: a5.lloyd failed (the stipples are drawn at its sites)",
-                 ["stipples.png"])
+        d.blocked("stipple", "lloyd", ["stipples.png"], "the stipples are drawn at its sites")
     else:
         value = d.call("stipple", sites.copy(), (h, w), dot_radius, files=["stipples.png"])
         if d.ok(value):
@@ -251,8 +241,7 @@ def drive(d):
 
     # mosaic -> mosaic.png, over the cells just written
     if cells is None:
-        _blocked(d, "mosaic", "not run: a5.voronoi_cells failed (the mosaic is graded over "
-                 "cells.npy)", ["mosaic.png"])
+        d.blocked("mosaic", "voronoi_cells", ["mosaic.png"], "the mosaic is graded over cells.npy")
         return
     value = d.call("mosaic", rgb.copy(), cells.copy(), files=["mosaic.png"])
     if d.ok(value):

@@ -214,7 +214,8 @@ def drive(d):
     if strokes is None:
         # No stand-in: the grader's runs see only the handed-out files, and the painting is
         # graded against the student's own strokes.
-        d.fail("render", "not run: a6.place_strokes failed", ["painting.png"])
+        d.blocked("render", "place_strokes", ["painting.png"],
+                  "the painting is graded against your own strokes")
         return
 
     value = d.call("render", _copy(strokes), (h, w), files=["painting.png"])

@@ -124,14 +124,13 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
     rows, cols = lab.shape[:2]
     kwargs = {k: params[k] for k in CONSTANTS}
     value = d.call("pixelate", lab.copy(), width, height, colors, files=[sp_name], **kwargs)
-    blocked = "not run: a8.pixelate failed"
     if d.ok(value) and not (isinstance(value, (tuple, list)) and len(value) == 3):
         d.fail("pixelate", f"returned {_describe(np, value)} for {width}x{height}; the handout "
                "asks for the tuple (superpixels, palette, drawn)", [sp_name])
         value = None
     if not d.ok(value) or value is None:
-        d.fail("postprocess", blocked, [pal_name])
-        d.fail("pixelart", blocked, [art_name, x8_name])
+        d.blocked("postprocess", "pixelate", [pal_name])
+        d.blocked("pixelart", "pixelate", [art_name, x8_name])
         return
     superpixels, palette, drawn = value
     if not own_lab:
@@ -162,9 +161,8 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
                f"{' holding NaN or infinite values' if nan else ''}; the handout asks for a "
                f"(k, 3) float array of CIELAB colours, 1 <= k <= {colors}",
                [pal_name, art_name, x8_name])
-        d.fail("postprocess", "not run: a8.pixelate returned no usable palette", [pal_name])
-        d.fail("pixelart", "not run: a8.pixelate returned no usable palette",
-               [art_name, x8_name])
+        d.blocked("postprocess", "pixelate", [pal_name], "it returned no usable palette")
+        d.blocked("pixelart", "pixelate", [art_name, x8_name], "it returned no usable palette")
         return
     lab_palette = lab_palette.astype(np.float64)
     k = lab_palette.shape[0]
@@ -220,7 +218,7 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
 
     # pixelart.png and its enlargement.
     if index is None:
-        d.fail("pixelart", "not run: a8.pixelate returned no usable drawn", [art_name, x8_name])
+        d.blocked("pixelart", "pixelate", [art_name, x8_name], "it returned no usable drawn")
         return
     if palette8 is None:
         palette8 = _postprocess(np, lab_palette, float(params["saturation"]))

@@ -9,11 +9,15 @@
 //!
 //! The driver writes `npar_driver.json` ([`RECORD`]) beside the files: what each function did
 //! (ok, missing, not implemented, raised with the traceback's tail, a value that cannot be
-//! saved, still running when the run ended) and notes per file (e.g. gray on 0..255 divided by
-//! 255). [`Record::blame`] turns a file that was not written into "not written: a3.fdog raised
-//! ValueError: ..."; [`Record::note`] is shown beside the checks of a file that was. The record
-//! is the student's process's output, so it is read like any submitted file (bounded in size,
-//! control bytes stripped by the report) and can only change messages, never a score.
+//! saved, not run because another function failed, still running when the run ended, killed
+//! at the time limit in an earlier run of the photo) and notes per file (e.g. gray on 0..255
+//! divided by 255). [`Record::blame`] turns a file that was not written into "not written:
+//! a3.fdog raised ValueError: ...", with the same words for every file of one cause (the
+//! failing call, the calls it kept from running, the files after a kill), so that a report
+//! shows one cause on one row; [`Record::note`] is shown beside the checks of a file that was.
+//! The record is the student's process's output, so it is read like any submitted file
+//! (bounded in size, control bytes stripped by the report) and can only change messages,
+//! never a score.
 
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -28,6 +32,9 @@ pub const DRIVE_PY: &str = include_str!("../../wheel/python/npar_toolkit/drive.p
 
 /// The record the driver writes into each photo's output folder.
 pub const RECORD: &str = "npar_driver.json";
+
+/// How [`Record::blame`]'s words begin, after the files: `camera/x.npy: not written: ...`.
+pub const NOT_WRITTEN: &str = ": not written: ";
 
 /// What [`Record::blame`] says of a function still running when the program ended.
 pub const DID_NOT_RETURN: &str = "did not return";
@@ -71,7 +78,9 @@ pub struct Record {
 pub struct Call {
     /// The function's name (`<import>` for importing the module).
     pub function: String,
-    /// ok, missing, not_implemented, raised, bad_result, import_failed or running.
+    /// ok, missing, not_implemented, raised, bad_result, import_failed, blocked (not run: the
+    /// function [`Call::cause`] failed), running or killed (it hung in an earlier run of the
+    /// photo, which the grader ran again without it).
     pub status: String,
     /// Wall-clock seconds the call took.
     #[serde(default)]
@@ -82,6 +91,73 @@ pub struct Call {
     /// The files this call's value computes.
     #[serde(default)]
     pub files: Vec<String>,
+    /// For a blocked call: the function whose failure kept it from running.
+    #[serde(default)]
+    pub cause: Option<String>,
+    /// For a running call: wall-clock seconds from the driver's start to the call.
+    #[serde(default)]
+    pub started: Option<f64>,
+    /// For a running call: CPU seconds the driver's process had used when it was made.
+    #[serde(default)]
+    pub cpu: Option<f64>,
+}
+
+/// How a run of the driver was stopped at its time limit, for the files it did not write.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Stop {
+    /// What happened to the run, e.g. "was killed at the CPU-time limit of 4 s".
+    pub how: String,
+    /// Seconds the run had used when it was stopped: CPU seconds when [`Stop::cpu`], else
+    /// wall-clock seconds.
+    pub seconds: f64,
+    /// Whether the limit was the CPU time (compared with a call's [`Call::cpu`]) or the
+    /// wall-clock guard (with its [`Call::started`]).
+    pub cpu: bool,
+}
+
+impl Stop {
+    /// "the run was killed at the CPU-time limit of 4 s after 3.9 s inside a3.fdog (it did
+    /// not return)": `call` is the call that was running.
+    pub fn inside(&self, name: &str, call: &Call) -> String {
+        let began = if self.cpu { call.cpu } else { call.started };
+        let inside = began.map_or(self.seconds, |b| (self.seconds - b).max(0.0));
+        format!(
+            "the run {} after {inside:.1} s inside {name} (it {DID_NOT_RETURN})",
+            self.how
+        )
+    }
+}
+
+/// Why files were not written: the words, the same for every file of the cause, and the files.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blame {
+    /// "not written: a5.lloyd returned a tuple ...; not run because of it: a5.stipple."
+    pub problem: String,
+    /// Every file the cause kept from being written, in the record's order (the file asked
+    /// about among them).
+    pub files: Vec<String>,
+}
+
+/// How many files [`Blame::shown`] lists by name.
+const LISTED_FILES: usize = 6;
+
+impl Blame {
+    /// The files as a report shows them, under `folder` (`camera/`): `camera/sites.npy,
+    /// stipples.png`, the first [`LISTED_FILES`] and how many more.
+    pub fn shown(&self, folder: &str) -> String {
+        let mut names: Vec<&str> = self
+            .files
+            .iter()
+            .take(LISTED_FILES)
+            .map(String::as_str)
+            .collect();
+        let more = self.files.len().saturating_sub(LISTED_FILES);
+        let more = format!("and {more} more");
+        if self.files.len() > LISTED_FILES {
+            names.push(&more);
+        }
+        format!("{folder}{}", names.join(", "))
+    }
 }
 
 /// What the record says of one file.
@@ -99,6 +175,20 @@ pub struct FileEntry {
     /// The file was written whole.
     #[serde(default)]
     pub written: bool,
+}
+
+/// Whether two failed calls are one cause: the same function, outcome and message but for
+/// the names of their own files (a function that is missing fails the same way on every
+/// call; one that returns None says so of each file).
+fn same_cause(a: &Call, b: &Call) -> bool {
+    a.function == b.function && a.status == b.status && generic(a) == generic(b)
+}
+
+/// `call`'s message with the names of its files left out.
+fn generic(call: &Call) -> String {
+    call.files
+        .iter()
+        .fold(call.message.clone(), |m, f| m.replace(f.as_str(), "\u{0}"))
 }
 
 /// `text` without control characters (newline and tab kept in `multiline`), at most `most`
@@ -140,6 +230,7 @@ impl Record {
     fn bound(&mut self) {
         let mut budget = MAX_PHOTO_NOTE_CHARS;
         for entry in self.files.values_mut() {
+            entry.by = entry.by.take().map(|b| bounded(&b, 80, false));
             if let Some(note) = entry.note.take().filter(|_| budget > 0) {
                 let note = bounded(&note, MAX_NOTE_CHARS.min(budget), false);
                 budget = budget.saturating_sub(note.chars().count());
@@ -149,40 +240,153 @@ impl Record {
         for call in &mut self.functions {
             call.message = bounded(&call.message, MAX_CALL_MESSAGE_CHARS, true);
             call.function = bounded(&call.function, 80, false);
+            call.files.truncate(64);
+            for f in &mut call.files {
+                *f = bounded(f, 80, false);
+            }
         }
     }
 
     /// Why `file` was not written, naming the function: the last call computing it that did not
-    /// succeed. `None` when the record does not account for the file.
-    pub fn blame(&self, assignment: &str, file: &str) -> Option<String> {
-        let failed = self
-            .functions
-            .iter()
-            .rev()
-            .find(|c| c.status != "ok" && c.files.iter().any(|f| f == file));
-        let Some(call) = failed else {
+    /// succeed, or, for a call blocked by another function's failure, that function's failing
+    /// call. A file no call accounts for is blamed on the call that was running when the run
+    /// ended, `stop` saying how it was stopped. `None` when the record does not account for
+    /// the file.
+    pub fn blame(&self, assignment: &str, file: &str, stop: Option<&Stop>) -> Option<Blame> {
+        let covers = |c: &&Call| c.status != "ok" && c.files.iter().any(|f| f == file);
+        let failed = self.functions.iter().rev().find(covers);
+        let Some(call) = failed.or_else(|| self.running()) else {
             // Returned, but killed while its value was being saved (a huge value, or the
             // time limit).
             let entry = self.files.get(file).filter(|e| e.saving && !e.written)?;
             let by = entry.by.as_deref().map(|b| bounded(b, 80, false))?;
-            return Some(format!(
-                "not written: {assignment}.{by} returned, but its value {STILL_SAVING} as {file} when the program ended (a very large value?)."
-            ));
+            return Some(Blame {
+                problem: format!(
+                    "not written: {assignment}.{by} returned, but its value {STILL_SAVING} as {file} when the program ended (a very large value?)."
+                ),
+                files: vec![file.to_string()],
+            });
         };
-        let name = format!("{assignment}.{}", call.function);
-        let what = match call.status.as_str() {
+        let root = self.root(call);
+        // Every failed call with the same root: its files and, for the blocked ones, the
+        // functions it kept from running.
+        let mut files: Vec<String> = Vec::new();
+        let mut blocked: Vec<String> = Vec::new();
+        for c in self.functions.iter().filter(|c| c.status != "ok") {
+            if !same_cause(self.root(c), root) {
+                continue;
+            }
+            for f in &c.files {
+                if !files.contains(f) {
+                    files.push(f.clone());
+                }
+            }
+            if c.status == "blocked" && !std::ptr::eq(c, root) {
+                let why = bounded(&c.message, 200, false);
+                let name = match why.trim() {
+                    "" => format!("{assignment}.{}", c.function),
+                    why => format!("{assignment}.{} ({why})", c.function),
+                };
+                if !blocked.contains(&name) {
+                    blocked.push(name);
+                }
+            }
+        }
+        let name = format!("{assignment}.{}", root.function);
+        // Calls of one cause whose messages name their own files: named for all of them.
+        let mut root_call = root.clone();
+        if files.len() > root.files.len() {
+            root_call.message = generic(root).replace('\u{0}', "each of these files");
+        }
+        let root = &root_call;
+        let what = match root.status.as_str() {
             "not_implemented" => format!(
                 "{name} is not implemented (it raises NotImplementedError, as the starter's stub does)"
             ),
-            "missing" => format!("{} (the handout's {name})", call.message),
-            "import_failed" => call.message.clone(),
-            "running" => {
-                format!("{name} {DID_NOT_RETURN}: it was still running when the program ended.")
+            "missing" => format!("{} (the handout's {name})", root.message),
+            "import_failed" => root.message.clone(),
+            "running" => match stop {
+                Some(stop) => format!("{}, before the files that follow were written", stop.inside(&name, root)),
+                None => format!("{name} {DID_NOT_RETURN}: it was still running when the program ended"),
+            },
+            "killed" => root.message.clone(),
+            "blocked" => {
+                let cause = root.cause.as_deref().map(|c| bounded(c, 80, false));
+                let why = match root.message.trim() {
+                    "" => String::new(),
+                    why => format!(" ({why})"),
+                };
+                format!(
+                    "{name} was not run: {assignment}.{} failed{why}",
+                    cause.as_deref().unwrap_or("another function")
+                )
             }
-            "raised" => format!("{name} {}", call.message),
-            _ => format!("{name}: {}", call.message),
+            "raised" => format!("{name} {}", root.message),
+            _ => format!("{name}: {}", root.message),
         };
-        Some(format!("not written: {what}"))
+        let mut problem = format!("not written: {}", what.trim_end_matches('.'));
+        problem.push('.');
+        if !blocked.is_empty() {
+            problem.push_str(&format!(" Not run because of it: {}.", blocked.join(", ")));
+        }
+        // The driver's notes on those files (what it gave in place of a failed input, say),
+        // quoted as its words: the record is written in the student's process.
+        let notes: Vec<String> = files
+            .iter()
+            .filter_map(|f| self.note(f))
+            .map(|n| format!("\"{n}\""))
+            .collect();
+        if !notes.is_empty() {
+            problem.push_str(&format!(
+                " The driver noted ({RECORD}): {}",
+                notes.join(" ")
+            ));
+        }
+        Some(Blame { problem, files })
+    }
+
+    /// The call the run was inside when `stop` ended it, as the driver's `--skip` takes it
+    /// (function, files and the words its files are blamed with when the driver, run again,
+    /// records it as killed); `None` when the record shows no call running.
+    pub fn hung(&self, assignment: &str, stop: &Stop) -> Option<serde_json::Value> {
+        let call = self.running()?;
+        let name = format!("{assignment}.{}", call.function);
+        let message = format!(
+            "{}; the grader ran the driver again without that call (nor the later calls of {name}), so that the other functions' files are graded",
+            stop.inside(&name, call)
+        );
+        Some(serde_json::json!({
+            "function": call.function,
+            "files": call.files,
+            "message": message,
+        }))
+    }
+
+    /// The call the run was inside when it ended, if the record shows one.
+    fn running(&self) -> Option<&Call> {
+        self.functions.iter().rev().find(|c| c.status == "running")
+    }
+
+    /// The call that caused `call`'s failure: `call` itself, or for a blocked call the last
+    /// failed call of the function that blocked it (followed a few steps: A4 mosaic blocked by
+    /// label_regions blocked by trace_curves).
+    fn root<'r>(&'r self, call: &'r Call) -> &'r Call {
+        let mut root = call;
+        for _ in 0..8 {
+            let Some(cause) = root.cause.as_deref().filter(|_| root.status == "blocked") else {
+                break;
+            };
+            match self
+                .functions
+                .iter()
+                .rev()
+                .find(|c| c.function == cause && c.status != "ok")
+            {
+                Some(up) if !std::ptr::eq(up, root) => root = up,
+                _ => break,
+            }
+        }
+        root
     }
 
     /// The driver's note on `file`, if any.
@@ -347,36 +551,132 @@ mod tests {
         serde_json::from_str(json).unwrap()
     }
 
+    fn problem(r: &Record, assignment: &str, file: &str) -> Option<String> {
+        r.blame(assignment, file, None).map(|b| b.problem)
+    }
+
     #[test]
     fn blame_names_the_last_failing_call_of_a_file() {
         let r = record(
             r#"{"functions": [
                 {"function": "conv2", "status": "ok", "files": ["a.npy"]},
                 {"function": "conv2", "status": "raised", "message": "raised ValueError: bad (at m.py:3 in conv2: x)", "files": ["b.npy"]},
-                {"function": "fdog", "status": "running", "files": ["fdog.npy"]},
                 {"function": "tour", "status": "not_implemented", "files": ["tour.npy"]},
                 {"function": "lines", "status": "missing", "message": "m.py defines no function lines", "files": ["lines.png"]}
             ], "files": {"a.npy": {"by": "conv2", "note": "divided by 255"}}}"#,
         );
-        assert_eq!(r.blame("a1", "a.npy"), None);
+        assert_eq!(problem(&r, "a1", "a.npy"), None);
         assert_eq!(
-            r.blame("a1", "b.npy").unwrap(),
-            "not written: a1.conv2 raised ValueError: bad (at m.py:3 in conv2: x)"
+            problem(&r, "a1", "b.npy").unwrap(),
+            "not written: a1.conv2 raised ValueError: bad (at m.py:3 in conv2: x)."
         );
-        assert!(r
-            .blame("a3", "fdog.npy")
-            .unwrap()
-            .contains("a3.fdog did not return"));
-        assert!(r
-            .blame("a2", "tour.npy")
+        assert!(problem(&r, "a2", "tour.npy")
             .unwrap()
             .contains("a2.tour is not implemented"));
         assert_eq!(
-            r.blame("a3", "lines.png").unwrap(),
-            "not written: m.py defines no function lines (the handout's a3.lines)"
+            problem(&r, "a3", "lines.png").unwrap(),
+            "not written: m.py defines no function lines (the handout's a3.lines)."
         );
         assert_eq!(r.note("a.npy"), Some("divided by 255"));
         assert_eq!(r.note("b.npy"), None);
+    }
+
+    #[test]
+    fn one_cause_has_the_same_words_for_every_file_it_costs() {
+        let r = record(
+            r#"{"functions": [
+                {"function": "lloyd", "status": "bad_result", "message": "returned a tuple of 2 values", "files": ["sites.npy"]},
+                {"function": "voronoi_cells", "status": "ok", "files": ["cells.npy"]},
+                {"function": "stipple", "status": "blocked", "cause": "lloyd", "message": "the stipples are drawn at its sites", "files": ["stipples.png"]},
+                {"function": "conv2", "status": "missing", "message": "m.py defines no function conv2", "files": ["full.npy"]},
+                {"function": "conv2", "status": "missing", "message": "m.py defines no function conv2", "files": ["same.npy"]},
+                {"function": "mosaic", "status": "blocked", "cause": "label_regions", "files": ["mosaic.png"]}
+            ]}"#,
+        );
+        let sites = r.blame("a5", "sites.npy", None).unwrap();
+        assert_eq!(
+            sites.problem,
+            "not written: a5.lloyd: returned a tuple of 2 values. Not run because of it: a5.stipple (the stipples are drawn at its sites)."
+        );
+        assert_eq!(sites.files, ["sites.npy", "stipples.png"]);
+        assert_eq!(sites.shown("camera/"), "camera/sites.npy, stipples.png");
+        assert_eq!(r.blame("a5", "stipples.png", None), Some(sites));
+        let none = record(
+            r#"{"functions": [
+                {"function": "imfilter", "status": "bad_result", "message": "returned None for zero.npy", "files": ["zero.npy"]},
+                {"function": "imfilter", "status": "bad_result", "message": "returned None for full.npy", "files": ["full.npy"]}
+            ]}"#,
+        );
+        let blame = none.blame("a1", "full.npy", None).unwrap();
+        assert_eq!(blame.files, ["zero.npy", "full.npy"]);
+        assert_eq!(
+            blame.problem,
+            "not written: a1.imfilter: returned None for each of these files."
+        );
+        assert_eq!(none.blame("a1", "zero.npy", None), Some(blame));
+        let conv = r.blame("a1", "same.npy", None).unwrap();
+        assert_eq!(conv.files, ["full.npy", "same.npy"]);
+        assert_eq!(r.blame("a1", "full.npy", None), Some(conv));
+        // A blocked call whose cause the record does not show is its own cause.
+        assert_eq!(
+            problem(&r, "a4", "mosaic.png").unwrap(),
+            "not written: a4.mosaic was not run: a4.label_regions failed."
+        );
+        assert_eq!(r.blame("a5", "cells.npy", None), None);
+        let noted = record(
+            r#"{"functions": [{"function": "lloyd", "status": "missing", "message": "m.py defines no function lloyd", "files": ["sites.npy"]}],
+                "files": {"sites.npy": {"by": "lloyd", "note": "a5.density gave no usable rho."}}}"#,
+        );
+        assert_eq!(
+            problem(&noted, "a5", "sites.npy").unwrap(),
+            "not written: m.py defines no function lloyd (the handout's a5.lloyd). The driver noted (npar_driver.json): \"a5.density gave no usable rho.\""
+        );
+    }
+
+    #[test]
+    fn files_after_a_kill_are_blamed_on_the_call_that_was_running() {
+        let r = record(
+            r#"{"functions": [
+                {"function": "rgb2gray", "status": "ok", "files": ["gray.npy"]},
+                {"function": "edge", "status": "running", "started": 1.5, "cpu": 1.25, "files": ["edge_sobel.png", "edge_thresholds.json"]}
+            ], "files": {"gray.npy": {"by": "rgb2gray", "written": true}}}"#,
+        );
+        let stop = Stop {
+            how: "was killed at the CPU-time limit of 4 s".into(),
+            seconds: 4.25,
+            cpu: true,
+        };
+        let edge = r.blame("a1", "edge_sobel.png", Some(&stop)).unwrap();
+        assert_eq!(
+            edge.problem,
+            "not written: the run was killed at the CPU-time limit of 4 s after 3.0 s inside a1.edge (it did not return), before the files that follow were written."
+        );
+        assert!(stopped_inside(&edge.problem));
+        // A file the driver never reached: the same words, the same files (one row).
+        assert_eq!(r.blame("a1", "edge_canny.png", Some(&stop)), Some(edge));
+        assert!(problem(&r, "a1", "edge_canny.png")
+            .unwrap()
+            .contains("a1.edge did not return: it was still running"));
+        // What the driver is told when it is run again without that call.
+        let hung = r.hung("a1", &stop).unwrap();
+        assert_eq!(hung["function"], "edge");
+        assert_eq!(
+            hung["files"],
+            serde_json::json!(["edge_sobel.png", "edge_thresholds.json"])
+        );
+        assert!(hung["message"].as_str().unwrap().starts_with(
+            "the run was killed at the CPU-time limit of 4 s after 3.0 s inside a1.edge"
+        ));
+        let wall = Stop {
+            how: "was killed at the wall-clock limit of 12 s".into(),
+            seconds: 13.5,
+            cpu: false,
+        };
+        assert!(r
+            .blame("a1", "edge_sobel.png", Some(&wall))
+            .unwrap()
+            .problem
+            .contains("after 12.0 s inside a1.edge"));
     }
 
     #[test]
@@ -412,7 +712,7 @@ mod tests {
             7,
             "300 × 6 + 200: the budget is spent on the first seven"
         );
-        let blame = r.blame("a1", "f00.npy").unwrap();
+        let blame = problem(&r, "a1", "f00.npy").unwrap();
         assert!(
             !blame.chars().any(|c| c.is_control() && c != '\n'),
             "{blame:?}"
@@ -421,7 +721,12 @@ mod tests {
             blame.starts_with("not written: a1.conv2 [31mred\n"),
             "{blame:?}"
         );
-        assert!(blame.chars().count() < MAX_CALL_MESSAGE_CHARS + 40);
+        // The message, then the driver's note on the file (both bounded).
+        assert!(
+            blame.chars().count() < MAX_CALL_MESSAGE_CHARS + MAX_NOTE_CHARS + 80,
+            "{}",
+            blame.chars().count()
+        );
     }
 
     #[test]
@@ -431,13 +736,13 @@ mod tests {
                 "files": {"e.png": {"by": "edge", "saving": true},
                           "g.npy": {"by": "rgb2gray", "written": true}}}"#,
         );
-        let blame = r.blame("a1", "e.png").unwrap();
+        let blame = problem(&r, "a1", "e.png").unwrap();
         assert_eq!(
             blame,
             format!("not written: a1.edge returned, but its value {STILL_SAVING} as e.png when the program ended (a very large value?).")
         );
         assert!(stopped_inside(&blame));
-        assert_eq!(r.blame("a1", "g.npy"), None);
+        assert_eq!(r.blame("a1", "g.npy", None), None);
     }
 
     #[test]

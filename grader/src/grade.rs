@@ -6,7 +6,7 @@
 //! missing fixtures) are a [`GradeError`].
 
 use std::any::Any;
-use std::collections::HashMap;
+use std::collections::{BTreeMap, HashMap};
 use std::path::{Path, PathBuf};
 use std::rc::{Rc, Weak};
 
@@ -16,7 +16,7 @@ use npar_ref::formats::{png, FileError};
 use rayon::prelude::*;
 
 use crate::checks::{self, Files, Measurement};
-use crate::driver::{self, Record};
+use crate::driver::{self, Record, Stop};
 use crate::report::{CheckResult, Report, Status};
 use crate::rubric::{credit, CheckSpec, FileKind, FileSpec, Rubric};
 use crate::submission::{self, Folder, Loaded, MISSING};
@@ -51,16 +51,26 @@ pub fn grade(
     prefix: &str,
 ) -> Result<Report, GradeError> {
     let rubric = Rubric::load(&ctx.root.manifest_path(assignment))?;
-    grade_with(ctx, assignment, &rubric, submission, prefix)
+    grade_with(
+        ctx,
+        assignment,
+        &rubric,
+        submission,
+        prefix,
+        &BTreeMap::new(),
+    )
 }
 
-/// [`grade`] with a rubric already read (`--run` reads it before the student's program runs).
+/// [`grade`] with a rubric already read (`--run` reads it before the student's program runs)
+/// and, by input stem, how the Python driver's run of that photo was stopped at its time
+/// limit (`stops`, for the files it did not write).
 pub fn grade_with(
     ctx: &GradeContext,
     assignment: Assignment,
     rubric: &Rubric,
     submission: &Path,
     prefix: &str,
+    stops: &BTreeMap<String, Stop>,
 ) -> Result<Report, GradeError> {
     let fixture_dir = ctx.fixtures.join(assignment.folder());
     let inputs = fixture_inputs(&fixture_dir)?;
@@ -96,6 +106,7 @@ pub fn grade_with(
                 derived: HashMap::new(),
                 canonical_derived: HashMap::new(),
                 record,
+                stop: stops.get(stem.as_str()),
             };
             Ok(rubric.checks.iter().map(|spec| grader.run(spec)).collect())
         })
@@ -152,6 +163,8 @@ struct InputGrader<'a> {
     canonical_derived: HashMap<String, Rc<dyn Any>>,
     /// What the Python driver recorded for this photo (`npar-grade --python`), if it ran.
     record: Option<Record>,
+    /// How the driver's run of this photo was stopped at its time limit, if it was.
+    stop: Option<&'a Stop>,
 }
 
 /// Files whose contents take more memory than this (a photo-sized array or image, a stroke
@@ -309,7 +322,13 @@ impl InputGrader<'_> {
                 }
             }
         }
-        if let Some(note) = self.record.as_ref().and_then(|r| r.note(&spec.file)) {
+        // A check blocked by a file the driver did not write reads that file's cause alone,
+        // the same words on every check of the cause (one report row).
+        let blamed = result.status == Status::Error && result.message.contains(driver::NOT_WRITTEN);
+        if let Some(note) = (!blamed)
+            .then(|| self.record.as_ref().and_then(|r| r.note(&spec.file)))
+            .flatten()
+        {
             let own = result.message.trim_end();
             let stop = if own.is_empty() || own.ends_with(['.', ')', '?', '!']) {
                 ""
@@ -432,7 +451,8 @@ impl Files for InputGrader<'_> {
             .unwrap_or_else(|| spec_for(name));
         let (folder, stem, height, width) = (self.submission, self.stem, self.height, self.width);
         let error = self.submission_error.cloned();
-        let (record, assignment) = (self.record.as_ref(), self.rubric.id.as_str());
+        let (record, assignment, stop) = (self.record.as_ref(), self.rubric.id.as_str(), self.stop);
+        let folder_shown = format!("{}{}/", self.prefix, self.stem);
         cached(&mut self.submitted, name, || {
                 let folder = folder.ok_or_else(|| {
                     error.unwrap_or_else(|| FileError::new(&shown, "no submission folder"))
@@ -443,13 +463,29 @@ impl Files for InputGrader<'_> {
                         format!("missing: the submission has no folder {stem}/ (one folder per fixture input, named by the photo's stem)"),
                     ));
                 }
+                // A file the driver did not write: why, in the same words for every file of
+                // the cause (one report row).
                 let path = folder
                     .open_file(&Path::new(stem).join(name), &shown)
-                    .map_err(|e| match record.and_then(|r| r.blame(assignment, name)) {
-                        Some(why) if e.problem.starts_with(MISSING) => FileError::new(&shown, why),
+                    .map_err(|e| match record.and_then(|r| r.blame(assignment, name, stop)) {
+                        Some(why) if e.problem.starts_with(MISSING) => {
+                            FileError::new(why.shown(&folder_shown), why.problem)
+                        }
                         _ => e,
                     })?;
-                sized(&path, submission::load(&path, &shown, &spec, height, width))
+                // A file the driver wrote that does not read as the handout asks: the function
+                // whose value it is, beside the file.
+                let by = record.and_then(|r| r.files.get(name)?.by.as_deref());
+                sized(
+                    &path,
+                    submission::load(&path, &shown, &spec, height, width).map_err(|e| match by {
+                        Some(by) => FileError::new(
+                            format!("{} (written from {assignment}.{by}'s value)", e.path.display()),
+                            e.problem,
+                        ),
+                        None => e,
+                    }),
+                )
             })
             .map_err(|e| e.to_string())
     }

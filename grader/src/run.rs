@@ -1391,6 +1391,14 @@ pub struct ProgramGrade {
 /// after a successful run, the first check of an input whose file could not be read also
 /// carries that description (its stderr may say why).
 ///
+/// A run of the Python driver killed at its time limit (CPU time or the wall-clock guard)
+/// while its record shows a call running is made again, in fresh folders, with that call
+/// passed to the driver's `--skip` (it is recorded as killed, with the later calls of the
+/// same function, and not made), at most [`MAX_RESTARTS`] times per photo: one function
+/// that hangs costs only its own files, and the kept run's files are graded. When the last
+/// run was still killed, the files it did not write are blamed on the call it was inside
+/// ([`crate::driver::Stop`]).
+///
 /// Errors: the grader's own problems (manifest, fixtures, temporary folder) as [`GradeError`].
 pub fn grade_program(
     ctx: &GradeContext,
@@ -1454,101 +1462,132 @@ pub fn grade_program(
     };
     let jail = Jail::for_grader(&[ctx.root.path(), &ctx.fixtures]).with(user, sandbox);
     let mut runs = Vec::new();
+    let mut stops = BTreeMap::new();
     for stem in &inputs {
-        if crate::sandbox::interrupted() {
-            return Err(GradeError(
-                "interrupted (SIGINT, SIGTERM or SIGHUP): grading stopped, the runs' folders removed".into(),
-            ));
-        }
-        let work = root.join("work").join(stem);
-        let outdir = root.join("out").join(stem);
-        for dir in [&work, &outdir] {
-            make_dir(dir, 0o700)?;
-            if let Some(parent) = dir.parent() {
-                set_mode(parent, 0o711)?;
+        // The calls that hung in an earlier run of this photo: the driver is run again
+        // without them (at most MAX_RESTARTS times), so one hang costs only its files.
+        let mut skip: Vec<serde_json::Value> = Vec::new();
+        let outcome = loop {
+            if crate::sandbox::interrupted() {
+                return Err(GradeError(
+                    "interrupted (SIGINT, SIGTERM or SIGHUP): grading stopped, the runs' folders removed".into(),
+                ));
             }
-        }
-        let photo = snapshot.join("inputs").join(format!("{stem}.png"));
-        let input = work.join(format!("{stem}.png"));
-        copy(&photo, &input)?;
-        // The handed-out files, and the photo's parameters (`params.json`) when the fixture
-        // has them: a program (and the Python driver) reads the parameters it is graded with.
-        let fixture = snapshot.join(assignment.folder()).join(stem);
-        let mut handout: Vec<&str> = manifest
-            .fixtures
-            .handout
-            .iter()
-            .map(String::as_str)
-            .collect();
-        if !handout.contains(&PARAMS) && fixture.join(PARAMS).is_file() {
-            handout.push(PARAMS);
-        }
-        for name in &handout {
-            copy(&fixture.join(name), &work.join(name))?;
-        }
-        if let Some((uid, gid)) = jail.user {
-            for path in [&work, &outdir, &input] {
-                chown(path, uid, gid)?;
+            let work = root.join("work").join(stem);
+            let outdir = root.join("out").join(stem);
+            for dir in [&work, &outdir] {
+                make_dir(dir, 0o700)?;
+                if let Some(parent) = dir.parent() {
+                    set_mode(parent, 0o711)?;
+                }
+            }
+            let photo = snapshot.join("inputs").join(format!("{stem}.png"));
+            let input = work.join(format!("{stem}.png"));
+            copy(&photo, &input)?;
+            // The handed-out files, and the photo's parameters (`params.json`) when the fixture
+            // has them: a program (and the Python driver) reads the parameters it is graded with.
+            let fixture = snapshot.join(assignment.folder()).join(stem);
+            let mut handout: Vec<&str> = manifest
+                .fixtures
+                .handout
+                .iter()
+                .map(String::as_str)
+                .collect();
+            if !handout.contains(&PARAMS) && fixture.join(PARAMS).is_file() {
+                handout.push(PARAMS);
             }
             for name in &handout {
-                chown(&work.join(name), uid, gid)?;
+                copy(&fixture.join(name), &work.join(name))?;
             }
-        }
-        let own = [
-            Path::new("work").join(stem),
-            Path::new("out").join(stem),
-            PathBuf::from("private"),
-        ];
-        let before_root = fingerprint(root, &own);
-        let made = std::fs::symlink_metadata(&outdir)
-            .map(|m| (m.dev(), m.ino()))
-            .ok();
-        let argv = template.instantiate_staged(&input, &outdir, &staged);
-        let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits, &jail);
-        if let Some(slot) = &slot {
-            slot.clean();
-        }
-        let after_root = fingerprint(root, &own);
-        outcome.outside = changed(&before_root, &after_root)
-            .into_iter()
-            .map(|p| Path::new("<run folder>").join(p).display().to_string())
-            .collect();
-        outcome.outside.extend(guarded.verify_and_restore());
-        let now = std::fs::symlink_metadata(&outdir)
-            .ok()
-            .filter(|m| m.is_dir())
-            .map(|m| (m.dev(), m.ino()));
-        outcome.outdir_replaced = now.is_none() || now != made;
-        let graded = submission.join(stem);
-        if outcome.outdir_replaced || std::fs::rename(&outdir, &graded).is_err() {
-            make_dir(&graded, 0o700)?;
-        }
-        // The scratch folders are removed now, so the next run starts clean.
-        for dir in [&work, &outdir] {
-            let _ = std::fs::remove_dir_all(dir).or_else(|_| std::fs::remove_file(dir));
-        }
-        for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
-            let name = entry.file_name();
-            if !["work", "out", "private", "staged", "stub"]
-                .iter()
-                .any(|own| name == *own)
-            {
-                let path = entry.path();
-                let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
+            if let Some((uid, gid)) = jail.user {
+                for path in [&work, &outdir, &input] {
+                    chown(path, uid, gid)?;
+                }
+                for name in &handout {
+                    chown(&work.join(name), uid, gid)?;
+                }
             }
-        }
-        if outcome.ending == Ending::Interrupted {
-            return Err(GradeError(
-                "interrupted (SIGINT, SIGTERM or SIGHUP): grading stopped, the runs' folders removed".into(),
-            ));
-        }
+            let own = [
+                Path::new("work").join(stem),
+                Path::new("out").join(stem),
+                PathBuf::from("private"),
+            ];
+            let before_root = fingerprint(root, &own);
+            let made = std::fs::symlink_metadata(&outdir)
+                .map(|m| (m.dev(), m.ino()))
+                .ok();
+            let mut argv = template.instantiate_staged(&input, &outdir, &staged);
+            if !skip.is_empty() {
+                argv.push("--skip".into());
+                argv.push(serde_json::Value::Array(skip.clone()).to_string().into());
+            }
+            let mut outcome = run_program(&argv, &work, &[&work, &outdir], limits, &jail);
+            if let Some(slot) = &slot {
+                slot.clean();
+            }
+            let after_root = fingerprint(root, &own);
+            outcome.outside = changed(&before_root, &after_root)
+                .into_iter()
+                .map(|p| Path::new("<run folder>").join(p).display().to_string())
+                .collect();
+            outcome.outside.extend(guarded.verify_and_restore());
+            let now = std::fs::symlink_metadata(&outdir)
+                .ok()
+                .filter(|m| m.is_dir())
+                .map(|m| (m.dev(), m.ino()));
+            outcome.outdir_replaced = now.is_none() || now != made;
+            let stop = (!template.staged.is_empty()
+                && outcome.outside.is_empty()
+                && !outcome.outdir_replaced)
+                .then(|| stop_of(&outcome, limits))
+                .flatten();
+            let hung = stop.as_ref().and_then(|stop| {
+                let record = crate::driver::Record::read(&outdir.join(crate::driver::RECORD))?;
+                record.hung(assignment.id(), stop)
+            });
+            let again = skip.len() < MAX_RESTARTS && outcome.ending != Ending::Interrupted;
+            let graded = submission.join(stem);
+            if !(again && hung.is_some()) {
+                if outcome.outdir_replaced || std::fs::rename(&outdir, &graded).is_err() {
+                    make_dir(&graded, 0o700)?;
+                }
+            }
+            // The scratch folders are removed now, so the next run starts clean.
+            for dir in [&work, &outdir] {
+                let _ = std::fs::remove_dir_all(dir).or_else(|_| std::fs::remove_file(dir));
+            }
+            for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
+                let name = entry.file_name();
+                if !["work", "out", "private", "staged", "stub"]
+                    .iter()
+                    .any(|own| name == *own)
+                {
+                    let path = entry.path();
+                    let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
+                }
+            }
+            if outcome.ending == Ending::Interrupted {
+                return Err(GradeError(
+                    "interrupted (SIGINT, SIGTERM or SIGHUP): grading stopped, the runs' folders removed".into(),
+                ));
+            }
+            match hung {
+                Some(call) if again => skip.push(call),
+                _ => {
+                    if let Some(stop) = stop {
+                        stops.insert(stem.clone(), stop);
+                    }
+                    break outcome;
+                }
+            }
+        };
         runs.push((stem.clone(), outcome));
     }
     let private_ctx = GradeContext {
         root: ctx.root.clone(),
         fixtures: snapshot,
     };
-    let mut report = grade_with(&private_ctx, assignment, &rubric, &submission, "")?;
+    let mut report = grade_with(&private_ctx, assignment, &rubric, &submission, "", &stops)?;
     // The run is described once per photo: on its first check when the run failed (every
     // check of the photo is then blocked by it), on its first error otherwise. A run of the
     // Python driver that ended badly (the time limit, a crash) but wrote only into its folder
@@ -1606,6 +1645,36 @@ pub fn grade_program(
         runs,
         containment,
     })
+}
+
+/// How many times [`grade_program`] runs the Python driver again on one photo after a run
+/// killed at its time limit inside a call, without the calls that hung: a photo costs at most
+/// `1 + MAX_RESTARTS` runs, and up to this many functions that hang cost only their own files.
+pub const MAX_RESTARTS: usize = 2;
+
+/// How a run was stopped at its time limit (CPU time or the wall-clock guard), for the files
+/// the driver did not write; `None` for any other ending.
+fn stop_of(outcome: &RunOutcome, limits: &Limits) -> Option<crate::driver::Stop> {
+    match outcome.ending {
+        Ending::CpuTime => Some(crate::driver::Stop {
+            how: format!(
+                "was killed at the CPU-time limit of {} s",
+                limits.time.as_secs_f64()
+            ),
+            seconds: outcome.cpu_seconds,
+            cpu: true,
+        }),
+        Ending::WallClock => Some(crate::driver::Stop {
+            how: format!(
+                "was killed at the wall-clock limit of {} s (having used {:.1} s of CPU: it was waiting)",
+                limits.wall().as_secs_f64(),
+                outcome.cpu_seconds
+            ),
+            seconds: outcome.seconds,
+            cpu: false,
+        }),
+        _ => None,
+    }
 }
 
 fn make_dir(dir: &Path, mode: u32) -> Result<(), GradeError> {

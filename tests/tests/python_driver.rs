@@ -206,14 +206,184 @@ fn a_function_running_at_the_time_limit_is_named_and_earlier_files_are_graded() 
     for stem in ["camera", "coffee"] {
         let gray = format!("{stem}/gray");
         assert_eq!(grading::check(&report, &gray)["status"], "passed", "{gray}");
-        let edge = grading::cause(&report, &format!("{stem}/edge_sobel"));
-        assert!(edge.contains("a1.edge did not return"), "{edge}");
+        // Every edge file, the one whose call hung and the later calls the driver skipped
+        // when it was run again: one cause, one row.
+        let edge = grading::message(&report, &format!("{stem}/edge_sobel"));
         assert!(
-            edge.contains("killed at the CPU-time limit of 4 s"),
+            edge.starts_with(&format!(
+                "{stem}/edge_sobel.png, edge_thresholds.json, edge_prewitt.png, "
+            )),
             "{edge}"
         );
+        assert!(
+            edge.contains(": not written: the run was killed at the CPU-time limit of 4 s after ")
+                && edge.contains(" s inside a1.edge (it did not return); the grader ran the driver again without that call"),
+            "{edge}"
+        );
+        for check in ["edge_prewitt", "edge_canny", "edge_thresholds"] {
+            assert_eq!(
+                grading::cause(&report, &format!("{stem}/{check}")),
+                edge,
+                "{stem}/{check}"
+            );
+        }
         let conv = grading::cause(&report, &format!("{stem}/conv2_full"));
         assert!(conv.contains("defines no function conv2"), "{conv}");
+    }
+}
+
+/// `npar-grade ID --python tests/programs/api/MODULE ARGS...`: the report.
+fn grade_api(id: &str, module: &str, args: &[&str]) -> Value {
+    let module = project_root().join("tests/programs/api").join(module);
+    let mut all = vec![id, "--python", module.to_str().unwrap()];
+    all.extend_from_slice(args);
+    grade(&all).0
+}
+
+/// Points each check of `stem` lost (`max_score − score`), by check id without the photo;
+/// only the checks that lost some.
+fn lost_points(report: &Value, stem: &str) -> BTreeMap<String, f64> {
+    grading::checks(report)
+        .into_iter()
+        .filter_map(|c| {
+            let id = c["id"].as_str()?.strip_prefix(&format!("{stem}/"))?;
+            let lost = c["max_score"].as_f64()? - c["score"].as_f64()?;
+            (lost > 1e-9).then(|| (id.to_string(), (lost * 1e6).round() / 1e6))
+        })
+        .collect()
+}
+
+/// The error rows of `stem`: the checks in error that are not blocked by another row, with
+/// their messages.
+fn error_rows(report: &Value, stem: &str) -> Vec<(String, String)> {
+    grading::checks(report)
+        .into_iter()
+        .filter(|c| c["status"] == "error")
+        .filter(|c| c["id"].as_str().unwrap().starts_with(&format!("{stem}/")))
+        .map(|c| {
+            (
+                c["id"].as_str().unwrap().to_string(),
+                c["message"].as_str().unwrap().to_string(),
+            )
+        })
+        .filter(|(_, m)| !m.starts_with("Not graded: blocked by the same problem as"))
+        .collect()
+}
+
+/// `pairs` as the map [`lost_points`] gives.
+fn points(pairs: &[(&str, f64)]) -> BTreeMap<String, f64> {
+    pairs.iter().map(|(k, v)| (k.to_string(), *v)).collect()
+}
+
+#[test]
+fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
+    if !python_ready() {
+        return;
+    }
+    // Before: the run ended inside stipple, so mosaic.png was "missing: the handout asks for
+    // this file" (22 points per photo); now the driver is run again without that call.
+    let report = grade_api("a5", "a5_stipple_hangs.py", &["--time-limit", "4"]);
+    for stem in ["astronaut", "chelsea"] {
+        for check in ["mosaic_colour", "cells"] {
+            let id = format!("{stem}/{check}");
+            assert_eq!(
+                grading::check(&report, &id)["status"],
+                "passed",
+                "{id}: {}",
+                grading::message(&report, &id)
+            );
+        }
+        let rows = error_rows(&report, stem);
+        assert_eq!(rows.len(), 1, "{rows:?}");
+        let (id, message) = &rows[0];
+        assert_eq!(id, &format!("{stem}/stipple_density"));
+        assert!(
+            message.starts_with(&format!("{stem}/stipples.png: not written: the run was killed at the CPU-time limit of 4 s after ")),
+            "{message}"
+        );
+        assert!(
+            message.contains(" s inside a5.stipple (it did not return); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 1 more check of this photo: stipple_tone.)"),
+            "{message}"
+        );
+        let lost = lost_points(&report, stem);
+        assert_eq!(lost["stipple_density"], 15.0);
+        assert_eq!(lost["stipple_tone"], 10.0);
+        assert!(!lost.contains_key("mosaic_colour"), "{lost:?}");
+    }
+}
+
+#[test]
+fn after_the_last_restart_the_files_after_a_kill_name_the_call_it_was_inside() {
+    if !python_ready() {
+        return;
+    }
+    // conv2 and imfilter hang, then edge returns for sobel and hangs for prewitt: the first two
+    // runs end inside conv2 and imfilter, the third (the last the grader makes) inside edge.
+    let module = std::fs::read_to_string(
+        project_root().join("tests/programs/api/a1_edge_hangs_on_prewitt.py"),
+    )
+    .unwrap()
+    .replace(
+        "def conv2(A, B, shape=\"full\"):",
+        "def conv2(A, B, shape=\"full\"):\n    while True:\n        pass\n\n\ndef imfilter(A, h, boundary=0, size=\"same\", mode=\"corr\"):\n    while True:\n        pass\n\n\ndef unused(A, B, shape=\"full\"):",
+    );
+    let dir = readable_dir(&[("hangs.py", &module)]);
+    let path = dir.path().join("hangs.py");
+    let (report, _) = grade(&[
+        "a1",
+        "--python",
+        path.to_str().unwrap(),
+        "--time-limit",
+        "2",
+    ]);
+    for stem in ["camera", "coffee"] {
+        assert_eq!(
+            grading::check(&report, &format!("{stem}/gray"))["status"],
+            "passed"
+        );
+        let conv = grading::cause(&report, &format!("{stem}/conv2_valid"));
+        assert!(
+            conv.starts_with(&format!("{stem}/conv2_full.npy, conv2_same.npy, conv2_valid.npy: not written: the run was killed at the CPU-time limit of 2 s after ")),
+            "{conv}"
+        );
+        assert!(
+            conv.contains("inside a1.conv2 (it did not return); the grader ran the driver again"),
+            "{conv}"
+        );
+        let imfilter = grading::cause(&report, &format!("{stem}/imfilter_full"));
+        assert!(
+            imfilter.contains("inside a1.imfilter (it did not return)"),
+            "{imfilter}"
+        );
+        // The third run is the last: the call it ended in and every file after it.
+        let edge = grading::cause(&report, &format!("{stem}/edge_canny"));
+        assert!(
+            edge.starts_with(&format!("{stem}/edge_prewitt.png, edge_thresholds.json: not written: the run was killed at the CPU-time limit of 2 s after ")),
+            "{edge}"
+        );
+        assert!(
+            edge.contains(
+                "inside a1.edge (it did not return), before the files that follow were written."
+            ),
+            "{edge}"
+        );
+        for check in ["edge_prewitt", "edge_roberts", "edge_thresholds"] {
+            assert_eq!(
+                grading::cause(&report, &format!("{stem}/{check}")),
+                edge,
+                "{check}"
+            );
+        }
+        // The tail of stderr names the edge call that returned by its files: it never reads
+        // as if the call that hung had returned.
+        assert!(
+            edge.contains("a1.edge (edge_sobel.png, edge_thresholds.json): ok"),
+            "{edge}"
+        );
+        assert!(!edge.contains("a1.edge: ok"), "{edge}");
+        let lost = lost_points(&report, stem);
+        assert_eq!(lost["edge_sobel"], 5.0, "an empty edge map");
+        assert_eq!(lost["edge_canny"], 5.0);
     }
 }
 
@@ -273,5 +443,155 @@ fn every_assignment_has_a_driver_a_starter_and_a_what_you_write_section() {
             handout.contains(&format!("npar-grade {id} --python")),
             "{id}"
         );
+    }
+}
+
+/// The function a "not written" row blames: `aN.name` after "not written: ", or the name a
+/// module "defines no function" of; `None` for a row that is not the driver's.
+fn blamed_function(id: &str, message: &str) -> Option<String> {
+    let (_, rest) = message.split_once(": not written: ")?;
+    let name = |s: &str| -> String {
+        s.chars()
+            .take_while(|c| c.is_ascii_alphanumeric() || *c == '_')
+            .collect()
+    };
+    if let Some((_, after)) = rest.split_once("defines no function ") {
+        return Some(format!("{id}.{}", name(after)));
+    }
+    let (_, after) = rest.split_once(&format!("{id}."))?;
+    Some(format!("{id}.{}", name(after)))
+}
+
+#[test]
+fn one_cause_is_one_row_for_every_assignments_api_errors() {
+    if !python_ready() {
+        return;
+    }
+    // Every starter (each function a stub) and every test module of tests/programs/drive:
+    // no two error rows of a photo blame the same function.
+    let drive = project_root().join("tests/programs/drive");
+    for (id, folder) in assignments() {
+        let starter = project_root()
+            .join("assignments")
+            .join(&folder)
+            .join("starter.py");
+        for (module, stubs) in [(starter, true), (drive.join(format!("{id}.py")), false)] {
+            let (report, _) = grade(&[id, "--python", module.to_str().unwrap()]);
+            for stem in stems(&folder) {
+                let mut seen = BTreeMap::new();
+                for (check, message) in error_rows(&report, &stem) {
+                    let Some(function) = blamed_function(id, &message) else {
+                        continue;
+                    };
+                    if let Some(first) = seen.insert(function.clone(), check.clone()) {
+                        panic!(
+                            "{}: {function} is blamed on two rows, {first} and {check}: {message}",
+                            module.display()
+                        );
+                    }
+                }
+                // Every starter's photo has such rows (its functions are stubs).
+                assert!(
+                    !stubs || !seen.is_empty(),
+                    "{id} {stem}: {}",
+                    module.display()
+                );
+            }
+        }
+    }
+
+    // The cases of issue 27, before each printed on 2 to 7 rows per photo.
+    // A5: lloyd returns (sites, iterations): sites.npy and the stipples it keeps from being
+    // drawn, and the cells check that needs sites.npy (before: 3 rows).
+    let report = grade_api("a5", "a5_lloyd_tuple.py", &[]);
+    for stem in ["astronaut", "chelsea"] {
+        let rows = error_rows(&report, stem);
+        assert_eq!(rows.len(), 1, "{rows:?}");
+        assert_eq!(rows[0].0, format!("{stem}/centroidal"));
+        assert_eq!(
+            rows[0].1,
+            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd: returned a tuple of 2 values; the handout asks for the (N, 2) = (2000, 2) sites (x, y) alone. Not run because of it: a5.stipple (the stipples are drawn at its sites). (This also blocks 5 more checks of this photo: weighted, sites, stipple_density, stipple_tone, cells.)")
+        );
+        assert_eq!(
+            lost_points(&report, stem),
+            points(&[
+                ("centroidal", 20.0),
+                ("weighted", 15.0),
+                ("sites", 8.0),
+                ("stipple_density", 15.0),
+                ("stipple_tone", 10.0),
+                ("cells", 10.0),
+            ])
+        );
+    }
+    // A7: normals raises: normals.npy's checks and relief.shading, which re-shades them
+    // (before: 2 rows).
+    let report = grade_api("a7", "a7_normals_raises.py", &[]);
+    let rows = error_rows(&report, "chelsea");
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    assert_eq!(
+        rows[0].1,
+        "chelsea/normals.npy: not written: a7.normals raised ValueError: no normals (at a7_normals_raises.py:13 in normals: raise ValueError(\"no normals\")). (This also blocks 2 more checks of this photo: normals.from_height, relief.shading.)"
+    );
+    let lost = lost_points(&report, "chelsea");
+    for (check, points) in [
+        ("normals.unit", 15.0),
+        ("normals.from_height", 20.0),
+        ("relief.shading", 20.0),
+    ] {
+        assert_eq!(lost[check], points, "{check}");
+    }
+    // A8: postprocess raises on both settings (before: 4 rows).
+    let report = grade_api("a8", "a8_postprocess_raises.py", &[]);
+    let rows = error_rows(&report, "astronaut");
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    assert_eq!(
+        rows[0].1,
+        "astronaut/palette.npy, palette_11x16.npy: not written: a8.postprocess raised ValueError: no palette (at a8_postprocess_raises.py:34 in postprocess: raise ValueError(\"no palette\")). (This also blocks 6 more checks of this photo: palette, palette_match, output, palette_11x16, palette_match_11x16, output_11x16.)"
+    );
+    assert_eq!(
+        lost_points(&report, "astronaut"),
+        points(&[
+            ("in_palette", 10.0),
+            ("palette", 15.0),
+            ("palette_match", 5.0),
+            ("output", 10.0),
+            ("moved", 5.0),
+            ("palette_11x16", 5.0),
+            ("palette_match_11x16", 2.0),
+            ("output_11x16", 5.0),
+            ("moved_11x16", 2.0),
+        ]),
+        "moved: the module's superpixels stay on their grid"
+    );
+    // A8: pixelate missing: "defines no function", and the two functions it keeps from
+    // running named as not run, not as failed (before: 7 rows saying "a8.pixelate failed").
+    let report = grade_api("a8", "a8_pixelate_missing.py", &[]);
+    let rows = error_rows(&report, "astronaut");
+    assert_eq!(rows.len(), 1, "{rows:?}");
+    assert!(
+        rows[0].1.starts_with("astronaut/superpixels.npy, palette.npy, pixelart.png, pixelart_x8.png, superpixels_11x16.npy, palette_11x16.npy, and 2 more: not written: a8_pixelate_missing.py defines no function pixelate (the handout's a8.pixelate). Not run because of it: a8.postprocess, a8.pixelart. (This also blocks 17 more checks"),
+        "{}",
+        rows[0].1
+    );
+    assert!(!rows[0].1.contains("failed"), "{}", rows[0].1);
+    assert_eq!(report["score"], 0.0);
+}
+
+#[test]
+fn a_file_of_the_wrong_shape_names_the_function_whose_value_it_is() {
+    if !python_ready() {
+        return;
+    }
+    // Before: "camera/conv2_valid.npy: expected shape (253, 254), found (259, 258)".
+    let report = grade_api("a1", "a1_conv2_valid_shape.py", &[]);
+    assert_eq!(
+        grading::message(&report, "camera/conv2_valid"),
+        "camera/conv2_valid.npy (written from a1.conv2's value): expected shape (253, 254), found (259, 258)"
+    );
+    let lost = lost_points(&report, "camera");
+    assert_eq!(lost["conv2_valid"], 4.0);
+    for check in ["gray", "conv2_full", "conv2_same"] {
+        assert!(!lost.contains_key(check), "{check}: {lost:?}");
     }
 }

@@ -17,9 +17,15 @@ repository) says which function computes which file; this module runs it with a 
 - what the handout allows beside the convention is normalised and said so (gray on 0..255 as
   well as 0..1), never silently;
 - files are written atomically (a run stopped at its time limit leaves only whole files), and
-  after every step the record `npar_driver.json` is rewritten in the output folder: the grader
-  reads it to name the function behind a missing file ("a3.fdog raised ValueError: ...") and to
-  show the driver's notes beside the checks of a file.
+  after every step the record `npar_driver.json` is rewritten in the output folder (a call is
+  recorded as running, with when it started, before it is made): the grader reads it to name
+  the function behind a missing file ("a3.fdog raised ValueError: ...") and to show the
+  driver's notes beside the checks of a file;
+- a function that upstream failures keep from running is recorded as `blocked` with the
+  function that caused it, so that the grader names the cause once;
+- `--skip` (given by the grader when it runs the driver again after a run was killed at its
+  time limit inside a call) names the calls that hung: they and the later calls of the same
+  function are recorded as `killed` and not made, so that the other functions still run.
 
 Only numpy and Pillow are needed (the course's own dependencies). Exit status: 0 when the
 driver ran (whatever the student's functions did), 2 when it could not (bad arguments, no
@@ -34,6 +40,9 @@ import os
 import sys
 import time
 import traceback
+
+# When the driver started (the record's `started` of each call counts from here).
+STARTED = time.perf_counter()
 
 REPORT = "npar_driver.json"
 FORMAT = "npar-driver"
@@ -73,7 +82,8 @@ class Driver:
     message, files)`.
     """
 
-    def __init__(self, assignment, module_path, photo, outdir, handout_dirs=(), handout=()):
+    def __init__(self, assignment, module_path, photo, outdir, handout_dirs=(), handout=(),
+                 skip=()):
         try:
             import numpy as np
             import PIL  # noqa: F401 - checked here so that a missing Pillow is named once
@@ -103,6 +113,9 @@ class Driver:
         self.import_error = None
         self._rgb = None
         self._printed = set()
+        # The calls that hung in an earlier run of this photo: {"function", "files", "message"}.
+        self.skip = [dict(k) for k in skip]
+        self._hung = {}
         params = self._find("params.json")
         self.params = {}
         if params is not None:
@@ -238,8 +251,17 @@ class Driver:
                 files,
             )
             return FAILED
-        self._record(function, "running", 0.0, "", files)
+        # A call that hung in an earlier run is not made again, nor the later calls of the
+        # same function: one hang costs only that function's files.
+        for kill in self.skip:
+            if kill.get("function") == function and list(kill.get("files", [])) == files:
+                self._hung[function] = str(kill.get("message", ""))
+        if function in self._hung:
+            self._record(function, "killed", 0.0, self._hung[function], files)
+            return FAILED
         started = time.perf_counter()
+        self._record(function, "running", 0.0, "", files,
+                     started=round(started - STARTED, 4), cpu=round(time.process_time(), 4))
         try:
             value = fn(*args, **kwargs)
         except NotImplementedError as e:
@@ -284,13 +306,27 @@ class Driver:
                 break
         self._record(function, "bad_result", seconds, message, files)
 
+    def blocked(self, function, cause, files=(), why=""):
+        """Records that `function` was not run for `files` because `cause` (another function of
+        the handout) failed: the grader names `cause` once for all the files it costs; `why`
+        says what `function` needs from it. A function the module does not define (or cannot:
+        the import failed) is recorded as that instead."""
+        files = list(files)
+        if self.module is None or not callable(getattr(self.module, function, None)):
+            self.call(function, files=files)  # records "missing" / "import_failed"; calls nothing
+            return
+        for f in files:
+            self.files.setdefault(f, {})["by"] = function
+            self.files[f].pop("saving", None)
+        self._record(function, "blocked", 0.0, why, files, cause=cause)
+
     def note(self, file, text):
         """A note shown beside every check of `file` (e.g. what the driver normalised)."""
         entry = self.files.setdefault(file, {})
         entry["note"] = (entry.get("note", "") + " " + text).strip()
         self._write_report()
 
-    def _record(self, function, status, seconds, message, files):
+    def _record(self, function, status, seconds, message, files, **extra):
         if status not in ("ok", "running"):
             # A file left from an earlier run into the same folder must not be graded as this
             # run's.
@@ -305,6 +341,7 @@ class Driver:
             "seconds": round(seconds, 4),
             "message": message,
             "files": files,
+            **extra,
         }
         # One entry per function and files: a "running" entry is replaced by its outcome.
         for i, old in enumerate(self.functions):
@@ -315,14 +352,19 @@ class Driver:
             self.functions.append(entry)
         if status != "running" and (function != "<import>" or status != "ok"):
             # One line per function and outcome on stderr (a terminal's self-check).
+            # The files name the call, so that the tail of stderr at a kill never reads as
+            # if the call that hung had returned.
             word = {
                 "ok": "ok",
                 "not_implemented": f"not implemented {message}".strip(),
+                "blocked": f"not run: {self.assignment}.{extra.get('cause')} failed "
+                           f"{f'({message})' if message else ''}".strip(),
             }.get(status, message)
-            key = (function, status, message)
+            key = (function, status, message, tuple(files) if status == "ok" else ())
             if key not in self._printed:
                 self._printed.add(key)
-                print(f"{self.assignment}.{function}: {word}", file=sys.stderr)
+                which = f" ({', '.join(files)})" if status == "ok" and files else ""
+                print(f"{self.assignment}.{function}{which}: {word}", file=sys.stderr)
         self._write_report()
 
     # -- writing files ----------------------------------------------------------------------
@@ -528,8 +570,9 @@ def _load_driver(path):
     return module
 
 
-def run(assignment, module_path, photo, outdir, driver_path=None):
-    """Runs the assignment's driver on one photo; returns the `Driver` (its record written)."""
+def run(assignment, module_path, photo, outdir, driver_path=None, skip=()):
+    """Runs the assignment's driver on one photo; returns the `Driver` (its record written).
+    `skip`: the calls not to make again ({"function", "files", "message"}, see `--skip`)."""
     if not os.path.isfile(photo):
         raise DriverError(f"{photo}: no such photo")
     roots = _course_roots([os.getcwd(), os.path.dirname(os.path.abspath(module_path)),
@@ -556,7 +599,8 @@ def run(assignment, module_path, photo, outdir, driver_path=None):
         if fixtures:
             handout_dirs.append(os.path.join(root, "fixtures", os.path.basename(fixtures), stem))
     driver = _load_driver(driver_path)
-    d = Driver(ident, module_path, photo, outdir, handout_dirs, getattr(driver, "HANDOUT", ()))
+    d = Driver(ident, module_path, photo, outdir, handout_dirs, getattr(driver, "HANDOUT", ()),
+               skip)
     d.import_module()
     driver.drive(d)
     d._write_report()
@@ -575,9 +619,18 @@ def main(argv=None):
     parser.add_argument("outdir", help="the folder to write the files into")
     parser.add_argument("--driver", help="the assignment's driver.py (default: found in the "
                         "course repository)")
+    parser.add_argument("--skip", default="[]", help="JSON list of the calls that hung in an "
+                        "earlier run ({\"function\", \"files\", \"message\"}): recorded as "
+                        "killed, with the later calls of the same function, and not made")
     args = parser.parse_args(argv)
     try:
-        run(args.assignment, args.module, args.input, args.outdir, args.driver)
+        try:
+            skip = json.loads(args.skip)
+            if not isinstance(skip, list) or not all(isinstance(k, dict) for k in skip):
+                raise ValueError("not a list of objects")
+        except ValueError as e:
+            raise DriverError(f"--skip {args.skip!r}: {e}") from e
+        run(args.assignment, args.module, args.input, args.outdir, args.driver, skip)
     except DriverError as e:
         print(f"npar_toolkit.drive: {e}", file=sys.stderr)
         return 2
