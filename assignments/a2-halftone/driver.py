@@ -20,7 +20,9 @@ centres, when `tour` fails (or returns indices outside 0..N-1) `render_path` get
 `subdivide` fails the others get the same recursion cut at midpoints (equal areas, not equal
 ink: it gives away nothing of the assignment and keeps the tour, the dot positions and the
 drawings checkable; every file made from it says so in a note, and the styles' tone checks
-fail with it). Points or regions that only fit the photo transposed are named
+fail with it). Tolerated and noted: regions or points returned as one row per column
+((4, N), (2, N), or a tuple of their columns such as `(xs, ys)`), written and used as
+(N, 4), (N, 2). Points or regions that only fit the photo transposed are named
 ("(row, col)"), never swapped; images are checked for the photo's (H, W) and noted when they
 look inverted (white ink on black).
 """
@@ -80,10 +82,16 @@ def _table(d, value, by, name, columns, what):
         return None
     if array.ndim == 2 and array.shape[1] == columns:
         return array
-    hint = ""
-    if array.ndim == 2 and array.shape[0] == columns:
-        hint = f" (it looks transposed: use shape (N, {columns}))"
-    d.fail(by, f"returned {_describe(np, array)} for {name}; the handout asks for {what}{hint}",
+    if array.ndim == 2 and array.shape[0] == columns and array.shape[1] > columns:
+        # Unambiguous: one row per column of the handout's table (a tuple of `columns`
+        # arrays, or the table transposed). Written as (N, columns), said so.
+        returned = (f"a tuple of {columns} arrays of {array.shape[1]} values"
+                    if isinstance(value, (tuple, list)) else f"an array of shape {array.shape}")
+        d.note(name, f"a2.{by} returned {returned}; the handout asks for {what} (shape "
+               f"(N, {columns})): the driver wrote and used it transposed, "
+               f"{(array.shape[1], columns)}.")
+        return array.T.copy()
+    d.fail(by, f"returned {_describe(np, array)} for {name}; the handout asks for {what}",
            [name])
     return None
 

@@ -11,8 +11,12 @@ of "What you submit". Run by `npar-grade a3 --python lines.py` or
 params.json values (handout defaults when absent). Each function gets the student's own upstream
 result; when that function failed (missing, raised, or a value of the wrong shape or with NaN),
 the downstream files are reported as blocked by it (nothing is handed out to stand in: the
-core driver looks up only the files `HANDOUT` names, none here). Noted, never changed: an ETF whose x and y components look swapped, and a drawing
-that is mostly black (the line mask instead of black lines on white).
+core driver looks up only the files `HANDOUT` names, none here). Tolerated and noted: an
+ETF returned channels first, (2, H, W) (used channels last), and an ETF or H one or two
+pixels short on each side, as a loop over the valid pixels gives (its outermost values
+repeated outward: only the border differs). Noted, never changed: an ETF whose x and y
+components look swapped, and a drawing that is mostly black (the line mask instead of black
+lines on white).
 """
 
 # A3 hands out nothing beside the photo.
@@ -38,11 +42,28 @@ def _field(d, value, function, name, shape, what):
         d.fail(function, f"returned {type(value).__name__}, not a numeric array; the handout asks "
                f"for {what}", [name])
         return None
+    if len(shape) == 3 and array.shape == (shape[2], shape[0], shape[1]) \
+            and shape[2] not in shape[:2]:
+        # Unambiguous: the components first. Used channels last, said so.
+        d.note(name, f"a3.{function} returned shape {array.shape}, channels first; the "
+               f"handout asks for {what} = {shape}: the driver wrote and used it channels "
+               "last.")
+        array = np.moveaxis(array, 0, -1)
+    short = [k for k in (1, 2) if array.shape == (shape[0] - 2 * k, shape[1] - 2 * k)
+             + tuple(shape[2:])]
+    if short and array.size:
+        # A valid-size loop (k pixels short on each side): its border repeated outward.
+        k = short[0]
+        d.note(name, f"a3.{function} returned shape {array.shape}, {k} pixel{'s' * (k > 1)} "
+               f"short of {shape} on each side (a loop over the valid pixels only?); the "
+               f"driver repeated its outermost values outward to {shape} (the handout asks for "
+               "every pixel, the image replicated beyond its border), so the border "
+               f"differs from the canonical {name}.")
+        pad = [(k, k), (k, k)] + [(0, 0)] * (len(shape) - 2)
+        array = np.pad(array, pad, mode="edge")
     if array.shape != shape:
         hint = ""
-        if len(shape) == 3 and array.shape == (shape[2], shape[0], shape[1]):
-            hint = " (channels first; put the x, y components last)"
-        elif isinstance(value, tuple):
+        if isinstance(value, tuple):
             hint = f" (a tuple of {len(value)}; return the array alone)"
         d.fail(function, f"returned {type(value).__name__} of shape {array.shape} for {name}; "
                f"the handout asks for {what} = {shape}{hint}", [name])

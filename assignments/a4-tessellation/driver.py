@@ -11,10 +11,14 @@ For each field F of the photo's `params.json` (`field`: both, etf or lorentz):
 
 The grader reads each file against the student's own upstream files (labels against
 `curves_F.png`, the mosaic against `labels_F.npy`), and the handout hands out neither curves
-nor labels, so when an upstream function fails the downstream files of that field are
-reported as blocked by it ("not run: a4.trace_curves failed"); the other field still runs.
-Tolerated and noted: `(labels, count)` as `scipy.ndimage.label` returns it, a mosaic on
-0..255 (drive.py divides it by 255).
+nor labels, so when `trace_curves` fails the downstream files of that field are reported as
+blocked by it; the other field still runs. When `label_regions` fails (missing, raising, a
+wrong value), the driver labels the student's own curves itself (4-connected regions, -1 on
+curves) and gives them to `mosaic`: labels_F.npy is written as the driver's stand-in, which
+the grader does not grade as the student's (the record marks it), and the mosaic is graded.
+Tolerated and noted: `(labels, count)` as `scipy.ndimage.label` returns it, curves returned
+transposed ((W, H) on a photo that is not square; used transposed back), a mosaic on 0..255
+(drive.py divides it by 255).
 """
 
 # The handed-out files this driver reads (assignment.toml [fixtures] handout).
@@ -67,11 +71,15 @@ def _curves(d, value, name, shape):
         d.fail("trace_curves", f"returned {_what(value, array)} for {name}; the handout asks "
                "for an (H, W) bool array (True on curve pixels)", [name])
         return None
+    if array.ndim == 2 and array.shape == shape[::-1] and shape[0] != shape[1]:
+        # Unambiguous on a photo that is not square: (x, y) indexing. Used transposed back.
+        d.note(name, f"a4.trace_curves returned shape {array.shape}, the photo's (H, W) = "
+               f"{shape} transposed (curve[x, y] instead of curve[y, x]?); the driver wrote "
+               "and used it transposed back.")
+        array = array.T
     if array.shape != shape:
-        transposed = array.shape == shape[::-1]
-        hint = " (the photo transposed: rows and columns swapped?)" if transposed else ""
         d.fail("trace_curves", f"returned {_shape_text(value)} for {name}; the handout asks "
-               f"for the photo's (H, W) = {shape}{hint}", [name])
+               f"for the photo's (H, W) = {shape}", [name])
         return None
     if array.dtype.kind == "f" and not np.all(np.isfinite(array)):
         d.fail("trace_curves", f"returned NaN or infinite values for {name}", [name])
@@ -111,6 +119,48 @@ def _labels(d, value, name, shape):
                f"{array.min()}, max {array.max()})", [name])
         return None
     return array.astype(np.int32)
+
+
+def _label_regions(np, curves):
+    """The handout's labels of `curves` (H, W) bool: regions 0..K-1 by 4-connectivity in the
+    order of their first pixel (row by row), -1 on curve pixels. Runs of free pixels are
+    joined with the runs they touch in the row above (union-find): a stand-in when the
+    student's `label_regions` fails."""
+    h, w = curves.shape
+    free = ~np.asarray(curves, dtype=bool)
+    parent = []
+
+    def find(a):
+        while parent[a] != a:
+            parent[a] = parent[parent[a]]
+            a = parent[a]
+        return a
+
+    rows, above = [], []
+    for r in range(h):
+        step = np.diff(np.concatenate([[0], free[r].astype(np.int8), [0]]))
+        runs, j = [], 0
+        for start, end in zip(np.flatnonzero(step == 1).tolist(),
+                              np.flatnonzero(step == -1).tolist()):
+            run = len(parent)
+            parent.append(run)
+            while j < len(above) and above[j][1] <= start:
+                j += 1
+            k = j
+            while k < len(above) and above[k][0] < end:
+                a, b = find(run), find(above[k][2])
+                if a != b:
+                    parent[max(a, b)] = min(a, b)
+                k += 1
+            runs.append((start, end, run))
+        rows.append(runs)
+        above = runs
+    labels = np.full((h, w), -1, dtype=np.int32)
+    ids = {}
+    for r, runs in enumerate(rows):
+        for start, end, run in runs:
+            labels[r, start:end] = ids.setdefault(find(run), len(ids))
+    return labels
 
 
 def _mosaic_shape_ok(d, value, name, shape):
@@ -165,8 +215,13 @@ def drive(d):
         labels = _labels(d, value, labels_npy, shape) if d.ok(value) else None
         if labels is None or not d.save_npy(labels_npy, labels, "label_regions", dtype="int32",
                                             ndim=2):
-            d.blocked("mosaic", "label_regions", [mosaic_png])
-            continue
+            # The labels follow from the student's own curves: the driver labels them, so
+            # that the mosaic is graded; the labels' own check is not (the record says so).
+            labels = _label_regions(np, curves)
+            d.stand_in(labels_npy, labels, "label_regions", "int32",
+                       f"a4.label_regions gave no labels, so the driver labelled your "
+                       f"{curves_png} itself (regions by 4-connectivity, -1 on curve pixels) "
+                       f"and gave them to a4.mosaic, so that {mosaic_png} is graded.")
 
         value = d.call("mosaic", rgb.copy(), labels.copy(), files=[mosaic_png])
         if d.ok(value) and _mosaic_shape_ok(d, value, mosaic_png, shape):

@@ -36,6 +36,14 @@ pub const RECORD: &str = "npar_driver.json";
 /// How [`Record::blame`]'s words begin, after the files: `camera/x.npy: not written: ...`.
 pub const NOT_WRITTEN: &str = ": not written: ";
 
+/// How [`Record::stand_in`]'s words begin, after the files.
+pub const STAND_IN: &str = "not graded, the driver's stand-in: ";
+
+/// Whether a check's message is [`Record::blame`]'s or [`Record::stand_in`]'s words.
+pub fn blamed(message: &str) -> bool {
+    message.contains(NOT_WRITTEN) || message.contains(&format!(": {STAND_IN}"))
+}
+
 /// What [`Record::blame`] says of a function still running when the program ended.
 pub const DID_NOT_RETURN: &str = "did not return";
 
@@ -175,6 +183,10 @@ pub struct FileEntry {
     /// The file was written whole.
     #[serde(default)]
     pub written: bool,
+    /// The driver wrote the file itself, in place of a failed function's value, so that the
+    /// files computed from it are graded ([`Record::stand_in`]).
+    #[serde(default)]
+    pub stand_in: bool,
 }
 
 /// Whether two failed calls are one cause: the same function, outcome and message but for
@@ -343,6 +355,17 @@ impl Record {
             ));
         }
         Some(Blame { problem, files })
+    }
+
+    /// Why `file`, which the driver wrote in place of a failed function's value (a stand-in,
+    /// e.g. A4's labels of the student's own curves), is not graded as the student's: the
+    /// function's failure, in the words [`Record::blame`] gives every file of that cause.
+    /// `None` for a file that is not a stand-in.
+    pub fn stand_in(&self, assignment: &str, file: &str) -> Option<Blame> {
+        self.files.get(file).filter(|e| e.stand_in)?;
+        let mut blame = self.blame(assignment, file, None)?;
+        blame.problem = blame.problem.replacen("not written: ", STAND_IN, 1);
+        Some(blame)
     }
 
     /// The call the run was inside when `stop` ended it, as the driver's `--skip` takes it
@@ -631,6 +654,24 @@ mod tests {
             problem(&noted, "a5", "sites.npy").unwrap(),
             "not written: m.py defines no function lloyd (the handout's a5.lloyd). The driver noted (npar_driver.json): \"a5.density gave no usable rho.\""
         );
+    }
+
+    #[test]
+    fn a_stand_in_is_blamed_on_the_function_it_stands_in_for() {
+        let r = record(
+            r#"{"functions": [
+                {"function": "label_regions", "status": "missing", "message": "m.py defines no function label_regions", "files": ["labels_etf.npy"]},
+                {"function": "mosaic", "status": "ok", "files": ["mosaic_etf.png"]}
+            ], "files": {"labels_etf.npy": {"by": "label_regions", "written": true, "stand_in": true, "note": "the driver labelled your curves."},
+                         "mosaic_etf.png": {"by": "mosaic", "written": true}}}"#,
+        );
+        let blame = r.stand_in("a4", "labels_etf.npy").unwrap();
+        assert_eq!(
+            blame.problem,
+            "not graded, the driver's stand-in: m.py defines no function label_regions (the handout's a4.label_regions). The driver noted (npar_driver.json): \"the driver labelled your curves.\""
+        );
+        assert!(blamed(&format!("camera/labels_etf.npy: {}", blame.problem)));
+        assert_eq!(r.stand_in("a4", "mosaic_etf.png"), None);
     }
 
     #[test]

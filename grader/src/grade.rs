@@ -273,6 +273,20 @@ impl InputGrader<'_> {
             artifacts: Vec::new(),
             images: None,
         };
+        // A file the driver wrote in place of a failed function's value: the files computed
+        // from it are graded, its own checks are not.
+        if let Some(blame) = self
+            .record
+            .as_ref()
+            .and_then(|r| r.stand_in(&self.rubric.id, &spec.file))
+        {
+            result.message = format!(
+                "{}: {}",
+                blame.shown(&format!("{}{}/", self.prefix, self.stem)),
+                blame.problem
+            );
+            return result;
+        }
         let (spec, neutral) = match self.resolve(spec) {
             Ok(resolved) => resolved,
             Err(message) => {
@@ -324,7 +338,7 @@ impl InputGrader<'_> {
         }
         // A check blocked by a file the driver did not write reads that file's cause alone,
         // the same words on every check of the cause (one report row).
-        let blamed = result.status == Status::Error && result.message.contains(driver::NOT_WRITTEN);
+        let blamed = result.status == Status::Error && driver::blamed(&result.message);
         if let Some(note) = (!blamed)
             .then(|| self.record.as_ref().and_then(|r| r.note(&spec.file)))
             .flatten()

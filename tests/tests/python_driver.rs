@@ -595,3 +595,172 @@ fn a_file_of_the_wrong_shape_names_the_function_whose_value_it_is() {
         assert!(!lost.contains_key(check), "{check}: {lost:?}");
     }
 }
+
+/// The report of `module` of tests/programs/api with `from` replaced by `to` (the same
+/// module written to the handout's convention).
+fn grade_fixed(id: &str, module: &str, from: &str, to: &str) -> Value {
+    let text =
+        std::fs::read_to_string(project_root().join("tests/programs/api").join(module)).unwrap();
+    assert!(text.contains(from), "{module}: {from}");
+    let dir = readable_dir(&[(module, &text.replace(from, to))]);
+    let path = dir.path().join(module);
+    grade(&[id, "--python", path.to_str().unwrap()]).0
+}
+
+#[test]
+fn a2_points_and_regions_one_row_per_column_are_written_as_n_rows_at_no_cost() {
+    if !python_ready() {
+        return;
+    }
+    // Before: centres returning (xs, ys) lost 34 points per photo (centres, dots_at_points,
+    // tour_permutation, tour_length, path_drawn: points.npy missing); regions returned as
+    // (4, N) scored 16.8 / 200 (every check of regions.npy, and the others drawn from the
+    // driver's midpoint stand-in).
+    let tuple = grade_api("a2", "a2_centres_tuple.py", &[]);
+    let fixed = grade_fixed(
+        "a2",
+        "a2_centres_tuple.py",
+        "    return (regions[:, 0] + regions[:, 2]) / 2, (regions[:, 1] + regions[:, 3]) / 2",
+        "    return np.column_stack([(regions[:, 0] + regions[:, 2]) / 2, (regions[:, 1] + regions[:, 3]) / 2])",
+    );
+    let regions = grade_api("a2", "a2_regions_4xN.py", &[]);
+    let fixed_regions = grade_fixed(
+        "a2",
+        "a2_regions_4xN.py",
+        "return np.array(out).T",
+        "return np.array(out)",
+    );
+    for stem in ["camera", "chelsea"] {
+        assert_eq!(
+            lost_points(&tuple, stem),
+            lost_points(&fixed, stem),
+            "{stem}"
+        );
+        assert!(!lost_points(&tuple, stem).contains_key("centres"));
+        let centres = grading::message(&tuple, &format!("{stem}/centres"));
+        assert!(
+            centres.contains("The driver noted (npar_driver.json): \"a2.centres returned a tuple of 2 arrays of 4096 values; the handout asks for float64 (N, 2) rows (x, y) (shape (N, 2)): the driver wrote and used it transposed, (4096, 2).\""),
+            "{centres}"
+        );
+        assert_eq!(
+            lost_points(&regions, stem),
+            lost_points(&fixed_regions, stem),
+            "{stem}"
+        );
+        let tiling = grading::message(&regions, &format!("{stem}/tiling"));
+        assert!(
+            tiling.contains("a2.subdivide returned an array of shape (4, 4096); the handout asks for float64 (N, 4) rows [x0, y0, x1, y1] (shape (N, 4)): the driver wrote and used it transposed, (4096, 4)."),
+            "{tiling}"
+        );
+    }
+    assert_eq!(tuple["score"], fixed["score"]);
+    assert_eq!(
+        regions["score"], 116.0,
+        "the module's missing renderers and depth-first tour"
+    );
+}
+
+#[test]
+fn a3_fields_channels_first_or_two_pixels_short_reach_the_downstream_functions() {
+    if !python_ready() {
+        return;
+    }
+    // Before: 0 / 200 for both (etf.npy refused, fdog and threshold not run).
+    let first = grade_api("a3", "a3_etf_channels_first.py", &[]);
+    let fixed = grade_fixed(
+        "a3",
+        "a3_etf_channels_first.py",
+        "return np.moveaxis(t, -1, 0)",
+        "return t",
+    );
+    let short = grade_api("a3", "a3_etf_valid_size.py", &[]);
+    for stem in ["astronaut", "camera"] {
+        assert_eq!(
+            lost_points(&first, stem),
+            lost_points(&fixed, stem),
+            "{stem}"
+        );
+        let unit = grading::message(&first, &format!("{stem}/etf_unit"));
+        assert!(
+            unit.contains("a3.edge_tangent_flow returned shape (2, 256, 256), channels first; the handout asks for unit tangents [x, y] of shape (H, W, 2) = (256, 256, 2): the driver wrote and used it channels last."),
+            "{unit}"
+        );
+        // The module has no fdog: that, not the field, is what threshold misses.
+        for report in [&first, &short] {
+            let rows = error_rows(report, stem);
+            assert_eq!(rows.len(), 1, "{rows:?}");
+            assert!(
+                rows[0].1.starts_with(&format!("{stem}/fdog.npy, lines.png: not written: ")) && rows[0].1.contains("defines no function fdog (the handout's a3.fdog). Not run because of it: a3.threshold."),
+                "{}",
+                rows[0].1
+            );
+        }
+        let unit = grading::message(&short, &format!("{stem}/etf_unit"));
+        assert!(
+            unit.contains("a3.edge_tangent_flow returned shape (252, 252, 2), 2 pixels short of (256, 256, 2) on each side (a loop over the valid pixels only?); the driver repeated its outermost values outward"),
+            "{unit}"
+        );
+        assert_eq!(
+            grading::check(&short, &format!("{stem}/etf_unit"))["status"],
+            "passed"
+        );
+    }
+    // Only the border differs: what that costs is etf_orientation's (issue 27's item 5 is
+    // to bound it).
+    let lost = |stem| lost_points(&short, stem).get("etf_orientation").copied();
+    assert_eq!(lost("astronaut"), Some(3.686836));
+    assert_eq!(lost("camera"), Some(25.0));
+}
+
+#[test]
+fn a4_curves_transposed_on_a_non_square_photo_are_used_transposed_back() {
+    if !python_ready() {
+        return;
+    }
+    // Before: chelsea (170 x 256) lost every check of both fields (100 points: curves
+    // refused, labels and mosaic not run).
+    let report = grade_api("a4", "a4_curves_transposed.py", &[]);
+    assert_eq!(lost_points(&report, "chelsea"), BTreeMap::new());
+    let seeds = grading::message(&report, "chelsea/seeds_etf");
+    assert!(
+        seeds.contains("a4.trace_curves returned shape (256, 170), the photo's (H, W) = (170, 256) transposed (curve[x, y] instead of curve[y, x]?); the driver wrote and used it transposed back."),
+        "{seeds}"
+    );
+    // On the square astronaut the driver cannot tell: the curve checks measure it.
+    let lost = lost_points(&report, "astronaut");
+    assert_eq!(
+        lost.keys().map(String::as_str).collect::<Vec<_>>(),
+        [
+            "curves_etf",
+            "curves_lorentz",
+            "follows_etf",
+            "follows_lorentz",
+            "seeds_etf",
+            "seeds_lorentz"
+        ]
+    );
+}
+
+#[test]
+fn a4_without_label_regions_gets_its_mosaic_graded_over_the_drivers_labels() {
+    if !python_ready() {
+        return;
+    }
+    // Before: "a4.mosaic: not run: a4.label_regions failed": 42 points per photo (labels 10
+    // and mosaic 11 per field).
+    let report = grade_api("a4", "a4_no_label_regions.py", &[]);
+    for stem in ["astronaut", "chelsea"] {
+        assert_eq!(
+            lost_points(&report, stem),
+            points(&[("labels_etf", 10.0), ("labels_lorentz", 10.0)]),
+            "{stem}"
+        );
+        let rows = error_rows(&report, stem);
+        assert_eq!(rows.len(), 1, "{rows:?}");
+        assert!(
+            rows[0].1.starts_with(&format!("{stem}/labels_etf.npy, labels_lorentz.npy: not graded, the driver's stand-in: a4_no_label_regions.py defines no function label_regions (the handout's a4.label_regions). The driver noted (npar_driver.json): \"a4.label_regions gave no labels, so the driver labelled your curves_etf.png itself (regions by 4-connectivity, -1 on curve pixels) and gave them to a4.mosaic, so that mosaic_etf.png is graded.\"")),
+            "{}",
+            rows[0].1
+        );
+    }
+}

@@ -23,6 +23,9 @@ repository) says which function computes which file; this module runs it with a 
   driver's notes beside the checks of a file;
 - a function that upstream failures keep from running is recorded as `blocked` with the
   function that caused it, so that the grader names the cause once;
+- a file the driver writes in place of a failed function's (`stand_in`, e.g. A4's labels of
+  the student's own curves) is marked in the record, so that the grader grades the files
+  computed from it but not the stand-in itself;
 - `--skip` (given by the grader when it runs the driver again after a run was killed at its
   time limit inside a call) names the calls that hung: they and the later calls of the same
   function are recorded as `killed` and not made, so that the other functions still run.
@@ -319,6 +322,14 @@ class Driver:
             self.files.setdefault(f, {})["by"] = function
             self.files[f].pop("saving", None)
         self._record(function, "blocked", 0.0, why, files, cause=cause)
+
+    def stand_in(self, name, value, by, dtype, note):
+        """Writes the driver's own `value` as `name` in place of `by`'s, which failed, so that
+        the files computed from it are graded: the record marks the file as a stand-in (the
+        grader does not grade it as the student's) and `note` says what the driver did."""
+        if self.save_npy(name, value, by, dtype=dtype):
+            self.files[name]["stand_in"] = True
+            self.note(name, note)
 
     def note(self, file, text):
         """A note shown beside every check of `file` (e.g. what the driver normalised)."""
