@@ -18,8 +18,10 @@ Parameters come from the photo's params.json (`sites`, `epsilon`, `max_iteration
   grade the handout's sampling).
 - `voronoi_cells` failing: `mosaic` is not run (the grader measures mosaic.png over the
   student's own cells.npy).
-Sites that look like (row, col) instead of (x, y), labels that look 1-based or transposed,
-and a stipple image that is mostly black get a note; nothing is swapped or fixed silently.
+Tolerated and noted: `lloyd` returning a tuple whose first value is the (N, 2) sites (with
+an iteration count, say): the sites are used. Sites that look like (row, col) instead of
+(x, y), labels that look 1-based or transposed, and a stipple image that is mostly black get a
+note; nothing is swapped or fixed silently.
 """
 
 # The handed-out files this driver reads (assignment.toml [fixtures] handout).
@@ -53,6 +55,14 @@ def _float_array(d, value, function, what, files):
     return array
 
 
+def _shape(np, value):
+    """The shape of `value` as numpy sees it, or None."""
+    try:
+        return np.shape(value)
+    except (TypeError, ValueError):
+        return None
+
+
 def _density(d, gray):
     """The student's rho, or the course's 1 - gray when it fails (with a note on sites.npy)."""
     np = d.np
@@ -78,6 +88,13 @@ def _sites(d, value, n, h, w, initial):
     """The student's sites as an (N, 2) float64 array, or None (reported)."""
     np = d.np
     files = ["sites.npy"]
+    if isinstance(value, (tuple, list)) and 2 <= len(value) <= 4 and _shape(np, value[0]) == (n, 2) \
+            and all(_shape(np, v) != (n, 2) for v in value[1:]):
+        # Unambiguous: the sites and something more (an iteration count, the cells).
+        d.note("sites.npy", f"a5.lloyd returned a tuple of {len(value)} values whose first is "
+               f"the ({n}, 2) sites; the handout asks for the sites alone: the driver used the "
+               "first.")
+        value = value[0]
     sites = _float_array(d, value, "lloyd", f"the (N, 2) = ({n}, 2) sites (x, y)", files)
     if sites is None:
         return None

@@ -15,7 +15,8 @@ One mistake costs one check: when `rgb2lab` fails, `pixelate` gets the driver's 
 (D65, what the handout's Conventions name); when `postprocess` fails, `pixelart` gets the
 driver's own post-process of the student's palette (a*, b* x beta, 8-bit sRGB clipped). Only
 `pixelate` has no stand-in: when it fails, `postprocess` and `pixelart` are reported as not run.
-The driver tolerates (and notes): `drawn` as a flat array of N = width * height indices in
+The driver tolerates (and notes): `rgb2lab` returning the channels first (the tuple
+(L, a, b), or (3, H, W)), `drawn` as a flat array of N = width * height indices in
 superpixel order, superpixel labels held as whole-number floats, a post-processed palette as
 floats on 0..1 or whole numbers on 0..255. A transposed `drawn` or `superpixels` is noted, never
 swapped (the size check of the grader names a transposed image).
@@ -105,6 +106,14 @@ def _lab(d):
     value = d.call("rgb2lab", rgb.copy(), files=[])
     if d.ok(value):
         lab = _numeric(np, value)
+        h, w = rgb.shape[:2]
+        if lab is not None and lab.shape == (3, h, w) and 3 not in (h, w):
+            # Unambiguous: the channels first, as the tuple (L, a, b) gives them.
+            returned = ("the tuple (L, a, b)" if isinstance(value, (tuple, list))
+                        else f"an array of shape {lab.shape}")
+            d.note("superpixels.npy", f"a8.rgb2lab returned {returned}, channels first; the "
+                   f"handout asks for (H, W, 3): pixelate was given it channels last.")
+            lab = np.moveaxis(lab, 0, -1)
         if lab is None or lab.shape != rgb.shape:
             d.fail("rgb2lab", f"returned {_describe(np, value)}; the handout asks for a float "
                    f"array of the photo's shape {rgb.shape} (H, W, 3)")

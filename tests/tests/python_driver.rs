@@ -305,6 +305,13 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
             message.contains(" s inside a5.stipple (it did not return); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 1 more check of this photo: stipple_tone.)"),
             "{message}"
         );
+        // lloyd returned the initial points: among the causes listed, pixel corners (before:
+        // not listed).
+        let centroidal = grading::message(&report, &format!("{stem}/centroidal"));
+        assert!(
+            centroidal.contains("Large everywhere: too few Lloyd iterations, unweighted or polygon centroids, pixel corners (c, r) taken for pixel centres (c + 0.5, r + 0.5), density not inverted, or x/y swapped."),
+            "{centroidal}"
+        );
         let lost = lost_points(&report, stem);
         assert_eq!(lost["stipple_density"], 15.0);
         assert_eq!(lost["stipple_tone"], 10.0);
@@ -501,16 +508,16 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
     }
 
     // The cases of issue 27, before each printed on 2 to 7 rows per photo.
-    // A5: lloyd returns (sites, iterations): sites.npy and the stipples it keeps from being
-    // drawn, and the cells check that needs sites.npy (before: 3 rows).
-    let report = grade_api("a5", "a5_lloyd_tuple.py", &[]);
+    // A5: lloyd raises: sites.npy and the stipples it keeps from being drawn, and the cells
+    // check that needs sites.npy (before: 3 rows).
+    let report = grade_api("a5", "a5_lloyd_raises.py", &[]);
     for stem in ["astronaut", "chelsea"] {
         let rows = error_rows(&report, stem);
         assert_eq!(rows.len(), 1, "{rows:?}");
         assert_eq!(rows[0].0, format!("{stem}/centroidal"));
         assert_eq!(
             rows[0].1,
-            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd: returned a tuple of 2 values; the handout asks for the (N, 2) = (2000, 2) sites (x, y) alone. Not run because of it: a5.stipple (the stipples are drawn at its sites). (This also blocks 5 more checks of this photo: weighted, sites, stipple_density, stipple_tone, cells.)")
+            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). (This also blocks 5 more checks of this photo: weighted, sites, stipple_density, stipple_tone, cells.)")
         );
         assert_eq!(
             lost_points(&report, stem),
@@ -762,5 +769,75 @@ fn a4_without_label_regions_gets_its_mosaic_graded_over_the_drivers_labels() {
             "{}",
             rows[0].1
         );
+    }
+}
+
+#[test]
+fn a5_lloyd_and_a8_rgb2lab_tuples_are_used_with_a_note() {
+    if !python_ready() {
+        return;
+    }
+    // Before: lloyd returning (sites, iterations) lost sites.npy and the stipples (6 checks,
+    // 78 points per photo); rgb2lab returning (L, a, b) was replaced by the driver's
+    // conversion without a word.
+    let tuple = grade_api("a5", "a5_lloyd_tuple.py", &[]);
+    let fixed = grade_fixed(
+        "a5",
+        "a5_lloyd_tuple.py",
+        "return np.asarray(initial_points, dtype=float), 0",
+        "return np.asarray(initial_points, dtype=float)",
+    );
+    for stem in ["astronaut", "chelsea"] {
+        assert_eq!(
+            lost_points(&tuple, stem),
+            lost_points(&fixed, stem),
+            "{stem}"
+        );
+        let sites = grading::message(&tuple, &format!("{stem}/sites"));
+        assert!(
+            sites.contains("\"a5.lloyd returned a tuple of 2 values whose first is the (2000, 2) sites; the handout asks for the sites alone: the driver used the first.\""),
+            "{sites}"
+        );
+    }
+    let lab = grade_api("a8", "a8_rgb2lab_tuple.py", &[]);
+    let connected = grading::message(&lab, "astronaut/connected");
+    assert!(
+        connected.contains("\"a8.rgb2lab returned the tuple (L, a, b), channels first; the handout asks for (H, W, 3): pixelate was given it channels last.\""),
+        "{connected}"
+    );
+    assert!(
+        !connected.contains("rgb2lab gave no usable result"),
+        "{connected}"
+    );
+    // The student's CIELAB is the driver's: the same score as the test module without it.
+    let drive = project_root().join("tests/programs/drive/a8.py");
+    let (without, _) = grade(&["a8", "--python", drive.to_str().unwrap()]);
+    assert_eq!(lab["score"], without["score"]);
+}
+
+#[test]
+fn a4_messages_name_counts_and_no_sign_the_measurement_rules_out() {
+    if !python_ready() {
+        return;
+    }
+    // Before: the seeds check said "Read as (row, col), 1 of the seeds lie on your curves"
+    // (a fraction where the sentence reads a count).
+    let transposed = grade_api("a4", "a4_curves_transposed.py", &[]);
+    let seeds = grading::message(&transposed, "astronaut/seeds_etf");
+    assert!(
+        seeds.contains("Read as (row, col), 512 of the 512 seeds (fraction 1) lie on your curves"),
+        "{seeds}"
+    );
+    // Before: particles that feel no force got "check the sign of v × B" (the force turning
+    // the other way fits as badly as the field).
+    let straight = grade_api("a4", "a4_lorentz_straight.py", &[]);
+    for stem in ["astronaut", "chelsea"] {
+        let follows = grading::message(&straight, &format!("{stem}/follows_lorentz"));
+        assert!(!follows.contains("v × B"), "{follows}");
+        assert!(
+            follows.contains("your curves leave the paths the handout's rules trace from the seeds, and those of the force turning the other way too; check the start direction and the step rules (every step is one unit long"),
+            "{follows}"
+        );
+        assert_eq!(lost_points(&straight, stem)["follows_lorentz"], 10.0);
     }
 }

@@ -413,6 +413,7 @@ pub(crate) fn angle_error(
                 fmt_num(e[at]),
                 fmt_num(s[at])
             ));
+            summary.push_str(&angle_mistake(s, e, mask));
         }
     }
     Ok(Measurement {
@@ -420,6 +421,72 @@ pub(crate) fn angle_error(
         summary,
         images: angle_images(s, e, mask),
     })
+}
+
+/// The mistakes of a direction atan2(−Gy, Gx) that map every angle θ to one other angle:
+/// the student's angle as a function of the canonical one, and what it means.
+const ANGLE_MISTAKES: [(fn(f64) -> f64, &str); 7] = [
+    (|t| -90.0 - t, "Gx and Gy swapped: atan2(−Gx, Gy)"),
+    (|t| 90.0 + t, "Gx and Gy swapped: atan2(Gx, Gy)"),
+    (|t| t - 90.0, "Gx and Gy swapped: atan2(−Gx, −Gy)"),
+    (|t| 90.0 - t, "Gx and Gy swapped: atan2(Gx, −Gy)"),
+    (
+        |t| t + 180.0,
+        "the opposite direction: Gx and Gy both with the wrong sign",
+    ),
+    (|t| -t, "Gy with the wrong sign: atan2(Gy, Gx)"),
+    (|t| 180.0 - t, "Gx with the wrong sign: atan2(−Gy, −Gx)"),
+];
+
+/// Fraction of the compared angles a mistake of [`ANGLE_MISTAKES`] must explain within 1°.
+const MISTAKE_FIT: f64 = 0.99;
+
+/// " 100 % of your directions are, within 1°, what Gx and Gy swapped: atan2(−Gx, Gy) gives":
+/// the one mistake of [`ANGLE_MISTAKES`] that explains at least [`MISTAKE_FIT`] of the
+/// compared angles (degrees), or nothing. Several explain the same angle at a few directions
+/// (45° is −135° both swapped and reversed), never all of them.
+fn angle_mistake(
+    s: &ArrayViewD<f64>,
+    e: &ArrayViewD<f64>,
+    mask: Option<&ArrayViewD<bool>>,
+) -> String {
+    if s.shape() != e.shape() || mask.is_some_and(|m| m.shape() != e.shape()) {
+        return String::new();
+    }
+    let keep: Vec<bool> = match mask {
+        Some(m) => m.iter().copied().collect(),
+        None => vec![true; e.len()],
+    };
+    let pairs: Vec<(f64, f64)> = s
+        .iter()
+        .zip(e.iter())
+        .zip(keep)
+        .filter(|&((a, b), k)| k && a.is_finite() && b.is_finite())
+        .map(|((&a, &b), _)| (a, b))
+        .collect();
+    if pairs.is_empty() {
+        return String::new();
+    }
+    let apart = |a: f64, b: f64| ((a - b + 180.0).rem_euclid(360.0) - 180.0).abs();
+    let fit = |f: fn(f64) -> f64| {
+        pairs
+            .iter()
+            .filter(|&&(a, b)| apart(a, f(b)) <= 1.0)
+            .count() as f64
+            / pairs.len() as f64
+    };
+    let fits: Vec<(f64, &str)> = ANGLE_MISTAKES
+        .iter()
+        .map(|(f, what)| (fit(*f), *what))
+        .filter(|&(fraction, _)| fraction >= MISTAKE_FIT)
+        .collect();
+    match fits.as_slice() {
+        [(fraction, what)] => format!(
+            " {} % of your directions are, within 1°, what {what} gives (the handout's direction is atan2(−Gy, Gx) in degrees, Gx along the columns, Gy down the rows).",
+            fmt_num(100.0 * fraction)
+        ),
+        _ => String::new(),
+    }
 }
 
 /// For 2-D angle arrays in degrees: both on the scale −180° .. 180°, gray where they are not
@@ -660,6 +727,36 @@ mod tests {
             "{}",
             m.summary
         );
+    }
+
+    #[test]
+    fn swapped_gradients_are_named_not_taken_for_a_sign_flip() {
+        // Directions all round the circle; swapped Gx / Gy gives −90° − θ, which is also
+        // θ + 180° at θ = 45° (the worst pixel can read like a sign flip).
+        let e =
+            Array2::from_shape_fn((8, 9), |(r, c)| -175.0 + 5.0 * (r * 9 + c) as f64).into_dyn();
+        let swapped = e.mapv(|t| ((-90.0 - t + 180.0f64).rem_euclid(360.0)) - 180.0);
+        let m = angle_error(&swapped.view(), &e.view(), None, "r").unwrap();
+        assert!(
+            m.summary.contains(" 100 % of your directions are, within 1°, what Gx and Gy swapped: atan2(−Gx, Gy) gives"),
+            "{}",
+            m.summary
+        );
+        assert!(!m.summary.contains("wrong sign"), "{}", m.summary);
+        let reversed = e.mapv(|t| ((t + 360.0f64).rem_euclid(360.0)) - 180.0);
+        let m = angle_error(&reversed.view(), &e.view(), None, "r").unwrap();
+        assert!(
+            m.summary
+                .contains("what the opposite direction: Gx and Gy both with the wrong sign gives"),
+            "{}",
+            m.summary
+        );
+        // A field that is no one mistake: no cause named.
+        let noise =
+            Array2::from_shape_fn((8, 9), |(r, c)| ((r * 37 + c * 91) % 360) as f64 - 180.0)
+                .into_dyn();
+        let m = angle_error(&noise.view(), &e.view(), None, "r").unwrap();
+        assert!(!m.summary.contains("of your directions"), "{}", m.summary);
     }
 
     #[test]

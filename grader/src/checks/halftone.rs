@@ -603,8 +603,17 @@ fn tiling(regions: &[[f64; 4]], w: usize, h: usize, depth: u32, range: &str) -> 
     };
     let (right, bottom) = (reach(2), reach(3));
     if gap > EPS * total && (right <= wf - 0.5 || bottom <= hf - 0.5) {
+        // The lead to a root of [0, 0, W − 1, H − 1] only where the regions end there: ends
+        // elsewhere (a column-order mistake) rule it out.
+        let ends_at =
+            |end: f64, size: f64| (end - size).abs() <= 1e-6 || (end - (size - 1.0)).abs() <= 1e-6;
+        let cause = if ends_at(right, wf) && ends_at(bottom, hf) {
+            format!(": the first region to divide is the whole image [0, 0, W, H] = [0, 0, {w}, {h}], not [0, 0, W − 1, H − 1]")
+        } else {
+            format!(": the columns are [x0, y0, x1, y1], the root region [0, 0, {w}, {h}]")
+        };
         notes.push(format!(
-            "no region reaches the image's right edge x = {w} or bottom edge y = {h} (they end at x = {}, y = {}): the first region to divide is the whole image [0, 0, W, H] = [0, 0, {w}, {h}], not [0, 0, W − 1, H − 1]",
+            "no region reaches the image's right edge x = {w} or bottom edge y = {h} (they end at x = {}, y = {}){cause}",
             fmt_num(right),
             fmt_num(bottom)
         ));
@@ -1036,6 +1045,20 @@ mod tests {
         );
         // At depth 1 the same 5 px² are 5 / 4 region areas.
         assert!((tiling(&short, 4, 2, 1, "r").value - 1.25).abs() < 1e-12);
+        // The columns written [x0, x1, y0, y1]: the regions end at x = 0.75, which rules out
+        // a root of [0, 0, W − 1, H − 1]; the column order is named instead.
+        let columns = [
+            [0.0, 1.5, 0.0, 2.0],
+            [1.5, 4.0, 0.0, 0.75],
+            [1.5, 4.0, 0.75, 2.0],
+        ];
+        let m = tiling(&columns, 4, 2, 3, "r");
+        assert!(!m.summary.contains("W − 1"), "{}", m.summary);
+        assert!(
+            m.summary.contains("(they end at x = 0.75, y = 2): the columns are [x0, y0, x1, y1], the root region [0, 0, 4, 2]"),
+            "{}",
+            m.summary
+        );
     }
 
     #[test]

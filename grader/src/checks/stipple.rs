@@ -219,7 +219,7 @@ fn centroid_distance(
         format!(
             "Mean distance {} px from each of your {counted} sites to the density-weighted centroid of its Voronoi cell (ρ = 1 − gray, every pixel in the cell of its nearest site) ({range}). \
              Farthest: site {i} at ({}, {}), centroid ({}, {}), {} px away.{empty_note} \
-             Large everywhere: too few Lloyd iterations, unweighted or polygon centroids, density not inverted, or x/y swapped.",
+             Large everywhere: too few Lloyd iterations, unweighted or polygon centroids, pixel corners (c, r) taken for pixel centres (c + 0.5, r + 0.5), density not inverted, or x/y swapped.",
             fmt_num(mean),
             fmt_num(sites[i][0]),
             fmt_num(sites[i][1]),

@@ -243,7 +243,8 @@ fn seeds_on_curves(
         fmt_num(value)
     );
     let fraction = on_fraction(&on);
-    let swapped = seeds_hit(&on, &seeds, true) as f64 / n.max(1) as f64;
+    let swapped_hit = seeds_hit(&on, &seeds, true);
+    let swapped = swapped_hit as f64 / n.max(1) as f64;
     if inverted(&on, &seeds) {
         summary.push_str(&format!(
             ". More than half the pixels are curves ({} %): inverted? Write curves 255 on a black 0 background (not black on white like A3's lines.png)",
@@ -251,7 +252,7 @@ fn seeds_on_curves(
         ));
     } else if swapped > value + 0.1 {
         summary.push_str(&format!(
-            ". Read as (row, col), {} of the seeds lie on your curves: seeds.npy holds (x, y) = (column, row)",
+            ". Read as (row, col), {swapped_hit} of the {n} seeds (fraction {}) lie on your curves: seeds.npy holds (x, y) = (column, row)",
             fmt_num(swapped)
         ));
     } else if value < 1.0 {
@@ -312,6 +313,11 @@ fn flow(files: &mut dyn Files, h: usize, w: usize) -> Result<ndarray::Array3<f64
         )),
     }
 }
+
+/// How much of their length the re-traced paths must run on the curves along the field's
+/// misreading before `follows_field` names that misreading: curves that follow neither (both
+/// runs short) are not told to flip a sign.
+const MISREAD_FOLLOWED: f64 = 0.5;
 
 fn follows_field(
     spec: &CheckSpec,
@@ -403,7 +409,7 @@ fn follows_field(
     );
     if used == 0 {
         summary.push_str(": no seed lies on your curves, see the seeds check");
-    } else if on_misread >= 0.5 * on_field {
+    } else if on_misread >= 0.5 * on_field && on_misread >= MISREAD_FOLLOWED {
         summary.push_str(&format!(
             ": your curves follow {misread_name} {} the field; {}",
             if on_misread >= on_field {
@@ -417,9 +423,13 @@ fn follows_field(
             }
         ));
     } else if on_field < 0.8 {
-        summary.push_str(
-            ": your curves leave the paths the handout's rules trace from the seeds; check the start direction and the step rules",
-        );
+        summary.push_str(&format!(
+            ": your curves leave the paths the handout's rules trace from the seeds, and those of {misread_name} too; check the start direction and the step rules{}",
+            match field {
+                Field::Etf => "",
+                Field::Lorentz { .. } => " (every step is one unit long: v is normalised after each update, so a particle never speeds up or slows down)",
+            }
+        ));
     }
     summary.push('.');
     let curves_img = curves.mapv(|b| f64::from(u8::from(b)));
@@ -608,6 +618,7 @@ fn region_labels(
     if let Some(c) = merged {
         let o = owner[&dominant[c]];
         let diagonal = touches_diagonally(&comp, &lab, c, dominant[c], h, w);
+        let wrapped = touches_across_rows(&comp, &lab, c, dominant[c], h, w);
         summary.push_str(&format!(
             ". The regions at {} ({} px) and {} ({} px) are separated by curves but share id {}{}",
             at(first[c], w),
@@ -615,10 +626,11 @@ fn region_labels(
             at(first[o], w),
             size[o],
             dominant[c],
-            if diagonal {
-                ": they meet only at pixel corners, so your fill is 8-connected; regions are 4-connected (up, down, left, right)"
-            } else {
-                ""
+            match (diagonal, wrapped) {
+                (true, false) => ": they meet only at pixel corners, so your fill is 8-connected; regions are 4-connected (up, down, left, right)",
+                (false, true) => ": they meet only where a row's last pixel is followed by the next row's first in flat order, so your fill steps from one row's end to the next row's start (a neighbour index ± 1 whose column is not checked); regions do not wrap around the photo's left and right edges",
+                (true, true) => ": they meet only at pixel corners or where one row's last pixel is followed by the next row's first: is your fill 8-connected, or does it step from one row's end to the next row's start (± 1 without checking the column)? Regions are 4-connected and do not wrap",
+                (false, false) => "",
             }
         ));
     } else if let Some(c) = split {
@@ -659,6 +671,18 @@ fn touches_diagonally(comp: &[i32], lab: &[i64], a: usize, id: i64, h: usize, w:
                 comp[q] >= 0 && comp[q] != a && lab[q] == id
             })
     })
+}
+
+/// Whether a pixel of component `a` in a row's last (first) column is followed (preceded) in
+/// flat order by the first (last) pixel of the next (previous) row in another component whose
+/// pixel carries the same id `id` (a fill stepping to index ± 1 without checking the column
+/// joins regions that way).
+fn touches_across_rows(comp: &[i32], lab: &[i64], a: usize, id: i64, h: usize, w: usize) -> bool {
+    let a = a as i32;
+    let other = |q: usize| q < h * w && comp[q] >= 0 && comp[q] != a && lab[q] == id;
+    (0..h * w)
+        .filter(|&p| comp[p] == a)
+        .any(|p| (p % w == w - 1 && other(p + 1)) || (p % w == 0 && p > 0 && other(p - 1)))
 }
 
 /// The student's regions: pixel indices grouped by id (ids ≥ 0), in id order.
@@ -982,6 +1006,26 @@ mod tests {
         assert!((m.value - 8.0 / 9.0).abs() < 1e-12);
         assert!(
             m.summary.contains("row 0, column 2 is a curve pixel"),
+            "{}",
+            m.summary
+        );
+    }
+
+    #[test]
+    fn a_fill_that_wraps_from_one_row_to_the_next_is_named_not_called_8_connected() {
+        // A vertical curve in column 1: the left and right columns are two regions, which
+        // touch only where (r, 2) is followed by (r + 1, 0) in flat order.
+        let curves = array![
+            [false, true, false],
+            [false, true, false],
+            [false, true, false],
+        ];
+        let wrapped = array![[0, -1, 0], [0, -1, 0], [0, -1, 0]];
+        let m = region_labels(wrapped.view(), curves.view(), "c.png", "r").unwrap();
+        assert!((m.value - 6.0 / 9.0).abs() < 1e-12, "{}", m.summary);
+        assert!(!m.summary.contains("8-connected"), "{}", m.summary);
+        assert!(
+            m.summary.contains("so your fill steps from one row's end to the next row's start (a neighbour index ± 1 whose column is not checked)"),
             "{}",
             m.summary
         );

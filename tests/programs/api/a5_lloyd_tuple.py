@@ -1,5 +1,6 @@
-"""A5, one API error: `lloyd` returns the tuple (sites, iterations). sites.npy is not
-written and `stipple` is not run: one cause, one report row per photo."""
+"""A5, a layout mistake: `lloyd` returns the tuple (sites, iterations). The driver uses the
+sites, with a note: it costs nothing (the module's lloyd returns the initial points
+unmoved)."""
 
 import numpy as np
 
