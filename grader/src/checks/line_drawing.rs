@@ -160,7 +160,7 @@ pub fn measure(
                 .to_owned();
             same_shape(h.shape(), e.shape())?;
             let mirrored = threshold(&h.mapv(|v| -v), tau);
-            let plain = line_fmeasure(mirrored.view(), e, spec.tolerance, &range)?.value;
+            let plain = line_fmeasure(mirrored.view(), e, spec.tolerance, &range, None)?.value;
             let half = halfway(spec);
             if plain > half {
                 return Err(format!(
@@ -169,7 +169,23 @@ pub fn measure(
                     fmt_num(half)
                 ));
             }
-            line_fmeasure(s, e, spec.tolerance, &range)
+            // How much of the drawing is Eq. 10 of the student's own H (when fdog.npy reads):
+            // all of it, and the threshold step is right, whatever differs.
+            let own = files
+                .submitted("fdog.npy")
+                .ok()
+                .and_then(|h| image(&h).ok().map(|h| h.to_owned()))
+                .filter(|h| h.shape() == s.shape());
+            let from_own = own.map(|h| {
+                let mine = threshold(&h, tau);
+                let same = mine
+                    .iter()
+                    .zip(s.iter())
+                    .filter(|(a, b)| (**a < 0.5) == (**b < 0.5))
+                    .count();
+                same as f64 / s.len().max(1) as f64
+            });
+            line_fmeasure(s, e, spec.tolerance, &range, from_own)
         }
     }
 }
@@ -209,11 +225,18 @@ fn fixture_parameters<T: serde::de::DeserializeOwned>(
 /// F-measure to tell right from wrong.
 const MIN_LINE_SHARE: f64 = 0.001;
 
+/// Share of the pixels of a drawing that must be Eq. 10 of the student's own H for
+/// [`line_fmeasure`] to put what differs down to H rather than to the threshold.
+const OWN_THRESHOLD: f64 = 0.999;
+
+/// The F-measure of the black lines of `s` against `e`; `from_own` is the share of `s` that
+/// is Eq. 10 of the student's own fdog.npy, when it reads.
 fn line_fmeasure(
     s: ArrayView2<'_, f64>,
     e: ArrayView2<'_, f64>,
     tolerance: f64,
     range: &str,
+    from_own: Option<f64>,
 ) -> Result<Measurement, String> {
     let (fs, fe) = (s.mapv(|v| v < 0.5), e.mapv(|v| v < 0.5));
     let pr = metrics::fmeasure(fs.view(), fe.view(), tolerance).map_err(|e| e.to_string())?;
@@ -228,7 +251,16 @@ fn line_fmeasure(
         pr.truth_count
     );
     let share = |n: usize| n as f64 / fs.len().max(1) as f64;
-    summary.push_str(if share(pr.found_count) > 0.5 {
+    let own = from_own.filter(|&f| f >= OWN_THRESHOLD && pr.fmeasure < 1.0);
+    if let Some(f) = own {
+        summary.push_str(&format!(
+            ". {} % of your lines.png is Eq. 10 of your own fdog.npy: the threshold is right, and the lines differ because your H does (see the FDoG check: the DoG across the flow, along the gradient, then smoothed along the flow curve)",
+            fmt_num(100.0 * f)
+        ));
+    }
+    summary.push_str(if own.is_some() {
+        "."
+    } else if share(pr.found_count) > 0.5 {
         ". Most of your image is black: lines are black (0) on white (255), black where H < 0 and 1 + tanh(H) < τ."
     } else if pr.precision + 0.1 < pr.recall {
         ". You draw lines where the canonical drawing has none: is your DoG taken across the flow and smoothed along it, is your threshold Eq. 10 (black where H < 0 and 1 + tanh(H) < τ), and do τ and the intensity scale go together (τ = 0.99 for gray in [0, 1]; on 0..255 H is 255 times larger and τ must shrink to match)?"
@@ -618,20 +650,34 @@ mod tests {
         let mut s = Array2::from_elem((3, 3), 1.0);
         s[[1, 2]] = 0.0;
         assert_eq!(
-            line_fmeasure(s.view(), e.view(), 1.0, "").unwrap().value,
+            line_fmeasure(s.view(), e.view(), 1.0, "", None)
+                .unwrap()
+                .value,
             1.0
         );
         assert_eq!(
-            line_fmeasure(s.view(), e.view(), 0.5, "").unwrap().value,
+            line_fmeasure(s.view(), e.view(), 0.5, "", None)
+                .unwrap()
+                .value,
             0.0
         );
         // The inverted drawing: 8 black pixels, none of them within 0.5 px of the line.
-        let m = line_fmeasure(e.mapv(|v| 1.0 - v).view(), e.view(), 0.5, "").unwrap();
+        let m = line_fmeasure(e.mapv(|v| 1.0 - v).view(), e.view(), 0.5, "", None).unwrap();
         assert!(
             m.summary.contains("Most of your image is black"),
             "{}",
             m.summary
         );
+        // A drawing that is Eq. 10 of the student's own H: no lead to τ or σ_m, the H named.
+        let m = line_fmeasure(s.view(), e.view(), 0.5, "", Some(1.0)).unwrap();
+        assert!(
+            m.summary.contains(". 100 % of your lines.png is Eq. 10 of your own fdog.npy: the threshold is right, and the lines differ because your H does"),
+            "{}",
+            m.summary
+        );
+        assert!(!m.summary.contains('τ'), "{}", m.summary);
+        let m = line_fmeasure(s.view(), e.view(), 0.5, "", Some(0.9)).unwrap();
+        assert!(!m.summary.contains("your own fdog.npy"), "{}", m.summary);
     }
 
     #[test]
