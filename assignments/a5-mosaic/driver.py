@@ -13,7 +13,9 @@ Parameters come from the photo's params.json (`sites`, `epsilon`, `max_iteration
 `initial_points.npy`. One mistake costs one check:
 - `density` failing or returning a wrong shape: `lloyd` gets the course's `rho = 1 - gray`.
 - `lloyd` failing: `voronoi_cells` labels the handed-out initial points instead (with a note),
-  so that `mosaic` is still graded (the grader scores `cells` only against a `sites.npy`);
+  written as sites.npy, the driver's stand-in (the record marks it: the grader does not grade
+  it as the student's sites, but grades `cells` against it), so that `cells` and `mosaic` are
+  still graded;
   `stipple` is not run (its checks measure where the final sites are; initial points would
   grade the handout's sampling).
 - `voronoi_cells` failing: `mosaic` is not run (the grader measures mosaic.png over the
@@ -223,13 +225,16 @@ def drive(d):
         if sites is not None and not d.save_npy("sites.npy", sites, "lloyd", ndim=2):
             sites = None
 
-    # voronoi_cells -> cells.npy (from the initial points when lloyd failed)
+    # voronoi_cells -> cells.npy (from the initial points when lloyd failed: they are written
+    # as sites.npy, the driver's stand-in, which the grader does not grade as the student's but
+    # grades cells.npy against)
     labelled = sites
     if sites is None:
         labelled = initial
+        d.stand_in("sites.npy", initial, "lloyd", "float64", "")
         d.note("cells.npy", "a5.lloyd failed: a5.voronoi_cells labelled the handed-out "
-               "initial_points.npy instead, so that mosaic.png can be graded (the cells check "
-               "needs sites.npy).")
+               "initial_points.npy instead (written as sites.npy, the driver's stand-in), so "
+               "that cells.npy and mosaic.png are graded.")
     value = d.call("voronoi_cells", labelled.copy(), (h, w), files=["cells.npy"])
     cells = None
     if d.ok(value):

@@ -36,12 +36,9 @@ pub const RECORD: &str = "npar_driver.json";
 /// How [`Record::blame`]'s words begin, after the files: `camera/x.npy: not written: ...`.
 pub const NOT_WRITTEN: &str = ": not written: ";
 
-/// How [`Record::stand_in`]'s words begin, after the files.
-pub const STAND_IN: &str = "not graded, the driver's stand-in: ";
-
-/// Whether a check's message is [`Record::blame`]'s or [`Record::stand_in`]'s words.
+/// Whether a check's message is [`Record::blame`]'s (or [`Record::stand_in`]'s) words.
 pub fn blamed(message: &str) -> bool {
-    message.contains(NOT_WRITTEN) || message.contains(&format!(": {STAND_IN}"))
+    message.contains(NOT_WRITTEN)
 }
 
 /// What [`Record::blame`] says of a function still running when the program ended.
@@ -341,6 +338,17 @@ impl Record {
         if !blocked.is_empty() {
             problem.push_str(&format!(" Not run because of it: {}.", blocked.join(", ")));
         }
+        let stood_in: Vec<&str> = files
+            .iter()
+            .filter(|f| self.files.get(f.as_str()).is_some_and(|e| e.stand_in))
+            .map(String::as_str)
+            .collect();
+        if !stood_in.is_empty() {
+            problem.push_str(&format!(
+                " The driver wrote {} in its place (its stand-in, not graded as yours), so that the files computed from it are graded.",
+                stood_in.join(", ")
+            ));
+        }
         // The driver's notes on those files (what it gave in place of a failed input, say),
         // quoted as its words: the record is written in the student's process.
         let notes: Vec<String> = files
@@ -359,13 +367,12 @@ impl Record {
 
     /// Why `file`, which the driver wrote in place of a failed function's value (a stand-in,
     /// e.g. A4's labels of the student's own curves), is not graded as the student's: the
-    /// function's failure, in the words [`Record::blame`] gives every file of that cause.
-    /// `None` for a file that is not a stand-in.
+    /// function's failure, in the words [`Record::blame`] gives every file of that cause (one
+    /// row with the files it kept from being written). `None` for a file that is not a
+    /// stand-in.
     pub fn stand_in(&self, assignment: &str, file: &str) -> Option<Blame> {
         self.files.get(file).filter(|e| e.stand_in)?;
-        let mut blame = self.blame(assignment, file, None)?;
-        blame.problem = blame.problem.replacen("not written: ", STAND_IN, 1);
-        Some(blame)
+        self.blame(assignment, file, None)
     }
 
     /// The call the run was inside when `stop` ended it, as the driver's `--skip` takes it
@@ -668,7 +675,7 @@ mod tests {
         let blame = r.stand_in("a4", "labels_etf.npy").unwrap();
         assert_eq!(
             blame.problem,
-            "not graded, the driver's stand-in: m.py defines no function label_regions (the handout's a4.label_regions). The driver noted (npar_driver.json): \"the driver labelled your curves.\""
+            "not written: m.py defines no function label_regions (the handout's a4.label_regions). The driver wrote labels_etf.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. The driver noted (npar_driver.json): \"the driver labelled your curves.\""
         );
         assert!(blamed(&format!("camera/labels_etf.npy: {}", blame.problem)));
         assert_eq!(r.stand_in("a4", "mosaic_etf.png"), None);

@@ -508,8 +508,9 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
     }
 
     // The cases of issue 27, before each printed on 2 to 7 rows per photo.
-    // A5: lloyd raises: sites.npy and the stipples it keeps from being drawn, and the cells
-    // check that needs sites.npy (before: 3 rows).
+    // A5: lloyd raises: sites.npy and the stipples it keeps from being drawn (before: 3
+    // rows, and the cells check, which needs sites.npy, lost too: the driver now writes the
+    // initial points it labelled as sites.npy, its stand-in, and cells is graded against it).
     let report = grade_api("a5", "a5_lloyd_raises.py", &[]);
     for stem in ["astronaut", "chelsea"] {
         let rows = error_rows(&report, stem);
@@ -517,7 +518,11 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
         assert_eq!(rows[0].0, format!("{stem}/centroidal"));
         assert_eq!(
             rows[0].1,
-            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). (This also blocks 5 more checks of this photo: weighted, sites, stipple_density, stipple_tone, cells.)")
+            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). The driver wrote sites.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. (This also blocks 4 more checks of this photo: weighted, sites, stipple_density, stipple_tone.)")
+        );
+        assert_eq!(
+            grading::check(&report, &format!("{stem}/cells"))["status"],
+            "passed"
         );
         assert_eq!(
             lost_points(&report, stem),
@@ -527,7 +532,6 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
                 ("sites", 8.0),
                 ("stipple_density", 15.0),
                 ("stipple_tone", 10.0),
-                ("cells", 10.0),
             ])
         );
     }
@@ -765,7 +769,7 @@ fn a4_without_label_regions_gets_its_mosaic_graded_over_the_drivers_labels() {
         let rows = error_rows(&report, stem);
         assert_eq!(rows.len(), 1, "{rows:?}");
         assert!(
-            rows[0].1.starts_with(&format!("{stem}/labels_etf.npy, labels_lorentz.npy: not graded, the driver's stand-in: a4_no_label_regions.py defines no function label_regions (the handout's a4.label_regions). The driver noted (npar_driver.json): \"a4.label_regions gave no labels, so the driver labelled your curves_etf.png itself (regions by 4-connectivity, -1 on curve pixels) and gave them to a4.mosaic, so that mosaic_etf.png is graded.\"")),
+            rows[0].1.starts_with(&format!("{stem}/labels_etf.npy, labels_lorentz.npy: not written: a4_no_label_regions.py defines no function label_regions (the handout's a4.label_regions). The driver wrote labels_etf.npy, labels_lorentz.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. The driver noted (npar_driver.json): \"a4.label_regions gave no labels, so the driver labelled your curves_etf.png itself (regions by 4-connectivity, -1 on curve pixels) and gave them to a4.mosaic, so that mosaic_etf.png is graded.\"")),
             "{}",
             rows[0].1
         );

@@ -146,21 +146,31 @@ pub fn measure(
             if against_canonical.value >= spec.threshold.full_at {
                 return Ok(against_canonical);
             }
-            let Some(gray) = own.usable() else {
-                return Ok(own.explain(against_canonical));
+            let gray = own.usable().unwrap_or(canonical_gray.view());
+            let axes = (method == EdgeMethod::Roberts)
+                .then(|| roberts_on_axes(s, gray, spec.tolerance, spec.threshold.full_at))
+                .flatten();
+            let mut m = match own.usable() {
+                None => own.explain(against_canonical),
+                Some(gray) => {
+                    let mine = edge(gray, method, &EdgeOptions::default())
+                        .map_err(|e| format!("{GRAY}: {e}"))?
+                        .map
+                        .mapv(|b| if b { 1.0 } else { 0.0 });
+                    same_shape(s.shape(), mine.shape())?;
+                    let against_own = edge_fmeasure(s, mine.view(), spec.tolerance, &range)?;
+                    better(
+                        against_canonical,
+                        against_own,
+                        true,
+                        &format!("edge(gray, '{method}') of your {GRAY}"),
+                    )
+                }
             };
-            let mine = edge(gray, method, &EdgeOptions::default())
-                .map_err(|e| format!("{GRAY}: {e}"))?
-                .map
-                .mapv(|b| if b { 1.0 } else { 0.0 });
-            same_shape(s.shape(), mine.shape())?;
-            let against_own = edge_fmeasure(s, mine.view(), spec.tolerance, &range)?;
-            Ok(better(
-                against_canonical,
-                against_own,
-                true,
-                &format!("edge(gray, '{method}') of your {GRAY}"),
-            ))
+            if let Some(note) = axes {
+                m.summary.push_str(&note);
+            }
+            Ok(m)
         }
         Metric::EdgeThresholds => {
             let (Loaded::Json(s), Loaded::Json(e)) = (&*submitted, &*canonical) else {
@@ -225,6 +235,30 @@ impl OwnGray {
 }
 
 /// The better of the two measurements, its message saying what it was compared with.
+/// " Your map is edge(gray, 'roberts') thinned along the rows and columns ...": when the
+/// student's Roberts map `s` matches, within `tolerance`, the map of `gray` thinned against
+/// the neighbours along the rows and columns (sobel's and prewitt's rule) at `full_at` or
+/// better; `None` otherwise.
+fn roberts_on_axes(
+    s: ArrayView2<'_, f64>,
+    gray: ArrayView2<'_, f64>,
+    tolerance: f64,
+    full_at: f64,
+) -> Option<String> {
+    let axes = npar_ref::edge::roberts_thinned_along_axes(gray)?;
+    if axes.dim() != s.dim() {
+        return None;
+    }
+    let found = s.mapv(|v| v > 0.5);
+    let pr = metrics::fmeasure(found.view(), axes.view(), tolerance).ok()?;
+    (pr.fmeasure >= full_at).then(|| {
+        format!(
+            " Your map is edge(gray, 'roberts') thinned along the rows and columns (F-measure {:.4} against that): Roberts' derivatives are along the diagonals (45° and 135°), so MATLAB thins along them, keeping a pixel that is a maximum against its diagonal neighbours (r − 1, c − 1), (r + 1, c + 1) or (r − 1, c + 1), (r + 1, c − 1), not against the pixels beside and above it as for sobel and prewitt.",
+            pr.fmeasure
+        )
+    })
+}
+
 fn better(
     canonical: Measurement,
     own: Measurement,
@@ -517,6 +551,34 @@ fn edge_thresholds(
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn roberts_thinned_along_the_axes_is_named() {
+        // A disk with a soft rim (edges in every direction): diagonal and axis thinning keep
+        // different pixels.
+        let gray = Array2::from_shape_fn((32, 32), |(r, c)| {
+            let d = (r as f64 - 15.2).hypot(c as f64 - 16.7);
+            1.0 / (1.0 + (1.5 * (d - 9.0)).exp())
+        });
+        let axes = npar_ref::edge::roberts_thinned_along_axes(gray.view())
+            .unwrap()
+            .mapv(|b| if b { 1.0 } else { 0.0 });
+        let note = roberts_on_axes(axes.view(), gray.view(), 0.0, 0.98).unwrap();
+        assert!(
+            note.contains("thinned along the rows and columns (F-measure 1.0000 against that): Roberts' derivatives are along the diagonals"),
+            "{note}"
+        );
+        let right = edge(gray.view(), EdgeMethod::Roberts, &EdgeOptions::default())
+            .unwrap()
+            .map
+            .mapv(|b| if b { 1.0 } else { 0.0 });
+        assert_ne!(right, axes, "the two thinnings differ on this image");
+        assert_eq!(
+            roberts_on_axes(right.view(), gray.view(), 0.0, 0.98),
+            None,
+            "MATLAB's own map is not taken for the mistake"
+        );
+    }
 
     #[test]
     fn thresholds_score_per_method_and_name_every_missing_one() {

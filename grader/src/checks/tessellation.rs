@@ -314,10 +314,12 @@ fn flow(files: &mut dyn Files, h: usize, w: usize) -> Result<ndarray::Array3<f64
     }
 }
 
-/// How much of their length the re-traced paths must run on the curves along the field's
-/// misreading before `follows_field` names that misreading: curves that follow neither (both
-/// runs short) are not told to flip a sign.
-const MISREAD_FOLLOWED: f64 = 0.5;
+/// How much of their length the re-traced paths must run on the curves along the field and
+/// along its misreading together before `follows_field` names the misreading: curves that
+/// follow neither (a force never applied: both runs about 0.15) are not told to flip a sign,
+/// those that follow the misreading (0.09 and 0.48 with B flipped) or each for half the
+/// seeds (a charge sign that never alternates) are.
+const MISREAD_FOLLOWED: f64 = 0.35;
 
 fn follows_field(
     spec: &CheckSpec,
@@ -409,7 +411,7 @@ fn follows_field(
     );
     if used == 0 {
         summary.push_str(": no seed lies on your curves, see the seeds check");
-    } else if on_misread >= 0.5 * on_field && on_misread >= MISREAD_FOLLOWED {
+    } else if on_misread >= 0.5 * on_field && on_field + on_misread >= MISREAD_FOLLOWED {
         summary.push_str(&format!(
             ": your curves follow {misread_name} {} the field; {}",
             if on_misread >= on_field {
@@ -617,8 +619,18 @@ fn region_labels(
     }
     if let Some(c) = merged {
         let o = owner[&dominant[c]];
-        let diagonal = touches_diagonally(&comp, &lab, c, dominant[c], h, w);
-        let wrapped = touches_across_rows(&comp, &lab, c, dominant[c], h, w);
+        let holding: Vec<usize> = (0..k).filter(|&x| dominant[x] == dominant[c]).collect();
+        let diagonal = joined_by(&comp, &lab, &holding, dominant[c], h, w, Contact::Diagonal);
+        let wrapped = !diagonal
+            && joined_by(
+                &comp,
+                &lab,
+                &holding,
+                dominant[c],
+                h,
+                w,
+                Contact::AcrossRows,
+            );
         summary.push_str(&format!(
             ". The regions at {} ({} px) and {} ({} px) are separated by curves but share id {}{}",
             at(first[c], w),
@@ -626,11 +638,12 @@ fn region_labels(
             at(first[o], w),
             size[o],
             dominant[c],
-            match (diagonal, wrapped) {
-                (true, false) => ": they meet only at pixel corners, so your fill is 8-connected; regions are 4-connected (up, down, left, right)",
-                (false, true) => ": they meet only where a row's last pixel is followed by the next row's first in flat order, so your fill steps from one row's end to the next row's start (a neighbour index ± 1 whose column is not checked); regions do not wrap around the photo's left and right edges",
-                (true, true) => ": they meet only at pixel corners or where one row's last pixel is followed by the next row's first: is your fill 8-connected, or does it step from one row's end to the next row's start (± 1 without checking the column)? Regions are 4-connected and do not wrap",
-                (false, false) => "",
+            if diagonal {
+                ": they meet only at pixel corners, so your fill is 8-connected; regions are 4-connected (up, down, left, right)"
+            } else if wrapped {
+                ": they meet only where a row's last pixel is followed by the next row's first in flat order, so your fill steps from one row's end to the next row's start (a neighbour index ± 1 whose column is not checked); regions do not wrap around the photo's left and right edges"
+            } else {
+                ""
             }
         ));
     } else if let Some(c) = split {
@@ -654,35 +667,76 @@ fn region_labels(
     })
 }
 
-/// Whether a pixel of component `a` has a diagonal neighbour in another component whose
-/// pixel carries the same id `id` (an 8-connected fill joins regions that way).
-fn touches_diagonally(comp: &[i32], lab: &[i64], a: usize, id: i64, h: usize, w: usize) -> bool {
-    let a = a as i32;
-    (0..h * w).filter(|&p| comp[p] == a).any(|p| {
-        let (r, c) = (p / w, p % w);
-        [(-1i64, -1i64), (-1, 1), (1, -1), (1, 1)]
-            .iter()
-            .any(|&(dr, dc)| {
-                let (nr, nc) = (r as i64 + dr, c as i64 + dc);
-                if !((0..h as i64).contains(&nr) && (0..w as i64).contains(&nc)) {
-                    return false;
-                }
-                let q = (nr * w as i64 + nc) as usize;
-                comp[q] >= 0 && comp[q] != a && lab[q] == id
-            })
-    })
+/// How two components of the 4-connected regions may touch.
+#[derive(Clone, Copy, PartialEq)]
+enum Contact {
+    /// At a pixel corner (diagonal neighbours): an 8-connected fill joins them.
+    Diagonal,
+    /// A row's last pixel and the next row's first (flat index ± 1): a fill that steps to
+    /// index ± 1 without checking the column joins them.
+    AcrossRows,
 }
 
-/// Whether a pixel of component `a` in a row's last (first) column is followed (preceded) in
-/// flat order by the first (last) pixel of the next (previous) row in another component whose
-/// pixel carries the same id `id` (a fill stepping to index ± 1 without checking the column
-/// joins regions that way).
-fn touches_across_rows(comp: &[i32], lab: &[i64], a: usize, id: i64, h: usize, w: usize) -> bool {
-    let a = a as i32;
-    let other = |q: usize| q < h * w && comp[q] >= 0 && comp[q] != a && lab[q] == id;
-    (0..h * w)
-        .filter(|&p| comp[p] == a)
-        .any(|p| (p % w == w - 1 && other(p + 1)) || (p % w == 0 && p > 0 && other(p - 1)))
+/// Whether the `contact`s between pixels labelled `id` alone join all the components
+/// `holding` (those whose pixels mostly carry `id`) into one: the way the student's fill
+/// merged them.
+fn joined_by(
+    comp: &[i32],
+    lab: &[i64],
+    holding: &[usize],
+    id: i64,
+    h: usize,
+    w: usize,
+    contact: Contact,
+) -> bool {
+    if holding.len() < 2 {
+        return false;
+    }
+    let mut parent: BTreeMap<i32, i32> = holding.iter().map(|&c| (c as i32, c as i32)).collect();
+    fn find(parent: &mut BTreeMap<i32, i32>, mut a: i32) -> i32 {
+        while parent[&a] != a {
+            let up = parent[&parent[&a]];
+            parent.insert(a, up);
+            a = up;
+        }
+        a
+    }
+    let neighbours = |p: usize| -> Vec<usize> {
+        let (r, c) = ((p / w) as i64, (p % w) as i64);
+        match contact {
+            Contact::Diagonal => [(-1i64, -1i64), (-1, 1), (1, -1), (1, 1)]
+                .iter()
+                .filter(|&&(dr, dc)| {
+                    (0..h as i64).contains(&(r + dr)) && (0..w as i64).contains(&(c + dc))
+                })
+                .map(|&(dr, dc)| ((r + dr) * w as i64 + c + dc) as usize)
+                .collect(),
+            Contact::AcrossRows => {
+                let mut q = Vec::new();
+                if c == w as i64 - 1 && p + 1 < h * w {
+                    q.push(p + 1);
+                }
+                q
+            }
+        }
+    };
+    for p in 0..h * w {
+        if lab[p] != id || !parent.contains_key(&comp[p]) {
+            continue;
+        }
+        for q in neighbours(p) {
+            if lab[q] == id && comp[q] != comp[p] && parent.contains_key(&comp[q]) {
+                let (a, b) = (find(&mut parent, comp[p]), find(&mut parent, comp[q]));
+                if a != b {
+                    parent.insert(a.max(b), a.min(b));
+                }
+            }
+        }
+    }
+    let first = find(&mut parent, holding[0] as i32);
+    holding
+        .iter()
+        .all(|&c| find(&mut parent, c as i32) == first)
 }
 
 /// The student's regions: pixel indices grouped by id (ids ≥ 0), in id order.

@@ -81,6 +81,37 @@ pub(super) fn detect(
     direction: Direction,
     thinning: Thinning,
 ) -> Detected {
+    let offsets = match operator {
+        Operator::Roberts => [-1, 1, 1, -1],
+        Operator::Sobel | Operator::Prewitt => [0, 0, 0, 0],
+    };
+    detect_with(a, operator, threshold, direction, thinning, offsets)
+}
+
+/// `edge(a, 'roberts')` thinned as sobel and prewitt are, against the neighbours along the
+/// row and the column (offsets `(0, 0, 0, 0)`) instead of the diagonals: the mistake
+/// [`super::roberts_thinned_along_axes`] names.
+pub(super) fn roberts_along_axes(a: ArrayView2<'_, f64>) -> Array2<bool> {
+    let (map, _, _) = detect_with(
+        a,
+        Operator::Roberts,
+        None,
+        Direction::Both,
+        Thinning::On,
+        [0, 0, 0, 0],
+    );
+    map
+}
+
+/// [`detect`] with the thinning's neighbour `offsets` given.
+fn detect_with(
+    a: ArrayView2<'_, f64>,
+    operator: Operator,
+    threshold: Option<f64>,
+    direction: Direction,
+    thinning: Thinning,
+    offsets: [isize; 4],
+) -> Detected {
     let (bx, by) = gradients(a, operator);
     let (kx, ky) = match direction {
         Direction::Both => (1.0, 1.0),
@@ -103,13 +134,7 @@ pub(super) fn detect(
     };
     let map = match thinning {
         Thinning::Off => b.mapv(|v| v > cutoff),
-        Thinning::On => {
-            let offsets = match operator {
-                Operator::Roberts => [-1, 1, 1, -1],
-                Operator::Sobel | Operator::Prewitt => [0, 0, 0, 0],
-            };
-            thin(b.view(), bx.view(), by.view(), (kx, ky), offsets, cutoff)
-        }
+        Thinning::On => thin(b.view(), bx.view(), by.view(), (kx, ky), offsets, cutoff),
     };
     (map, threshold, (bx, by))
 }

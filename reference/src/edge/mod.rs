@@ -367,6 +367,16 @@ pub fn edge(
     })
 }
 
+/// `edge(a, 'roberts')` with default options but thinned as sobel and prewitt are, each pixel
+/// against its neighbours along the row and the column instead of along the diagonals, which
+/// Roberts' derivatives (45°, 135°) call for: a mistake the grader names. `None` for an image
+/// with a non-finite pixel.
+pub fn roberts_thinned_along_axes(a: ArrayView2<'_, f64>) -> Option<Array2<bool>> {
+    a.iter()
+        .all(|v| v.is_finite())
+        .then(|| gradient::roberts_along_axes(a))
+}
+
 /// Checks that `opts` holds only options `method` takes, in range, and returns the value of a
 /// `Single` threshold (the only kind the methods other than canny take).
 fn validate_options(method: EdgeMethod, opts: &EdgeOptions) -> Result<Option<f64>, EdgeError> {

@@ -1,7 +1,8 @@
 """A5 test module for the driver (numpy + Pillow only): voronoi_cells and mosaic are correct;
 density returns rho flattened to (H * W,) (bad_result: the driver gives lloyd the course's
 1 - gray); lloyd and stipple are not defined (missing), so the driver labels the handed-out
-initial points and the mosaic is still graded."""
+initial points (written as sites.npy, its stand-in) and the cells and the mosaic are still
+graded."""
 
 import numpy as np
 

@@ -329,7 +329,8 @@ class Driver:
         grader does not grade it as the student's) and `note` says what the driver did."""
         if self.save_npy(name, value, by, dtype=dtype):
             self.files[name]["stand_in"] = True
-            self.note(name, note)
+            if note:
+                self.note(name, note)
 
     def note(self, file, text):
         """A note shown beside every check of `file` (e.g. what the driver normalised)."""
