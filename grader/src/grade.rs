@@ -339,10 +339,11 @@ impl InputGrader<'_> {
         // A check blocked by a file the driver did not write reads that file's cause alone,
         // the same words on every check of the cause (one report row).
         let blamed = result.status == Status::Error && driver::blamed(&result.message);
-        if let Some(note) = (!blamed)
-            .then(|| self.record.as_ref().and_then(|r| r.note(&spec.file)))
-            .flatten()
-        {
+        let note = match &self.record {
+            Some(r) if !blamed => r.note(&spec.file),
+            _ => None,
+        };
+        if let Some(note) = note {
             let own = result.message.trim_end();
             let stop = if own.is_empty() || own.ends_with(['.', ')', '?', '!']) {
                 ""

@@ -1536,21 +1536,25 @@ pub fn grade_program(
                 .filter(|m| m.is_dir())
                 .map(|m| (m.dev(), m.ino()));
             outcome.outdir_replaced = now.is_none() || now != made;
-            let stop = (!template.staged.is_empty()
+            // A run of the driver stopped at its limit that wrote only into its folders.
+            let driver_run = !template.staged.is_empty()
                 && outcome.outside.is_empty()
-                && !outcome.outdir_replaced)
-                .then(|| stop_of(&outcome, limits))
-                .flatten();
+                && !outcome.outdir_replaced;
+            let stop = if driver_run {
+                stop_of(&outcome, limits)
+            } else {
+                None
+            };
             let hung = stop.as_ref().and_then(|stop| {
                 let record = crate::driver::Record::read(&outdir.join(crate::driver::RECORD))?;
                 record.hung(assignment.id(), stop)
             });
             let again = skip.len() < MAX_RESTARTS && outcome.ending != Ending::Interrupted;
             let graded = submission.join(stem);
-            if !(again && hung.is_some()) {
-                if outcome.outdir_replaced || std::fs::rename(&outdir, &graded).is_err() {
-                    make_dir(&graded, 0o700)?;
-                }
+            // The run that is kept is moved into the private folder (a restarted one is not).
+            let kept = !(again && hung.is_some());
+            if kept && (outcome.outdir_replaced || std::fs::rename(&outdir, &graded).is_err()) {
+                make_dir(&graded, 0o700)?;
             }
             // The scratch folders are removed now, so the next run starts clean.
             for dir in [&work, &outdir] {

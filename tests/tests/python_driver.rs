@@ -10,7 +10,17 @@
 //!   checks its `<a>.expect.json` lists, on every fixture photo, and every function that
 //!   failed is named in the report.
 //! - A function still running at the time limit is named, and the files written before it
-//!   are graded.
+//!   are graded; the grader runs the driver again without the call that hung, so that one
+//!   hang costs only its own files (A5 stipple: the mosaic is graded), and after the last
+//!   restart the files after the kill name the call it was inside.
+//! - One cause is one row: no function is blamed on two rows of a photo, for every starter and
+//!   test module, and for the API errors of issue 27 (`tests/programs/api/`, each module's
+//!   docstring says its mistake), with the points each costs.
+//! - Layout mistakes the driver tolerates (tuples, (4, N), channels first, two pixels short,
+//!   transposed curves) cost what the same module written to the convention costs, with a
+//!   note; a stand-in (A4 labels of the student's curves, A5 initial points as sites) costs
+//!   only its own checks; messages of issue 27 name counts and no cause the measurement
+//!   rules out.
 //!
 //! These need a Python with numpy and Pillow that the program's user can run (as root, the
 //! grader runs it as `nobody`: `/usr/bin/python3` with Debian's python3-numpy and python3-pil;

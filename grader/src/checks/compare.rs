@@ -423,9 +423,12 @@ pub(crate) fn angle_error(
     })
 }
 
-/// The mistakes of a direction atan2(−Gy, Gx) that map every angle θ to one other angle:
-/// the student's angle as a function of the canonical one, and what it means.
-const ANGLE_MISTAKES: [(fn(f64) -> f64, &str); 7] = [
+/// A mistake of [`ANGLE_MISTAKES`]: the student's angle as a function of the canonical one,
+/// and what it means.
+type AngleMistake = (fn(f64) -> f64, &'static str);
+
+/// The mistakes of a direction atan2(−Gy, Gx) that map every angle θ to one other angle.
+const ANGLE_MISTAKES: [AngleMistake; 7] = [
     (|t| -90.0 - t, "Gx and Gy swapped: atan2(−Gx, Gy)"),
     (|t| 90.0 + t, "Gx and Gy swapped: atan2(Gx, Gy)"),
     (|t| t - 90.0, "Gx and Gy swapped: atan2(−Gx, −Gy)"),
