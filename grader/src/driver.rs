@@ -264,16 +264,20 @@ impl Record {
     pub fn blame(&self, assignment: &str, file: &str, stop: Option<&Stop>) -> Option<Blame> {
         let covers = |c: &&Call| c.status != "ok" && c.files.iter().any(|f| f == file);
         let failed = self.functions.iter().rev().find(covers);
-        let Some(call) = failed.or_else(|| self.running()) else {
+        // A file the driver wrote is never blamed on how the run ended.
+        let written = self.files.get(file).is_some_and(|e| e.written);
+        let Some(call) = failed.or_else(|| self.running().filter(|_| !written)) else {
+            if written {
+                return None;
+            }
             // Returned, but killed while its value was being saved (a huge value, or the
-            // time limit).
-            let entry = self.files.get(file).filter(|e| e.saving && !e.written)?;
-            let by = entry.by.as_deref().map(|b| bounded(b, 80, false))?;
+            // time limit): that file, and in the same words every file after it.
+            let (saved, by) = self.saving()?;
             return Some(Blame {
                 problem: format!(
-                    "not written: {assignment}.{by} returned, but its value {STILL_SAVING} as {file} when the program ended (a very large value?)."
+                    "not written: {assignment}.{by} returned, but its value {STILL_SAVING} as {saved} when the program ended (a very large value?)."
                 ),
-                files: vec![file.to_string()],
+                files: vec![saved],
             });
         };
         let root = self.root(call);
@@ -379,17 +383,45 @@ impl Record {
     /// (function, files and the words its files are blamed with when the driver, run again,
     /// records it as killed); `None` when the record shows no call running.
     pub fn hung(&self, assignment: &str, stop: &Stop) -> Option<serde_json::Value> {
-        let call = self.running()?;
+        let (call, what) = match self.running() {
+            Some(call) => {
+                let name = format!("{assignment}.{}", call.function);
+                (call, stop.inside(&name, call))
+            }
+            None => {
+                // Killed while a returned value was being saved (its conversion never ends,
+                // or it is huge): the call that returned it.
+                let (file, by) = self.saving()?;
+                let call = self.functions.iter().rev().find(|c| {
+                    c.function == by && c.status == "ok" && c.files.iter().any(|f| *f == file)
+                })?;
+                let began = if stop.cpu { call.cpu } else { call.started };
+                let after = began.map_or(stop.seconds, |b| (stop.seconds - b).max(0.0));
+                let what = format!(
+                    "{assignment}.{by} returned, but its value {STILL_SAVING} as {file} when the run {} ({after:.1} s after the call began: a value whose conversion never ends, or a very large one?)",
+                    stop.how
+                );
+                (call, what)
+            }
+        };
         let name = format!("{assignment}.{}", call.function);
         let message = format!(
-            "{}; the grader ran the driver again without that call (nor the later calls of {name}), so that the other functions' files are graded",
-            stop.inside(&name, call)
+            "{what}; the grader ran the driver again without that call (nor the later calls of {name}), so that the other functions' files are graded"
         );
         Some(serde_json::json!({
             "function": call.function,
             "files": call.files,
             "message": message,
         }))
+    }
+
+    /// The file whose value the driver was saving when the run ended, and the function whose
+    /// value it is.
+    fn saving(&self) -> Option<(String, &str)> {
+        self.files
+            .iter()
+            .find(|(_, e)| e.saving && !e.written)
+            .and_then(|(f, e)| Some((bounded(f, 80, false), e.by.as_deref()?)))
     }
 
     /// The call the run was inside when it ended, if the record shows one.
@@ -791,6 +823,23 @@ mod tests {
         );
         assert!(stopped_inside(&blame));
         assert_eq!(r.blame("a1", "g.npy", None), None);
+        // A file the driver never reached: the same words (one row).
+        assert_eq!(problem(&r, "a1", "later.png").unwrap(), blame);
+        // Run again without the call whose value never saved.
+        let stop = Stop {
+            how: "was killed at the CPU-time limit of 4 s".into(),
+            seconds: 4.0,
+            cpu: true,
+        };
+        let hung = r.hung("a1", &stop).unwrap();
+        assert_eq!(hung["function"], "edge");
+        assert_eq!(hung["files"], serde_json::json!(["e.png"]));
+        assert!(
+            hung["message"].as_str().unwrap().starts_with(&format!(
+                "a1.edge returned, but its value {STILL_SAVING} as e.png when the run was killed at the CPU-time limit of 4 s (4.0 s after the call began"
+            )),
+            "{hung}"
+        );
     }
 
     #[test]

@@ -672,20 +672,27 @@ fn an_unsaveable_or_hanging_value_is_its_functions_failure() {
     for stem in ["camera", "coffee"] {
         // Before and beside the failures, the other functions' files are graded.
         assert_eq!(check(&format!("{stem}/gray"))["status"], "passed");
+        // One cause, one row: the conv2 files that failed alike (the bytes the output limit
+        // left differ from file to file, so a file may fail in other words).
         let conv = check(&format!("{stem}/conv2_full"))["message"].to_string();
         assert!(
-            conv.contains(
-                "a1.conv2: returned a value that cannot be written as conv2_full.npy: OSError"
-            ) && conv.contains("(a file larger than the run may write?)"),
+            conv.contains(&format!("{stem}/conv2_full.npy, conv2_same.npy"))
+                && conv.contains(
+                    "not written: a1.conv2: returned a value that cannot be written as each of these files: OSError"
+                )
+                && conv.contains("(a file larger than the run may write?)"),
             "{conv}"
         );
+        // The run killed while saving imfilter's value is made again without that call: the
+        // imfilter files are one row, the files after it are graded.
         let imfilter = check(&format!("{stem}/imfilter_zero"))["message"].to_string();
         assert!(
             imfilter.contains(
-                "a1.imfilter returned, but its value was still being saved as imfilter_zero.npy"
-            ),
+                "a1.imfilter returned, but its value was still being saved as imfilter_zero.npy when the run was killed at the CPU-time limit of 4 s"
+            ) && imfilter.contains("the grader ran the driver again without that call"),
             "{imfilter}"
         );
-        assert!(imfilter.contains("CPU-time limit of 4 s"), "{imfilter}");
+        let later = check(&format!("{stem}/fspecial_average"))["message"].to_string();
+        assert!(later.contains("defines no function fspecial"), "{later}");
     }
 }

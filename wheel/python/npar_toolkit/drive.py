@@ -263,8 +263,10 @@ class Driver:
             self._record(function, "killed", 0.0, self._hung[function], files)
             return FAILED
         started = time.perf_counter()
-        self._record(function, "running", 0.0, "", files,
-                     started=round(started - STARTED, 4), cpu=round(time.process_time(), 4))
+        # When the call began, kept on its outcome too: the grader measures from it how long
+        # a run killed inside the call (or while saving its value) spent there.
+        when = {"started": round(started - STARTED, 4), "cpu": round(time.process_time(), 4)}
+        self._record(function, "running", 0.0, "", files, **when)
         try:
             value = fn(*args, **kwargs)
         except NotImplementedError as e:
@@ -281,7 +283,7 @@ class Driver:
         # checking, converting or saving this value (a huge value, or one that never converts).
         for f in files:
             self.files[f]["saving"] = True
-        self._record(function, "ok", time.perf_counter() - started, "", files)
+        self._record(function, "ok", time.perf_counter() - started, "", files, **when)
         return value
 
     @staticmethod
