@@ -289,8 +289,12 @@ impl Record {
             if !same_cause(self.root(c), root) {
                 continue;
             }
+            // The files this cause kept from being written, and the driver's stand-ins for
+            // them (a file another call of the function wrote, say A1's thresholds, is not
+            // among them).
             for f in &c.files {
-                if !files.contains(f) {
+                let written = self.files.get(f).is_some_and(|e| e.written && !e.stand_in);
+                if !written && !files.contains(f) {
                     files.push(f.clone());
                 }
             }
@@ -392,9 +396,10 @@ impl Record {
                 // Killed while a returned value was being saved (its conversion never ends,
                 // or it is huge): the call that returned it.
                 let (file, by) = self.saving()?;
-                let call = self.functions.iter().rev().find(|c| {
-                    c.function == by && c.status == "ok" && c.files.iter().any(|f| *f == file)
-                })?;
+                let call =
+                    self.functions.iter().rev().find(|c| {
+                        c.function == by && c.status == "ok" && c.files.contains(&file)
+                    })?;
                 let began = if stop.cpu { call.cpu } else { call.started };
                 let after = began.map_or(stop.seconds, |b| (stop.seconds - b).max(0.0));
                 let what = format!(
@@ -676,6 +681,16 @@ mod tests {
             "not written: a1.imfilter: returned None for each of these files."
         );
         assert_eq!(none.blame("a1", "zero.npy", None), Some(blame));
+        let written = record(
+            r#"{"functions": [
+                {"function": "edge", "status": "killed", "message": "hung", "files": ["edge_prewitt.png", "edge_thresholds.json"]},
+                {"function": "edge", "status": "killed", "message": "hung", "files": ["edge_canny.png", "edge_thresholds.json"]}
+            ], "files": {"edge_thresholds.json": {"by": "edge", "written": true}}}"#,
+        );
+        assert_eq!(
+            written.blame("a1", "edge_canny.png", None).unwrap().files,
+            ["edge_prewitt.png", "edge_canny.png"]
+        );
         let conv = r.blame("a1", "same.npy", None).unwrap();
         assert_eq!(conv.files, ["full.npy", "same.npy"]);
         assert_eq!(r.blame("a1", "full.npy", None), Some(conv));
