@@ -13,7 +13,9 @@ setting of `also`, names with `_<w>x<h>`). Run by `npar-grade a8 --python my_mod
 
 One mistake costs one check: when `rgb2lab` fails, `pixelate` gets the driver's own CIELAB
 (D65, what the handout's Conventions name); when `postprocess` fails, `pixelart` gets the
-driver's own post-process of the student's palette (a*, b* x beta, 8-bit sRGB clipped). Only
+driver's own post-process of the student's palette (a*, b* x beta, 8-bit sRGB clipped),
+written as palette.npy, its stand-in (marked in the record: the palette's checks are lost, the
+checks of pixelart.png that read it are graded). Only
 `pixelate` has no stand-in: when it fails, `postprocess` and `pixelart` are reported as not run.
 The driver tolerates (and notes): `rgb2lab` returning the channels first (the tuple
 (L, a, b), or (3, H, W)), `drawn` as a flat array of N = width * height indices in
@@ -230,9 +232,12 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
         d.blocked("pixelart", "pixelate", [art_name, x8_name], "it returned no usable drawn")
         return
     if palette8 is None:
+        # Written as palette.npy, the driver's stand-in: the palette's own checks are lost, the
+        # checks of pixelart.png that read the palette are graded against it.
         palette8 = _postprocess(np, lab_palette, float(params["saturation"]))
+        d.stand_in(pal_name, palette8, "postprocess", "uint8", "")
         d.note(art_name, "a8.postprocess failed: pixelart got the driver's post-process of "
-               "your palette.")
+               f"your palette (written as {pal_name}, its stand-in).")
     value = d.call("pixelart", index.copy(), palette8.copy(), files=[art_name, x8_name])
     if d.save_png(art_name, value, "pixelart", mode="RGB"):
         from PIL import Image

@@ -562,25 +562,24 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
     ] {
         assert_eq!(lost[check], points, "{check}");
     }
-    // A8: postprocess raises on both settings (before: 4 rows).
+    // A8: postprocess raises on both settings (before: 4 rows, and in_palette, output,
+    // output_11x16 lost too, 25 points: they read palette.npy, which the driver now writes
+    // from its own post-process, its stand-in).
     let report = grade_api("a8", "a8_postprocess_raises.py", &[]);
     let rows = error_rows(&report, "astronaut");
     assert_eq!(rows.len(), 1, "{rows:?}");
     assert_eq!(
         rows[0].1,
-        "astronaut/palette.npy, palette_11x16.npy: not written: a8.postprocess raised ValueError: no palette (at a8_postprocess_raises.py:34 in postprocess: raise ValueError(\"no palette\")). (This also blocks 6 more checks of this photo: palette, palette_match, output, palette_11x16, palette_match_11x16, output_11x16.)"
+        "astronaut/palette.npy, palette_11x16.npy: not written: a8.postprocess raised ValueError: no palette (at a8_postprocess_raises.py:34 in postprocess: raise ValueError(\"no palette\")). The driver wrote palette.npy, palette_11x16.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. (This also blocks 3 more checks of this photo: palette_match, palette_11x16, palette_match_11x16.)"
     );
     assert_eq!(
         lost_points(&report, "astronaut"),
         points(&[
-            ("in_palette", 10.0),
             ("palette", 15.0),
             ("palette_match", 5.0),
-            ("output", 10.0),
             ("moved", 5.0),
             ("palette_11x16", 5.0),
             ("palette_match_11x16", 2.0),
-            ("output_11x16", 5.0),
             ("moved_11x16", 2.0),
         ]),
         "moved: the module's superpixels stay on their grid"
