@@ -13,13 +13,17 @@ Parameters come from the photo's params.json (`sites`, `epsilon`, `max_iteration
 `initial_points.npy`. One mistake costs one check:
 - `density` failing or returning a wrong shape: `lloyd` gets the course's `rho = 1 - gray`.
 - `lloyd` failing: `voronoi_cells` labels the handed-out initial points instead (with a note),
-  so that `mosaic` is still graded (the grader scores `cells` only against a `sites.npy`);
+  written as sites.npy, the driver's stand-in (the record marks it: the grader does not grade
+  it as the student's sites, but grades `cells` against it), so that `cells` and `mosaic` are
+  still graded;
   `stipple` is not run (its checks measure where the final sites are; initial points would
   grade the handout's sampling).
 - `voronoi_cells` failing: `mosaic` is not run (the grader measures mosaic.png over the
   student's own cells.npy).
-Sites that look like (row, col) instead of (x, y), labels that look 1-based or transposed,
-and a stipple image that is mostly black get a note; nothing is swapped or fixed silently.
+Tolerated and noted: `lloyd` returning a tuple whose first value is the (N, 2) sites (with
+an iteration count, say): the sites are used. Sites that look like (row, col) instead of
+(x, y), labels that look 1-based or transposed, and a stipple image that is mostly black get a
+note; nothing is swapped or fixed silently.
 """
 
 # The handed-out files this driver reads (assignment.toml [fixtures] handout).
@@ -53,6 +57,14 @@ def _float_array(d, value, function, what, files):
     return array
 
 
+def _shape(np, value):
+    """The shape of `value` as numpy sees it, or None."""
+    try:
+        return np.shape(value)
+    except (TypeError, ValueError):
+        return None
+
+
 def _density(d, gray):
     """The student's rho, or the course's 1 - gray when it fails (with a note on sites.npy)."""
     np = d.np
@@ -78,6 +90,13 @@ def _sites(d, value, n, h, w, initial):
     """The student's sites as an (N, 2) float64 array, or None (reported)."""
     np = d.np
     files = ["sites.npy"]
+    if isinstance(value, (tuple, list)) and 2 <= len(value) <= 4 and _shape(np, value[0]) == (n, 2) \
+            and all(_shape(np, v) != (n, 2) for v in value[1:]):
+        # Unambiguous: the sites and something more (an iteration count, the cells).
+        d.note("sites.npy", f"a5.lloyd returned a tuple of {len(value)} values whose first is "
+               f"the ({n}, 2) sites; the handout asks for the sites alone: the driver used the "
+               "first.")
+        value = value[0]
     sites = _float_array(d, value, "lloyd", f"the (N, 2) = ({n}, 2) sites (x, y)", files)
     if sites is None:
         return None
@@ -156,15 +175,6 @@ def _cells(d, value, n, h, w):
     return cells
 
 
-def _blocked(d, function, message, files):
-    """Reports `function` as not run because of an upstream failure; one the module does not
-    define (or cannot define: import failed) is reported as such instead."""
-    if d.module is None or not callable(getattr(d.module, function, None)):
-        d.call(function, files=files)  # records "missing" / "import_failed"; calls nothing
-    else:
-        d.fail(function, message, files)
-
-
 def _image(d, value, function, name, shape, what):
     """`value` with the (H, W[, 3]) `shape`, or None (reported); save_png checks the rest."""
     np = d.np
@@ -215,13 +225,16 @@ def drive(d):
         if sites is not None and not d.save_npy("sites.npy", sites, "lloyd", ndim=2):
             sites = None
 
-    # voronoi_cells -> cells.npy (from the initial points when lloyd failed)
+    # voronoi_cells -> cells.npy (from the initial points when lloyd failed: they are written
+    # as sites.npy, the driver's stand-in, which the grader does not grade as the student's but
+    # grades cells.npy against)
     labelled = sites
     if sites is None:
         labelled = initial
+        d.stand_in("sites.npy", initial, "lloyd", "float64", "")
         d.note("cells.npy", "a5.lloyd failed: a5.voronoi_cells labelled the handed-out "
-               "initial_points.npy instead, so that mosaic.png can be graded (the cells check "
-               "needs sites.npy).")
+               "initial_points.npy instead (written as sites.npy, the driver's stand-in), so "
+               "that cells.npy and mosaic.png are graded.")
     value = d.call("voronoi_cells", labelled.copy(), (h, w), files=["cells.npy"])
     cells = None
     if d.ok(value):
@@ -232,8 +245,7 @@ def drive(d):
 
     # stipple -> stipples.png
     if sites is None:
-        _blocked(d, "stipple", "not run: a5.lloyd failed (the stipples are drawn at its sites)",
-                 ["stipples.png"])
+        d.blocked("stipple", "lloyd", ["stipples.png"], "the stipples are drawn at its sites")
     else:
         value = d.call("stipple", sites.copy(), (h, w), dot_radius, files=["stipples.png"])
         if d.ok(value):
@@ -251,8 +263,7 @@ def drive(d):
 
     # mosaic -> mosaic.png, over the cells just written
     if cells is None:
-        _blocked(d, "mosaic", "not run: a5.voronoi_cells failed (the mosaic is graded over "
-                 "cells.npy)", ["mosaic.png"])
+        d.blocked("mosaic", "voronoi_cells", ["mosaic.png"], "the mosaic is graded over cells.npy")
         return
     value = d.call("mosaic", rgb.copy(), cells.copy(), files=["mosaic.png"])
     if d.ok(value):

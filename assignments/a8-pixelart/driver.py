@@ -13,9 +13,12 @@ setting of `also`, names with `_<w>x<h>`). Run by `npar-grade a8 --python my_mod
 
 One mistake costs one check: when `rgb2lab` fails, `pixelate` gets the driver's own CIELAB
 (D65, what the handout's Conventions name); when `postprocess` fails, `pixelart` gets the
-driver's own post-process of the student's palette (a*, b* x beta, 8-bit sRGB clipped). Only
+driver's own post-process of the student's palette (a*, b* x beta, 8-bit sRGB clipped),
+written as palette.npy, its stand-in (marked in the record: the palette's checks are lost, the
+checks of pixelart.png that read it are graded). Only
 `pixelate` has no stand-in: when it fails, `postprocess` and `pixelart` are reported as not run.
-The driver tolerates (and notes): `drawn` as a flat array of N = width * height indices in
+The driver tolerates (and notes): `rgb2lab` returning the channels first (the tuple
+(L, a, b), or (3, H, W)), `drawn` as a flat array of N = width * height indices in
 superpixel order, superpixel labels held as whole-number floats, a post-processed palette as
 floats on 0..1 or whole numbers on 0..255. A transposed `drawn` or `superpixels` is noted, never
 swapped (the size check of the grader names a transposed image).
@@ -105,6 +108,14 @@ def _lab(d):
     value = d.call("rgb2lab", rgb.copy(), files=[])
     if d.ok(value):
         lab = _numeric(np, value)
+        h, w = rgb.shape[:2]
+        if lab is not None and lab.shape == (3, h, w) and 3 not in (h, w):
+            # Unambiguous: the channels first, as the tuple (L, a, b) gives them.
+            returned = ("the tuple (L, a, b)" if isinstance(value, (tuple, list))
+                        else f"an array of shape {lab.shape}")
+            d.note("superpixels.npy", f"a8.rgb2lab returned {returned}, channels first; the "
+                   f"handout asks for (H, W, 3): pixelate was given it channels last.")
+            lab = np.moveaxis(lab, 0, -1)
         if lab is None or lab.shape != rgb.shape:
             d.fail("rgb2lab", f"returned {_describe(np, value)}; the handout asks for a float "
                    f"array of the photo's shape {rgb.shape} (H, W, 3)")
@@ -124,14 +135,13 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
     rows, cols = lab.shape[:2]
     kwargs = {k: params[k] for k in CONSTANTS}
     value = d.call("pixelate", lab.copy(), width, height, colors, files=[sp_name], **kwargs)
-    blocked = "not run: a8.pixelate failed"
     if d.ok(value) and not (isinstance(value, (tuple, list)) and len(value) == 3):
         d.fail("pixelate", f"returned {_describe(np, value)} for {width}x{height}; the handout "
                "asks for the tuple (superpixels, palette, drawn)", [sp_name])
         value = None
     if not d.ok(value) or value is None:
-        d.fail("postprocess", blocked, [pal_name])
-        d.fail("pixelart", blocked, [art_name, x8_name])
+        d.blocked("postprocess", "pixelate", [pal_name])
+        d.blocked("pixelart", "pixelate", [art_name, x8_name])
         return
     superpixels, palette, drawn = value
     if not own_lab:
@@ -162,9 +172,8 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
                f"{' holding NaN or infinite values' if nan else ''}; the handout asks for a "
                f"(k, 3) float array of CIELAB colours, 1 <= k <= {colors}",
                [pal_name, art_name, x8_name])
-        d.fail("postprocess", "not run: a8.pixelate returned no usable palette", [pal_name])
-        d.fail("pixelart", "not run: a8.pixelate returned no usable palette",
-               [art_name, x8_name])
+        d.blocked("postprocess", "pixelate", [pal_name], "it returned no usable palette")
+        d.blocked("pixelart", "pixelate", [art_name, x8_name], "it returned no usable palette")
         return
     lab_palette = lab_palette.astype(np.float64)
     k = lab_palette.shape[0]
@@ -220,12 +229,15 @@ def _setting(d, lab, own_lab, width, height, colors, suffix, params):
 
     # pixelart.png and its enlargement.
     if index is None:
-        d.fail("pixelart", "not run: a8.pixelate returned no usable drawn", [art_name, x8_name])
+        d.blocked("pixelart", "pixelate", [art_name, x8_name], "it returned no usable drawn")
         return
     if palette8 is None:
+        # Written as palette.npy, the driver's stand-in: the palette's own checks are lost, the
+        # checks of pixelart.png that read the palette are graded against it.
         palette8 = _postprocess(np, lab_palette, float(params["saturation"]))
+        d.stand_in(pal_name, palette8, "postprocess", "uint8", "")
         d.note(art_name, "a8.postprocess failed: pixelart got the driver's post-process of "
-               "your palette.")
+               f"your palette (written as {pal_name}, its stand-in).")
     value = d.call("pixelart", index.copy(), palette8.copy(), files=[art_name, x8_name])
     if d.save_png(art_name, value, "pixelart", mode="RGB"):
         from PIL import Image

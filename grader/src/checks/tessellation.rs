@@ -243,7 +243,8 @@ fn seeds_on_curves(
         fmt_num(value)
     );
     let fraction = on_fraction(&on);
-    let swapped = seeds_hit(&on, &seeds, true) as f64 / n.max(1) as f64;
+    let swapped_hit = seeds_hit(&on, &seeds, true);
+    let swapped = swapped_hit as f64 / n.max(1) as f64;
     if inverted(&on, &seeds) {
         summary.push_str(&format!(
             ". More than half the pixels are curves ({} %): inverted? Write curves 255 on a black 0 background (not black on white like A3's lines.png)",
@@ -251,7 +252,7 @@ fn seeds_on_curves(
         ));
     } else if swapped > value + 0.1 {
         summary.push_str(&format!(
-            ". Read as (row, col), {} of the seeds lie on your curves: seeds.npy holds (x, y) = (column, row)",
+            ". Read as (row, col), {swapped_hit} of the {n} seeds (fraction {}) lie on your curves: seeds.npy holds (x, y) = (column, row)",
             fmt_num(swapped)
         ));
     } else if value < 1.0 {
@@ -312,6 +313,13 @@ fn flow(files: &mut dyn Files, h: usize, w: usize) -> Result<ndarray::Array3<f64
         )),
     }
 }
+
+/// How much of their length the re-traced paths must run on the curves along the field and
+/// along its misreading together before `follows_field` names the misreading: curves that
+/// follow neither (a force never applied: both runs about 0.15) are not told to flip a sign,
+/// those that follow the misreading (0.09 and 0.48 with B flipped) or each for half the
+/// seeds (a charge sign that never alternates) are.
+const MISREAD_FOLLOWED: f64 = 0.35;
 
 fn follows_field(
     spec: &CheckSpec,
@@ -403,7 +411,7 @@ fn follows_field(
     );
     if used == 0 {
         summary.push_str(": no seed lies on your curves, see the seeds check");
-    } else if on_misread >= 0.5 * on_field {
+    } else if on_misread >= 0.5 * on_field && on_field + on_misread >= MISREAD_FOLLOWED {
         summary.push_str(&format!(
             ": your curves follow {misread_name} {} the field; {}",
             if on_misread >= on_field {
@@ -417,9 +425,13 @@ fn follows_field(
             }
         ));
     } else if on_field < 0.8 {
-        summary.push_str(
-            ": your curves leave the paths the handout's rules trace from the seeds; check the start direction and the step rules",
-        );
+        summary.push_str(&format!(
+            ": your curves leave the paths the handout's rules trace from the seeds, and those of {misread_name} too; check the start direction and the step rules{}",
+            match field {
+                Field::Etf => "",
+                Field::Lorentz { .. } => " (every step is one unit long: v is normalised after each update, so a particle never speeds up or slows down)",
+            }
+        ));
     }
     summary.push('.');
     let curves_img = curves.mapv(|b| f64::from(u8::from(b)));
@@ -607,7 +619,18 @@ fn region_labels(
     }
     if let Some(c) = merged {
         let o = owner[&dominant[c]];
-        let diagonal = touches_diagonally(&comp, &lab, c, dominant[c], h, w);
+        let holding: Vec<usize> = (0..k).filter(|&x| dominant[x] == dominant[c]).collect();
+        let diagonal = joined_by(&comp, &lab, &holding, dominant[c], h, w, Contact::Diagonal);
+        let wrapped = !diagonal
+            && joined_by(
+                &comp,
+                &lab,
+                &holding,
+                dominant[c],
+                h,
+                w,
+                Contact::AcrossRows,
+            );
         summary.push_str(&format!(
             ". The regions at {} ({} px) and {} ({} px) are separated by curves but share id {}{}",
             at(first[c], w),
@@ -617,6 +640,8 @@ fn region_labels(
             dominant[c],
             if diagonal {
                 ": they meet only at pixel corners, so your fill is 8-connected; regions are 4-connected (up, down, left, right)"
+            } else if wrapped {
+                ": they meet only where a row's last pixel is followed by the next row's first in flat order, so your fill steps from one row's end to the next row's start (a neighbour index ± 1 whose column is not checked); regions do not wrap around the photo's left and right edges"
             } else {
                 ""
             }
@@ -642,23 +667,76 @@ fn region_labels(
     })
 }
 
-/// Whether a pixel of component `a` has a diagonal neighbour in another component whose
-/// pixel carries the same id `id` (an 8-connected fill joins regions that way).
-fn touches_diagonally(comp: &[i32], lab: &[i64], a: usize, id: i64, h: usize, w: usize) -> bool {
-    let a = a as i32;
-    (0..h * w).filter(|&p| comp[p] == a).any(|p| {
-        let (r, c) = (p / w, p % w);
-        [(-1i64, -1i64), (-1, 1), (1, -1), (1, 1)]
-            .iter()
-            .any(|&(dr, dc)| {
-                let (nr, nc) = (r as i64 + dr, c as i64 + dc);
-                if !((0..h as i64).contains(&nr) && (0..w as i64).contains(&nc)) {
-                    return false;
+/// How two components of the 4-connected regions may touch.
+#[derive(Clone, Copy, PartialEq)]
+enum Contact {
+    /// At a pixel corner (diagonal neighbours): an 8-connected fill joins them.
+    Diagonal,
+    /// A row's last pixel and the next row's first (flat index ± 1): a fill that steps to
+    /// index ± 1 without checking the column joins them.
+    AcrossRows,
+}
+
+/// Whether the `contact`s between pixels labelled `id` alone join all the components
+/// `holding` (those whose pixels mostly carry `id`) into one: the way the student's fill
+/// merged them.
+fn joined_by(
+    comp: &[i32],
+    lab: &[i64],
+    holding: &[usize],
+    id: i64,
+    h: usize,
+    w: usize,
+    contact: Contact,
+) -> bool {
+    if holding.len() < 2 {
+        return false;
+    }
+    let mut parent: BTreeMap<i32, i32> = holding.iter().map(|&c| (c as i32, c as i32)).collect();
+    fn find(parent: &mut BTreeMap<i32, i32>, mut a: i32) -> i32 {
+        while parent[&a] != a {
+            let up = parent[&parent[&a]];
+            parent.insert(a, up);
+            a = up;
+        }
+        a
+    }
+    let neighbours = |p: usize| -> Vec<usize> {
+        let (r, c) = ((p / w) as i64, (p % w) as i64);
+        match contact {
+            Contact::Diagonal => [(-1i64, -1i64), (-1, 1), (1, -1), (1, 1)]
+                .iter()
+                .filter(|&&(dr, dc)| {
+                    (0..h as i64).contains(&(r + dr)) && (0..w as i64).contains(&(c + dc))
+                })
+                .map(|&(dr, dc)| ((r + dr) * w as i64 + c + dc) as usize)
+                .collect(),
+            Contact::AcrossRows => {
+                let mut q = Vec::new();
+                if c == w as i64 - 1 && p + 1 < h * w {
+                    q.push(p + 1);
                 }
-                let q = (nr * w as i64 + nc) as usize;
-                comp[q] >= 0 && comp[q] != a && lab[q] == id
-            })
-    })
+                q
+            }
+        }
+    };
+    for p in 0..h * w {
+        if lab[p] != id || !parent.contains_key(&comp[p]) {
+            continue;
+        }
+        for q in neighbours(p) {
+            if lab[q] == id && comp[q] != comp[p] && parent.contains_key(&comp[q]) {
+                let (a, b) = (find(&mut parent, comp[p]), find(&mut parent, comp[q]));
+                if a != b {
+                    parent.insert(a.max(b), a.min(b));
+                }
+            }
+        }
+    }
+    let first = find(&mut parent, holding[0] as i32);
+    holding
+        .iter()
+        .all(|&c| find(&mut parent, c as i32) == first)
 }
 
 /// The student's regions: pixel indices grouped by id (ids ≥ 0), in id order.
@@ -982,6 +1060,26 @@ mod tests {
         assert!((m.value - 8.0 / 9.0).abs() < 1e-12);
         assert!(
             m.summary.contains("row 0, column 2 is a curve pixel"),
+            "{}",
+            m.summary
+        );
+    }
+
+    #[test]
+    fn a_fill_that_wraps_from_one_row_to_the_next_is_named_not_called_8_connected() {
+        // A vertical curve in column 1: the left and right columns are two regions, which
+        // touch only where (r, 2) is followed by (r + 1, 0) in flat order.
+        let curves = array![
+            [false, true, false],
+            [false, true, false],
+            [false, true, false],
+        ];
+        let wrapped = array![[0, -1, 0], [0, -1, 0], [0, -1, 0]];
+        let m = region_labels(wrapped.view(), curves.view(), "c.png", "r").unwrap();
+        assert!((m.value - 6.0 / 9.0).abs() < 1e-12, "{}", m.summary);
+        assert!(!m.summary.contains("8-connected"), "{}", m.summary);
+        assert!(
+            m.summary.contains("so your fill steps from one row's end to the next row's start (a neighbour index ± 1 whose column is not checked)"),
             "{}",
             m.summary
         );
