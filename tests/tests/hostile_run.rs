@@ -91,7 +91,8 @@ fn grade_in(
     as_nobody: bool,
     fallback: bool,
 ) -> (Value, Output) {
-    let mut cmd = if as_nobody {
+    // Run by an ordinary user, the tests' grader is already one that is not root.
+    let mut cmd = if as_nobody && is_root() {
         let mut c = Command::new("setpriv");
         c.args(["--reuid=65534", "--regid=65534", "--clear-groups", "--"])
             .arg(bin("npar-grade"));
@@ -139,8 +140,9 @@ fn message<'a>(report: &'a Value, id: &str) -> &'a str {
         .unwrap()
 }
 
-/// A copy of the project's A1 rubric and fixtures owned by `nobody`, for a grader that is not
-/// root (its program then runs as the same user and could write them).
+/// A copy of the project's A1 rubric and fixtures owned by `nobody` (by the test's own user
+/// when it is not root), for a grader that is not root (its program then runs as the same
+/// user and could write them).
 fn project_copy() -> tempfile::TempDir {
     let dir = tempfile::tempdir().unwrap();
     let root = project_root();
@@ -156,12 +158,15 @@ fn project_copy() -> tempfile::TempDir {
         &root.join("fixtures/inputs"),
         &dir.path().join("fixtures/inputs"),
     );
-    let ok = Command::new("chown")
-        .args(["-R", "65534:65534"])
-        .arg(dir.path())
-        .status()
-        .unwrap();
-    assert!(ok.success());
+    // Run by an ordinary user, the copy is already that user's own.
+    if is_root() {
+        let ok = Command::new("chown")
+            .args(["-R", "65534:65534"])
+            .arg(dir.path())
+            .status()
+            .unwrap();
+        assert!(ok.success());
+    }
     dir
 }
 
