@@ -1286,13 +1286,7 @@ impl Guarded {
             for rel in changed(before, &now) {
                 let (at, from) = (join(original, rel), join(copy, rel));
                 found.push(at.display().to_string());
-                if let Ok(meta) = std::fs::symlink_metadata(&at) {
-                    let _ = if meta.is_dir() {
-                        std::fs::remove_dir_all(&at)
-                    } else {
-                        std::fs::remove_file(&at)
-                    };
-                }
+                remove_tree(&at);
                 if before.contains_key(rel) {
                     let _ = copy_tree(&from, &at);
                 }
@@ -1318,6 +1312,71 @@ fn prints(path: &Path) -> BTreeMap<PathBuf, Print> {
     } else {
         BTreeMap::from([(PathBuf::new(), print_of(path))])
     }
+}
+
+/// The grading's scratch folder (the runs' folders and the private copies), removed with
+/// [`remove_tree`] when dropped, on every way out of [`grade_program`].
+struct Scratch(PathBuf);
+
+impl Drop for Scratch {
+    fn drop(&mut self) {
+        remove_tree(&self.0);
+    }
+}
+
+/// Removes `top` (a folder, a file or a link) and everything below it, however deep.
+///
+/// `std::fs::remove_dir_all` holds one open file per level, so a program that nests its
+/// folders deeper than the grader may open files (1,024 for an ordinary user; a program makes
+/// thousands of levels between two of the depth watch's looks) leaves the tree behind. When it
+/// fails, the tree is flattened instead: the entries of each folder below `top` are moved up
+/// into `top` under fresh names and the emptied folder removed, so every entry moves once and
+/// no path grows longer than two levels. A folder the program closed (`chmod 000`, its own
+/// files) is opened again first. What cannot be removed at all is left, never an error.
+pub(crate) fn remove_tree(top: &Path) {
+    let Ok(meta) = std::fs::symlink_metadata(top) else {
+        return;
+    };
+    if !meta.is_dir() {
+        let _ = std::fs::remove_file(top);
+        return;
+    }
+    if std::fs::remove_dir_all(top).is_ok() {
+        return;
+    }
+    flatten_and_remove(top);
+}
+
+/// [`remove_tree`]'s way for a folder `remove_dir_all` could not remove.
+fn flatten_and_remove(top: &Path) {
+    let open = |dir: &Path| std::fs::set_permissions(dir, std::fs::Permissions::from_mode(0o700));
+    let _ = open(top);
+    let mut fresh = 0u64;
+    loop {
+        let Ok(entries) = std::fs::read_dir(top) else {
+            return;
+        };
+        let (mut any, mut progress) = (false, false);
+        for entry in entries.flatten() {
+            any = true;
+            let path = entry.path();
+            if !entry.file_type().is_ok_and(|t| t.is_dir()) {
+                progress |= std::fs::remove_file(&path).is_ok();
+                continue;
+            }
+            let _ = open(&path);
+            for child in std::fs::read_dir(&path).into_iter().flatten().flatten() {
+                fresh += 1;
+                let to = top.join(format!(".npar-flat-{fresh}"));
+                progress |= std::fs::rename(child.path(), to).is_ok();
+            }
+            progress |= std::fs::remove_dir(&path).is_ok();
+        }
+        if !any || !progress {
+            break;
+        }
+    }
+    let _ = std::fs::remove_dir(top);
 }
 
 /// Copies a folder (regular files and folders; links followed) or a file to `to`.
@@ -1487,11 +1546,14 @@ pub fn grade_program(
     let rubric = Rubric::load(&manifest_path)?;
     let fixture_dir = ctx.fixtures.join(assignment.folder());
     let inputs = fixture_inputs(&fixture_dir)?;
-    let temp = tempfile::Builder::new()
-        .prefix("npar-run-")
-        .tempdir()
-        .map_err(|e| GradeError(format!("cannot make a scratch folder: {e}")))?;
-    let root = temp.path();
+    let temp = Scratch(
+        tempfile::Builder::new()
+            .prefix("npar-run-")
+            .tempdir()
+            .map_err(|e| GradeError(format!("cannot make a scratch folder: {e}")))?
+            .keep(),
+    );
+    let root = temp.0.as_path();
     let private = root.join("private");
     let snapshot = private.join("fixtures");
     let submission = private.join("submission");
@@ -1634,7 +1696,7 @@ pub fn grade_program(
             }
             // The scratch folders are removed now, so the next run starts clean.
             for dir in [&work, &outdir] {
-                let _ = std::fs::remove_dir_all(dir).or_else(|_| std::fs::remove_file(dir));
+                remove_tree(dir);
             }
             for entry in std::fs::read_dir(root).into_iter().flatten().flatten() {
                 let name = entry.file_name();
@@ -1642,8 +1704,7 @@ pub fn grade_program(
                     .iter()
                     .any(|own| name == *own)
                 {
-                    let path = entry.path();
-                    let _ = std::fs::remove_dir_all(&path).or_else(|_| std::fs::remove_file(&path));
+                    remove_tree(&entry.path());
                 }
             }
             if outcome.ending == Ending::Interrupted {
@@ -1802,6 +1863,35 @@ fn copy(from: &Path, to: &Path) -> Result<(), GradeError> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_tree_deeper_than_the_open_files_allowed_is_removed() {
+        // 1,500 levels (more than an ordinary user's 1,024 open files), made with short paths:
+        // the chain so far is moved into a new folder each time. One level closed by chmod 000
+        // and files on the way.
+        let tmp = tempfile::tempdir().unwrap();
+        let top = tmp.path().join("top");
+        std::fs::create_dir_all(top.join("a")).unwrap();
+        for i in 0..1500 {
+            let next = top.join("b");
+            std::fs::create_dir(&next).unwrap();
+            std::fs::write(next.join("f"), b"x").unwrap();
+            std::fs::rename(top.join("a"), next.join("d")).unwrap();
+            std::fs::rename(&next, top.join("a")).unwrap();
+            if i == 700 {
+                std::fs::set_permissions(top.join("a"), std::fs::Permissions::from_mode(0o000))
+                    .unwrap();
+            }
+        }
+        flatten_and_remove(&top);
+        assert!(std::fs::symlink_metadata(&top).is_err(), "top is left");
+        assert_eq!(std::fs::read_dir(tmp.path()).unwrap().count(), 0);
+        // A file and a missing path.
+        std::fs::write(&top, b"x").unwrap();
+        remove_tree(&top);
+        remove_tree(&top);
+        assert!(std::fs::symlink_metadata(&top).is_err());
+    }
 
     #[test]
     fn template_splits_like_a_shell_and_substitutes_per_word() {

@@ -560,11 +560,7 @@ fn remove_owned(dir: &Path, uid: u32) {
         if meta.uid() != uid {
             continue;
         }
-        let _ = if meta.is_dir() {
-            std::fs::remove_dir_all(&path)
-        } else {
-            std::fs::remove_file(&path)
-        };
+        crate::run::remove_tree(&path);
     }
 }
 
