@@ -334,7 +334,7 @@ fn render_with(report: &Report, note: Option<String>) -> Result<Vec<u8>, ReportE
 mod tests {
     use super::*;
     use crate::report::prairielearn::sample;
-    use crate::report::{CheckImages, GrayImage, Look, Picture};
+    use crate::report::{CheckImages, Look, Picture};
 
     /// `checks` partial checks, each with three `side` × `side` noise pictures (noise does
     /// not compress, like a real difference map).
@@ -343,20 +343,8 @@ mod tests {
         let template = report.checks[1].clone();
         let mut state = 12345u64;
         let mut noise = |look| {
-            let pixels = (0..side * side)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (state >> 40) as f64 / (1u64 << 24) as f64
-                })
-                .collect();
             Picture::with_look(
-                GrayImage {
-                    width: side,
-                    height: side,
-                    pixels,
-                },
+                crate::report::prairielearn::noise_image(side, &mut state),
                 look,
             )
         };

@@ -428,25 +428,11 @@ mod tests {
 
     #[test]
     fn a_page_with_many_pictures_stays_under_the_cap_keeping_the_costliest_checks_pictures() {
-        use crate::report::{CheckImages, GrayImage};
+        use crate::report::CheckImages;
         let mut report = sample();
         let template = report.checks[1].clone();
         let mut state = 12345u64;
-        let mut noise = |side: usize| {
-            let pixels = (0..side * side)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (state >> 40) as f64 / (1u64 << 24) as f64
-                })
-                .collect();
-            GrayImage {
-                width: side,
-                height: side,
-                pixels,
-            }
-        };
+        let mut noise = |side: usize| crate::report::prairielearn::noise_image(side, &mut state);
         // 40 checks × 3 pictures of 256² noise (about 14 MB of data URLs); check i lost i + 1
         // of its 50 points.
         report.checks = (0..40)

@@ -140,6 +140,25 @@ fn render_with(report: &Report, note: Option<String>) -> Result<Vec<u8>, ReportE
     Ok(bytes)
 }
 
+/// A `side` × `side` picture of noise for the writers' unit tests (noise does not compress,
+/// like a real difference map); `state` carries the generator (a 64-bit LCG) between calls.
+#[cfg(test)]
+pub(super) fn noise_image(side: usize, state: &mut u64) -> super::GrayImage {
+    let pixels = (0..side * side)
+        .map(|_| {
+            *state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (*state >> 40) as f64 / (1u64 << 24) as f64
+        })
+        .collect();
+    super::GrayImage {
+        width: side,
+        height: side,
+        pixels,
+    }
+}
+
 /// A small report for the writers' unit tests: a passed check, a partial image check with
 /// 2 × 2 images, an error.
 #[cfg(test)]
@@ -238,7 +257,7 @@ mod tests {
 #[cfg(test)]
 mod size_tests {
     use super::*;
-    use crate::report::{CheckImages, GrayImage};
+    use crate::report::CheckImages;
 
     /// A report of `checks` partial checks, each with three `side` × `side` noise images
     /// (noise does not compress, like a real difference map).
@@ -246,21 +265,7 @@ mod size_tests {
         let mut report = sample();
         let template = report.checks[1].clone();
         let mut state = 12345u64;
-        let mut noise = || {
-            let pixels = (0..side * side)
-                .map(|_| {
-                    state = state
-                        .wrapping_mul(6364136223846793005)
-                        .wrapping_add(1442695040888963407);
-                    (state >> 40) as f64 / (1u64 << 24) as f64
-                })
-                .collect();
-            GrayImage {
-                width: side,
-                height: side,
-                pixels,
-            }
-        };
+        let mut noise = || noise_image(side, &mut state);
         report.checks = (0..checks)
             .map(|i| {
                 let mut c = template.clone();
