@@ -750,14 +750,23 @@ pub fn run_program(
 }
 
 /// `RLIMIT_NPROC` for the program: [`Limits::processes`] for a uid of its own; for the
-/// grader's own user, whose every process counts, that many more than it has now.
+/// grader's own user, whose every process counts, that many more than it has now, plus the
+/// processes the run itself starts under that user before the program ([`RUN_PROCESSES`]).
 fn process_allowance(limits: &Limits, jail: &Jail) -> u64 {
     if jail.user.is_some() {
         limits.processes
     } else {
-        crate::sandbox::own_processes().saturating_add(limits.processes)
+        crate::sandbox::own_processes()
+            .saturating_add(limits.processes)
+            .saturating_add(RUN_PROCESSES)
     }
 }
+
+/// Processes a run starts under the grader's own user besides the program's (bubblewrap and
+/// its init, the supervisor, the interpreter's launcher): measured 6 (a program forking
+/// without end got 250 of 256 as an ordinary user, so the limit message did not apply);
+/// rounded up to 8 so that the program itself gets the whole [`Limits::processes`].
+const RUN_PROCESSES: u64 = 8;
 
 /// Closes one descriptor (the status pipe, which a sandboxed program does not get).
 ///
