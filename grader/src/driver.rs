@@ -105,6 +105,114 @@ pub struct Call {
     /// For a running call: CPU seconds the driver's process had used when it was made.
     #[serde(default)]
     pub cpu: Option<f64>,
+    /// For a running call: where it spent its CPU time, sampled by the driver.
+    #[serde(default)]
+    pub hot: Option<Hot>,
+}
+
+impl Call {
+    /// [`Hot::describe`] of where the call spent its time, empty when the driver sampled
+    /// nothing.
+    pub fn hot_described(&self) -> String {
+        self.hot.as_ref().map(Hot::describe).unwrap_or_default()
+    }
+}
+
+/// Where a running call spent its CPU time: the line of the student's files the driver's
+/// samples (SIGPROF every quarter of a CPU second) found most often, and the loops around it in
+/// the module's source, outermost first. The student's process writes it, so every text is
+/// bounded before it is shown.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(default)]
+pub struct Hot {
+    /// The file's name, e.g. `lines.py`.
+    pub file: String,
+    /// Its line number.
+    pub line: u64,
+    /// The function the line is in.
+    pub function: String,
+    /// The line's source, stripped.
+    pub code: String,
+    /// The fraction of the samples on that line.
+    pub share: f64,
+    /// CPU seconds sampled.
+    pub cpu: f64,
+    /// The loops around the line, outermost first.
+    pub loops: Vec<Loop>,
+}
+
+/// A loop around the [`Hot`] line.
+#[derive(Debug, Clone, Default, PartialEq, Deserialize)]
+#[serde(default)]
+pub struct Loop {
+    /// The line its header is on.
+    pub line: u64,
+    /// The header's source, e.g. `for y in range(h):`.
+    pub code: String,
+    /// Its loop variable, when it is one name holding a whole number at the last sample.
+    pub variable: Option<String>,
+    /// That variable's value then: how far the loop had got.
+    pub value: Option<i64>,
+}
+
+impl Hot {
+    /// "; it was on lines.py:31 in fdog (`acc += w * g[y, x]`) in 97 % of the driver's samples,
+    /// inside the loops at line 24 (`for y in range(h):`, at y = 120) and line 25 (...):
+    /// vectorise them ..."; empty when nothing was sampled.
+    pub fn describe(&self) -> String {
+        if self.file.is_empty() || self.line == 0 || self.cpu <= 0.0 {
+            return String::new();
+        }
+        let code = bounded(&self.code, 120, false);
+        let code = if code.is_empty() {
+            String::new()
+        } else {
+            format!(" (`{code}`)")
+        };
+        let mut text = format!(
+            "; it was on {}:{} in {}{code} in {:.0} % of the driver's samples",
+            bounded(&self.file, 80, false),
+            self.line,
+            bounded(&self.function, 80, false),
+            (self.share * 100.0).clamp(0.0, 100.0),
+        );
+        let loops: Vec<String> = self
+            .loops
+            .iter()
+            .take(3)
+            .map(|l| {
+                let at = match (&l.variable, l.value) {
+                    (Some(v), Some(n)) => format!(", at {} = {n}", bounded(v, 40, false)),
+                    _ => String::new(),
+                };
+                format!("line {} (`{}`{at})", l.line, bounded(&l.code, 120, false))
+            })
+            .collect();
+        if loops.is_empty() {
+            return text;
+        }
+        let one = if loops.len() == 1 { "loop" } else { "loops" };
+        text.push_str(&format!(", inside the {one} at {}: ", loops.join(" and ")));
+        let whiles = self
+            .loops
+            .iter()
+            .take(3)
+            .any(|l| l.code.starts_with("while"));
+        let fors = self
+            .loops
+            .iter()
+            .take(3)
+            .any(|l| !l.code.starts_with("while"));
+        if whiles {
+            // A `while` loop may simply never end: its condition is the first suspect.
+            text.push_str("check that the `while` loop ends (its condition never turning false, or no cap on its iterations?)");
+        }
+        if fors {
+            text.push_str(if whiles { "; and a " } else { "a " });
+            text.push_str("Python `for` loop runs every step in the interpreter, 10–100× slower than numpy's whole-array operations (slices, broadcasting, np.add.at, ...): vectorise it");
+        }
+        text
+    }
 }
 
 /// How a run of the driver was stopped at its time limit, for the files it did not write.
@@ -323,7 +431,11 @@ impl Record {
             "missing" => format!("{} (the handout's {name})", root.message),
             "import_failed" => root.message.clone(),
             "running" => match stop {
-                Some(stop) => format!("{}, before the files that follow were written", stop.inside(&name, root)),
+                Some(stop) => format!(
+                    "{}, before the files that follow were written{}",
+                    stop.inside(&name, root),
+                    root.hot_described()
+                ),
                 None => format!("{name} {DID_NOT_RETURN}: it was still running when the program ended"),
             },
             "killed" => root.message.clone(),
@@ -390,7 +502,10 @@ impl Record {
         let (call, what) = match self.running() {
             Some(call) => {
                 let name = format!("{assignment}.{}", call.function);
-                (call, stop.inside(&name, call))
+                (
+                    call,
+                    format!("{}{}", stop.inside(&name, call), call.hot_described()),
+                )
             }
             None => {
                 // Killed while a returned value was being saved (its conversion never ends,
@@ -726,6 +841,82 @@ mod tests {
         );
         assert!(blamed(&format!("camera/labels_etf.npy: {}", blame.problem)));
         assert_eq!(r.stand_in("a4", "mosaic_etf.png"), None);
+    }
+
+    #[test]
+    fn a_kill_names_the_line_and_the_loops_the_call_was_in() {
+        let r = record(
+            r#"{"functions": [
+                {"function": "fdog", "status": "running", "started": 0.5, "cpu": 0.5, "files": ["fdog.npy"],
+                 "hot": {"file": "lines.py", "line": 31, "function": "fdog", "code": "acc += w * g[y, x]",
+                         "share": 0.968, "cpu": 13.75, "loops": [
+                    {"line": 24, "code": "for y in range(h):", "variable": "y", "value": 120},
+                    {"line": 25, "code": "for x in range(w):", "variable": "x", "value": 17}]}}
+            ], "files": {}}"#,
+        );
+        let stop = Stop {
+            how: "was killed at the CPU-time limit of 15 s".into(),
+            seconds: 14.75,
+            cpu: true,
+        };
+        assert_eq!(
+            r.blame("a3", "fdog.npy", Some(&stop)).unwrap().problem,
+            "not written: the run was killed at the CPU-time limit of 15 s after 14.2 s inside a3.fdog (it did not return), before the files that follow were written; it was on lines.py:31 in fdog (`acc += w * g[y, x]`) in 97 % of the driver's samples, inside the loops at line 24 (`for y in range(h):`, at y = 120) and line 25 (`for x in range(w):`, at x = 17): a Python `for` loop runs every step in the interpreter, 10–100× slower than numpy's whole-array operations (slices, broadcasting, np.add.at, ...): vectorise it."
+        );
+        // Run again without the call: the killed call's words say where it was, too.
+        let hung = r.hung("a3", &stop).unwrap();
+        assert!(hung["message"]
+            .as_str()
+            .unwrap()
+            .contains("(it did not return); it was on lines.py:31 in fdog"));
+    }
+
+    #[test]
+    fn a_hot_line_outside_loops_or_in_a_while_loop_is_not_called_slow() {
+        let mut hot = Hot {
+            file: "stip.py".into(),
+            line: 9,
+            function: "lloyd".into(),
+            code: "d = np.linalg.norm(p[:, None] - q[None], axis=2)".into(),
+            share: 1.0,
+            cpu: 3.0,
+            loops: vec![],
+        };
+        // One numpy call: nothing to vectorise, only the line.
+        assert_eq!(
+            hot.describe(),
+            "; it was on stip.py:9 in lloyd (`d = np.linalg.norm(p[:, None] - q[None], axis=2)`) in 100 % of the driver's samples"
+        );
+        // A `while` loop that never ends is the first suspect, not the interpreter's speed.
+        hot.loops = vec![Loop {
+            line: 7,
+            code: "while change > epsilon:".into(),
+            variable: None,
+            value: None,
+        }];
+        let text = hot.describe();
+        assert!(
+            text.ends_with(", inside the loop at line 7 (`while change > epsilon:`): check that the `while` loop ends (its condition never turning false, or no cap on its iterations?)"),
+            "{text}"
+        );
+        assert!(!text.contains("vectorise"), "{text}");
+        // Nothing sampled (a kill inside C code that never returned to Python): nothing said.
+        hot.cpu = 0.0;
+        assert_eq!(hot.describe(), "");
+        // The student's process writes the record: its texts are stripped and bounded.
+        let long = Hot {
+            file: "a\u{1b}[31m.py".into(),
+            line: 1,
+            function: "f".into(),
+            code: "x".repeat(500),
+            share: 7.0,
+            cpu: 1.0,
+            loops: vec![],
+        }
+        .describe();
+        assert!(long.contains("in 100 % of the driver's samples"), "{long}");
+        assert!(!long.contains('\u{1b}'), "{long}");
+        assert!(long.chars().count() < 250, "{long}");
     }
 
     #[test]

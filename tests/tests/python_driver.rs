@@ -227,7 +227,8 @@ fn a_function_running_at_the_time_limit_is_named_and_earlier_files_are_graded() 
         );
         assert!(
             edge.contains(": not written: the run was killed at the CPU-time limit of 4 s after ")
-                && edge.contains(" s inside a1.edge (it did not return); the grader ran the driver again without that call"),
+                && edge.contains(" s inside a1.edge (it did not return); it was on hangs.py:")
+                && edge.contains("check that the `while` loop ends (its condition never turning false, or no cap on its iterations?); the grader ran the driver again without that call"),
             "{edge}"
         );
         for check in ["edge_prewitt", "edge_canny", "edge_thresholds"] {
@@ -312,7 +313,23 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
             "{message}"
         );
         assert!(
-            message.contains(" s inside a5.stipple (it did not return); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 1 more check of this photo: stipple_tone.)"),
+            message.contains(" s inside a5.stipple (it did not return); "),
+            "{message}"
+        );
+        // Where it was: the driver's samples, and the loop around them (a `while` loop: its
+        // condition is the suspect, not the interpreter's speed).
+        assert!(
+            message.contains(
+                " s inside a5.stipple (it did not return); it was on a5_stipple_hangs.py:4"
+            ),
+            "{message}"
+        );
+        assert!(
+            message.contains(" % of the driver's samples, inside the loop at line 40"),
+            "{message}"
+        );
+        assert!(
+            message.contains(", inside the loop at line 40 (`while True:`): check that the `while` loop ends (its condition never turning false, or no cap on its iterations?); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 1 more check of this photo: stipple_tone.)"),
             "{message}"
         );
         // lloyd returned the initial points: among the causes listed, pixel corners (before:
@@ -364,7 +381,11 @@ fn after_the_last_restart_the_files_after_a_kill_name_the_call_it_was_inside() {
             "{conv}"
         );
         assert!(
-            conv.contains("inside a1.conv2 (it did not return); the grader ran the driver again"),
+            conv.contains("inside a1.conv2 (it did not return); it was on hangs.py:14 in conv2 (`while True:`) in "),
+            "{conv}"
+        );
+        assert!(
+            conv.contains("(`while True:`): check that the `while` loop ends (its condition never turning false, or no cap on its iterations?); the grader ran the driver again"),
             "{conv}"
         );
         let imfilter = grading::cause(&report, &format!("{stem}/imfilter_full"));
@@ -380,8 +401,12 @@ fn after_the_last_restart_the_files_after_a_kill_name_the_call_it_was_inside() {
         );
         assert!(
             edge.contains(
-                "inside a1.edge (it did not return), before the files that follow were written."
+                "inside a1.edge (it did not return), before the files that follow were written; "
             ),
+            "{edge}"
+        );
+        assert!(
+            edge.contains(" (`while True:`): check that the `while` loop ends"),
             "{edge}"
         );
         for check in ["edge_prewitt", "edge_roberts", "edge_thresholds"] {

@@ -26,6 +26,10 @@ repository) says which function computes which file; this module runs it with a 
 - a file the driver writes in place of a failed function's (`stand_in`, e.g. A4's labels of
   the student's own curves) is marked in the record, so that the grader grades the files
   computed from it but not the stand-in itself;
+- while a call runs, the driver samples where the student's code spends its CPU time (SIGPROF
+  every quarter of a CPU second): the line the main thread is on, in the student's files, and
+  the loops around it (read from the module's source), kept in the running call's entry as
+  `hot`, so that a run killed at its time limit names the loop to vectorise;
 - `--skip` (given by the grader when it runs the driver again after a run was killed at its
   time limit inside a call) names the calls that hung: they and the later calls of the same
   function are recorded as `killed` and not made, so that the other functions still run.
@@ -36,10 +40,12 @@ photo, no assignment driver).
 """
 
 import argparse
+import ast
 import glob
 import importlib.util
 import json
 import os
+import signal
 import sys
 import time
 import traceback
@@ -65,6 +71,114 @@ class _Failed:
 
 
 FAILED = _Failed()
+
+# CPU seconds between two samples of where a call is (SIGPROF), and samples between two writes
+# of the record: the record at a kill is at most a second of CPU time old.
+SAMPLE_CPU = 0.25
+SAMPLES_PER_WRITE = 4
+# Loops named around the line a call spends its time on (the outermost ones).
+MAX_LOOPS = 3
+
+
+class _Profile:
+    """Where a call of the student's function spends its CPU time: every `SAMPLE_CPU` seconds of
+    the process's CPU time (ITIMER_PROF, which counts only while this process computes) the
+    innermost frame in the student's files is counted by line. `hot()` is the line with most
+    samples, with the loops (`for`, `while`, comprehensions) around it in the module's source
+    and the current values of their loop variables, so that a run killed at its time limit can
+    say which loop to vectorise and how far it got. Only the main thread is sampled (where
+    Python runs signal handlers); a process without SIGPROF (not the main thread, or a platform
+    without it) samples nothing."""
+
+    def __init__(self, folder, on_sample):
+        self.folder = folder
+        self.on_sample = on_sample
+        self.counts = {}
+        self.total = 0
+        self.last = None
+        self._sources = {}
+        self._previous = None
+        self.running = False
+
+    def start(self):
+        if not hasattr(signal, "setitimer"):
+            return
+        try:
+            self._previous = signal.signal(signal.SIGPROF, self._sample)
+            signal.setitimer(signal.ITIMER_PROF, SAMPLE_CPU, SAMPLE_CPU)
+            self.running = True
+        except (ValueError, OSError):  # not the main thread
+            self.running = False
+
+    def stop(self):
+        if not self.running:
+            return
+        self.running = False
+        try:
+            signal.setitimer(signal.ITIMER_PROF, 0, 0)
+            signal.signal(signal.SIGPROF, self._previous or signal.SIG_DFL)
+        except (ValueError, OSError):
+            pass
+
+    def _mine(self, filename):
+        return (not filename.startswith("<")
+                and os.path.dirname(os.path.abspath(filename)).startswith(self.folder))
+
+    def _sample(self, signum, frame):  # noqa: ARG002 - a signal handler's signature
+        try:
+            while frame is not None and not self._mine(frame.f_code.co_filename):
+                frame = frame.f_back
+            if frame is None:
+                return
+            key = (frame.f_code.co_filename, frame.f_lineno, frame.f_code.co_name)
+            self.counts[key] = self.counts.get(key, 0) + 1
+            self.total += 1
+            self.last = (key, frame)
+            # The first write after half a CPU second, so that even a short limit sees one.
+            if self.total == 2 or self.total % SAMPLES_PER_WRITE == 0:
+                self.on_sample(self)
+        except Exception:  # noqa: BLE001 - sampling must never disturb the student's code
+            pass
+
+    def _tree(self, filename):
+        if filename not in self._sources:
+            try:
+                with open(filename, encoding="utf-8") as f:
+                    text = f.read()
+                self._sources[filename] = (text.splitlines(), ast.parse(text))
+            except (OSError, SyntaxError, ValueError, UnicodeDecodeError):
+                self._sources[filename] = None
+        return self._sources[filename]
+
+    def hot(self):
+        """The line most samples were on, or None: {"file", "line", "function", "code", "share",
+        "cpu", "loops": [{"line", "code", "variable", "value"}]}."""
+        if not self.counts:
+            return None
+        (filename, line, function), count = max(self.counts.items(), key=lambda kv: kv[1])
+        parsed = self._tree(filename)
+        code, loops = "", []
+        if parsed is not None:
+            lines, tree = parsed
+            code = lines[line - 1].strip() if 0 < line <= len(lines) else ""
+            kinds = (ast.For, ast.AsyncFor, ast.While, ast.ListComp, ast.SetComp, ast.DictComp,
+                     ast.GeneratorExp)
+            around = [n for n in ast.walk(tree) if isinstance(n, kinds)
+                      and n.lineno <= line <= (n.end_lineno or n.lineno)]
+            around.sort(key=lambda n: (n.lineno, -(n.end_lineno or n.lineno)))
+            frame = self.last[1] if self.last and self.last[0][:2] == (filename, line) else None
+            for n in around[:MAX_LOOPS]:
+                loop = {"line": n.lineno,
+                        "code": lines[n.lineno - 1].strip() if n.lineno <= len(lines) else ""}
+                target = getattr(n, "target", None)
+                if isinstance(target, ast.Name) and frame is not None:
+                    value = frame.f_locals.get(target.id)
+                    if isinstance(value, int) and not isinstance(value, bool):
+                        loop.update(variable=target.id, value=value)
+                loops.append(loop)
+        return {"file": os.path.basename(filename), "line": line, "function": function,
+                "code": _short(code, 120), "share": round(count / self.total, 3),
+                "cpu": round(self.total * SAMPLE_CPU, 2), "loops": loops}
 
 
 class DriverError(Exception):
@@ -267,8 +381,14 @@ class Driver:
         # a run killed inside the call (or while saving its value) spent there.
         when = {"started": round(started - STARTED, 4), "cpu": round(time.process_time(), 4)}
         self._record(function, "running", 0.0, "", files, **when)
+        profile = _Profile(os.path.dirname(self.module_path),
+                           lambda p: self._running_hot(function, files, p))
         try:
-            value = fn(*args, **kwargs)
+            profile.start()
+            try:
+                value = fn(*args, **kwargs)
+            finally:
+                profile.stop()
         except NotImplementedError as e:
             self._record(function, "not_implemented", time.perf_counter() - started,
                          _short(e) if str(e) else "", files)
@@ -285,6 +405,15 @@ class Driver:
             self.files[f]["saving"] = True
         self._record(function, "ok", time.perf_counter() - started, "", files, **when)
         return value
+
+    def _running_hot(self, function, files, profile):
+        """Keeps where the running call spends its time in its entry (see `_Profile`)."""
+        for entry in self.functions:
+            if entry["function"] == function and entry["files"] == files \
+                    and entry["status"] == "running":
+                entry["hot"] = profile.hot()
+                self._write_report()
+                return
 
     @staticmethod
     def ok(value):
