@@ -226,7 +226,7 @@ fn ssim_map<'a>(
 }
 
 /// SSIM of two RGB images: the mean of the R, G and B channels' SSIM.
-fn rgb_ssim(
+pub(super) fn rgb_ssim(
     metric: Metric,
     spec: &CheckSpec,
     submitted: &Loaded,

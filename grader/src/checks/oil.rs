@@ -25,6 +25,117 @@ use crate::report::{CheckImages, Look};
 use crate::rubric::CheckSpec;
 use crate::submission::Loaded;
 
+/// Pixels this close to the border are left out of the normal checks and named apart: the
+/// paper does not say how a normal on the border is made (replicated height, one-sided
+/// differences, a loop that leaves it zero), and only the 1-px frame can differ for it.
+const FRAME: usize = 1;
+
+/// Whether (r, c) of an `rows × cols` image lies within [`FRAME`] px of the border.
+fn on_frame(r: usize, c: usize, rows: usize, cols: usize) -> bool {
+    r < FRAME || c < FRAME || r + FRAME >= rows || c + FRAME >= cols
+}
+
+/// The mean of `values` inside the frame and on it (the whole image when it has no inside).
+fn inside_and_frame(values: &Array2<f64>) -> (f64, Option<f64>) {
+    let (rows, cols) = values.dim();
+    if rows <= 2 * FRAME || cols <= 2 * FRAME {
+        return (values.mean().unwrap_or(0.0), None);
+    }
+    let (mut inner, mut ni, mut frame, mut nf) = (0.0, 0usize, 0.0, 0usize);
+    for ((r, c), &v) in values.indexed_iter() {
+        if on_frame(r, c, rows, cols) {
+            frame += v;
+            nf += 1;
+        } else {
+            inner += v;
+            ni += 1;
+        }
+    }
+    (inner / ni as f64, Some(frame / nf.max(1) as f64))
+}
+
+/// Normals by central differences, `normalize(−∂H/∂x, −∂H/∂y, 1)` with `np.gradient`'s
+/// derivatives (one-sided on the border): the other mesh normal the handout accepts.
+fn central_normals(height: ndarray::ArrayView2<'_, f64>) -> Array3<f64> {
+    let (rows, cols) = height.dim();
+    let derivative = |at: &dyn Fn(usize) -> f64, i: usize, n: usize| match (i, n) {
+        (_, 1) => 0.0,
+        (0, _) => at(1) - at(0),
+        (i, n) if i == n - 1 => at(n - 1) - at(n - 2),
+        (i, _) => 0.5 * (at(i + 1) - at(i - 1)),
+    };
+    Array3::from_shape_fn((rows, cols, 3), |(r, c, k)| {
+        let dx = derivative(&|j| height[(r, j)], c, cols);
+        let dy = derivative(&|j| height[(j, c)], r, rows);
+        let len = (dx * dx + dy * dy + 1.0).sqrt();
+        [-dx, -dy, 1.0][k] / len
+    })
+}
+
+/// The two readings of "the normals of the height field" the grader accepts.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum Reading {
+    /// The sum of the four adjacent quads' normals, normalize(−Gx/8, −Gy/8, 1) with Sobel
+    /// (the reference's, [`normals`]).
+    FourQuads,
+    /// Central differences ([`central_normals`]).
+    Central,
+}
+
+impl Reading {
+    fn normals(self, height: ndarray::ArrayView2<'_, f64>) -> Array3<f64> {
+        match self {
+            Reading::FourQuads => normals(height),
+            Reading::Central => central_normals(height),
+        }
+    }
+}
+
+/// The angle in degrees between the unit vectors of `unit` and `expected` at every pixel,
+/// `unit`'s components multiplied by `sign`.
+fn angles(unit: &Array3<f64>, expected: &Array3<f64>, sign: [f64; 3]) -> Array2<f64> {
+    ndarray::Zip::from(unit.lanes(Axis(2)))
+        .and(expected.lanes(Axis(2)))
+        .map_collect(|a, b| {
+            let dot: f64 = (0..3).map(|k| sign[k] * a[k] * b[k]).sum();
+            dot.clamp(-1.0, 1.0).acos().to_degrees()
+        })
+}
+
+/// How the normals `unit` compare with one reading of the height field `h`.
+struct Fit {
+    reading: Reading,
+    expected: Array3<f64>,
+    /// Per-pixel angle, degrees.
+    angle: Array2<f64>,
+    /// Mean angle inside the frame, and on it.
+    inside: f64,
+    frame: Option<f64>,
+}
+
+/// The reading of `h`'s normals closest to `unit` (mean angle inside the frame), with both
+/// fits (the closest first).
+fn closest_reading(unit: &Array3<f64>, h: ndarray::ArrayView2<'_, f64>) -> [Fit; 2] {
+    let fit = |reading: Reading| {
+        let expected = reading.normals(h);
+        let angle = angles(unit, &expected, [1.0; 3]);
+        let (inside, frame) = inside_and_frame(&angle);
+        Fit {
+            reading,
+            expected,
+            angle,
+            inside,
+            frame,
+        }
+    };
+    let (quads, central) = (fit(Reading::FourQuads), fit(Reading::Central));
+    if central.inside < quads.inside {
+        [central, quads]
+    } else {
+        [quads, central]
+    }
+}
+
 /// The height field the normals must come from.
 const HEIGHT: &str = "height.npy";
 /// The normals the relief must be shaded with.
@@ -44,6 +155,10 @@ super::metric_family! {
         /// Mean |relief − Phong shading of the canonical painting with the submitted normals
         /// and the canonical light|, in levels of 255 (lower is better).
         ReliefShading = "relief_shading", lower;
+        /// SSIM (mean of R, G, B) of the relief with the canonical painting shaded with the
+        /// normals of the canonical height field by the reading the submitted normals follow
+        /// (the canonical `relief.png` for the four quads') (higher is better).
+        ReliefSsim = "relief_ssim", higher;
     }
 }
 
@@ -61,6 +176,7 @@ pub fn measure(
         Metric::NormalsFromHeight => normals_from_height(spec, files, &range),
         Metric::HeightError => height_error(spec, files, &range),
         Metric::ReliefShading => relief_shading(spec, files, &range),
+        Metric::ReliefSsim => relief_ssim(spec, files, &range),
     }
 }
 
@@ -94,15 +210,41 @@ fn normals_unit(
     let loaded = files.submitted(&spec.file)?;
     let n = rgb(&loaded, &spec.file)?;
     let len = lengths(n);
-    let off = len.iter().filter(|&&l| (l - 1.0).abs() > tolerance).count();
-    let fraction = off as f64 / len.len().max(1) as f64;
+    let (rows, cols) = len.dim();
+    let off_by = |l: f64| (l - 1.0).abs() > tolerance;
+    let inside = |(r, c): (usize, usize)| {
+        !on_frame(r, c, rows, cols) || rows <= 2 * FRAME || cols <= 2 * FRAME
+    };
+    let (mut off, mut counted, mut frame_off) = (0usize, 0usize, 0usize);
+    for (at, &l) in len.indexed_iter() {
+        if inside(at) {
+            counted += 1;
+            off += usize::from(off_by(l));
+        } else {
+            frame_off += usize::from(off_by(l));
+        }
+    }
+    let fraction = off as f64 / counted.max(1) as f64;
     let deviation = len.mapv(|l| (l - 1.0).abs());
-    let (r, c) = worst_of(&deviation);
+    let inner = Array2::from_shape_fn(len.dim(), |at| if inside(at) { deviation[at] } else { 0.0 });
+    let (r, c) = worst_of(&inner);
     let mean = len.mean().unwrap_or(0.0);
+    let frame = if frame_off > 0 {
+        format!(
+            " On the {FRAME}-px border (not graded: the paper leaves the border's normals open) {frame_off} of your normals are off too{}.",
+            if len.indexed_iter().any(|(at, &l)| !inside(at) && l == 0.0) {
+                ", some of them zero vectors"
+            } else {
+                ""
+            }
+        )
+    } else {
+        String::new()
+    };
     Ok(Measurement {
         value: fraction,
         summary: format!(
-            "{:.4} of your normals have a length off 1 by more than {} ({range}); mean length {}, farthest at (x {c}, y {r}): {}. \
+            "{:.4} of your normals have a length off 1 by more than {} ({range}), the {FRAME}-px border left out; mean length {}, farthest at (x {c}, y {r}): {}.{frame} \
              Divide each (−∂H/∂x, −∂H/∂y, 1) by its length.",
             fraction,
             fmt_num(tolerance),
@@ -150,24 +292,35 @@ fn normals_from_height(
             h.shape()
         ));
     }
-    let expected = normals(h);
+    // Two readings of "the normals of the height field": the four quads' (the reference's) and
+    // central differences; the student's are measured against the closer one.
     let unit = normalised(n);
-    let angles = |sign: [f64; 3]| {
-        ndarray::Zip::from(unit.lanes(Axis(2)))
-            .and(expected.lanes(Axis(2)))
-            .map_collect(|a, b| {
-                let dot: f64 = (0..3).map(|k| sign[k] * a[k] * b[k]).sum();
-                dot.clamp(-1.0, 1.0).acos().to_degrees()
-            })
-    };
-    let angle = angles([1.0; 3]);
-    let mean = angle.mean().unwrap_or(0.0);
-    let (r, c) = worst_of(&angle);
-    // A flipped axis: the normals agree once that component is negated.
+    let fits = closest_reading(&unit, h);
+    let Fit {
+        reading,
+        expected,
+        angle,
+        inside: mean,
+        frame,
+    } = &fits[0];
+    let mean = *mean;
+    let (rows, cols) = angle.dim();
+    let inner = Array2::from_shape_fn(angle.dim(), |(r, c)| {
+        if on_frame(r, c, rows, cols) && rows > 2 * FRAME && cols > 2 * FRAME {
+            0.0
+        } else {
+            angle[(r, c)]
+        }
+    });
+    let (r, c) = worst_of(&inner);
+    // A flipped axis: the normals agree with one reading once that component is negated.
     let flipped = [(0, "x"), (1, "y")].into_iter().find_map(|(k, axis)| {
         let mut sign = [1.0; 3];
         sign[k] = -1.0;
-        let m = angles(sign).mean().unwrap_or(0.0);
+        let m = fits
+            .iter()
+            .map(|f| inside_and_frame(&angles(&unit, &f.expected, sign)).0)
+            .fold(f64::INFINITY, f64::min);
         (mean > 0.5 && m < 0.25 * mean).then(|| {
             format!(
                 " With the {axis} component of your normals negated the mean angle is {}°: your {axis} axis is flipped ({}).",
@@ -176,12 +329,29 @@ fn normals_from_height(
             )
         })
     });
+    let reading = if *reading == Reading::Central {
+        " Yours are closest to the central-difference normals normalize(−∂H/∂x, −∂H/∂y, 1), the other common mesh normal: measured against those."
+    } else {
+        ""
+    };
+    let frame = match frame {
+        Some(f) if *f > spec.threshold.full_at.max(mean) => format!(
+            " On the {FRAME}-px border (not graded: the paper leaves the border's normals open) the mean angle is {}°{}.",
+            fmt_num(*f),
+            if lengths(n).indexed_iter().any(|((r, c), &l)| on_frame(r, c, rows, cols) && l == 0.0) {
+                ", with zero vectors there"
+            } else {
+                ""
+            }
+        ),
+        _ => String::new(),
+    };
     Ok(Measurement {
         value: mean,
         summary: format!(
-            "Mean angle {}° between your normals and the normals of your own {HEIGHT} ({range}); worst at (x {c}, y {r}): {}°.{} \
+            "Mean angle {}° between your normals and the normals of your own {HEIGHT} ({range}), the {FRAME}-px border left out; worst at (x {c}, y {r}): {}°.{reading}{frame}{} \
              The normal of a pixel sums the normals of its four adjacent quads, which is normalize(−Gx/8, −Gy/8, 1) with the Sobel Gx, Gy of H \
-             (replicated border), x right, y down, z towards the viewer.",
+             (replicated border), x right, y down, z towards the viewer; central differences are accepted too.",
             fmt_num(mean),
             fmt_num(angle[(r, c)]),
             flipped.unwrap_or_default()
@@ -247,6 +417,58 @@ fn canonical(files: &mut dyn Files) -> Result<(Array3<f64>, OilParams), String> 
     Ok((painting, params))
 }
 
+/// The relief against the canonical one, made by the reading of the normals the student's
+/// follow: a student who took central-difference normals (accepted by `normals.from_height`)
+/// is compared with the canonical painting shaded with the central-difference normals of the
+/// canonical height field, so that one accepted reading costs nothing here either.
+fn relief_ssim(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let submitted = files.submitted(&spec.file)?;
+    // The reading the student's own normals follow on their own height field; the four
+    // quads' when either file cannot tell (its own checks say why).
+    let reading = (|| {
+        let (n, h) = (
+            files.submitted(NORMALS).ok()?,
+            files.submitted(HEIGHT).ok()?,
+        );
+        let n = rgb(&n, NORMALS).ok()?;
+        let h = image(&h).ok()?;
+        (n.dim().0 == h.nrows() && n.dim().1 == h.ncols())
+            .then(|| closest_reading(&normalised(n), h)[0].reading)
+    })()
+    .unwrap_or(Reading::FourQuads);
+    let compare = super::compare::Metric::Ssim;
+    if reading == Reading::FourQuads {
+        let expected = files.against(spec)?;
+        return super::compare::rgb_ssim(compare, spec, &submitted, &expected, range);
+    }
+    let height = files.expected(HEIGHT)?;
+    let height = image(&height)
+        .map_err(|e| format!("fixture problem, tell your instructor: {HEIGHT}: {e}"))?
+        .to_owned();
+    let (painting, params) = canonical(files)?;
+    if painting.dim().0 != height.nrows() || painting.dim().1 != height.ncols() {
+        return Err(format!(
+            "fixture problem, tell your instructor: {HEIGHT} {:?} is not the painting's size {:?}",
+            height.shape(),
+            painting.shape()
+        ));
+    }
+    let shaded = shade(
+        painting.view(),
+        Reading::Central.normals(height.view()).view(),
+        &params,
+    )?;
+    // As a PNG stores it: 8 bits a channel.
+    let shaded = shaded.mapv(|v| (v.clamp(0.0, 1.0) * 255.0).round() / 255.0);
+    let mut m = super::compare::rgb_ssim(compare, spec, &submitted, &Loaded::Rgb(shaded), range)?;
+    m.summary.push_str(" Your normals are the central-difference ones (accepted), so the canonical relief compared is the canonical painting shaded with the central-difference normals of the canonical height field.");
+    Ok(m)
+}
+
 fn relief_shading(
     spec: &CheckSpec,
     files: &mut dyn Files,
@@ -302,6 +524,43 @@ fn relief_shading(
 mod tests {
     use super::*;
     use ndarray::array;
+
+    #[test]
+    fn central_normals_are_np_gradients_and_the_frame_is_apart() {
+        // A ramp H = 0.5 x − 0.25 y: both readings give (−0.5, 0.25, 1) normalised everywhere.
+        let ramp = Array2::from_shape_fn((4, 5), |(r, c)| 0.5 * c as f64 - 0.25 * r as f64);
+        let (a, b) = (central_normals(ramp.view()), normals(ramp.view()));
+        let len = (0.5f64 * 0.5 + 0.25 * 0.25 + 1.0).sqrt();
+        for r in 0..4 {
+            for c in 0..5 {
+                let want = [-0.5 / len, 0.25 / len, 1.0 / len];
+                for k in 0..3 {
+                    assert!((a[(r, c, k)] - want[k]).abs() < 1e-12, "({r}, {c}, {k})");
+                    if r > 0 && r < 3 && c > 0 && c < 4 {
+                        assert!((b[(r, c, k)] - want[k]).abs() < 1e-12);
+                    }
+                }
+            }
+        }
+        // A bump: np.gradient's central difference at (1, 2) is (H[1, 3] − H[1, 1]) / 2.
+        let bump = array![
+            [0.0, 0.0, 0.0, 0.0],
+            [0.0, 1.0, 3.0, 0.0],
+            [0.0, 0.0, 0.0, 0.0]
+        ];
+        let n = central_normals(bump.view());
+        let (dx, dy) = (-0.5, 0.0);
+        let l = (dx * dx + dy * dy + 1.0f64).sqrt();
+        assert!((n[(1, 2, 0)] - (-dx / l)).abs() < 1e-12);
+        // Inside and on the 1-px frame of a 3 × 4 image: 2 pixels inside, 10 on the frame.
+        let v = array![
+            [1.0, 1.0, 1.0, 1.0],
+            [1.0, 4.0, 6.0, 1.0],
+            [1.0, 1.0, 1.0, 1.0]
+        ];
+        assert_eq!(inside_and_frame(&v), (5.0, Some(1.0)));
+        assert_eq!(inside_and_frame(&array![[2.0, 4.0]]), (3.0, None));
+    }
 
     #[test]
     fn lengths_and_normalising() {

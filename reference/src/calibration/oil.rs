@@ -37,6 +37,20 @@ pub fn cases() -> Vec<Case> {
             make: float32_pipeline,
         },
         Case {
+            id: "central-difference-normals",
+            kind: Kind::Variant,
+            about: "Normals from central differences, normalize(−∂H/∂x, −∂H/∂y, 1) with numpy's np.gradient (one-sided on the border): the other common mesh normal, 4° from the four quads' on these reliefs.",
+            checks: &[],
+            make: central_difference_normals,
+        },
+        Case {
+            id: "normals-border-zero",
+            kind: Kind::Variant,
+            about: "The reference's normals inside, zero vectors on the 1-px border (a loop over the pixels that have all their neighbours), the relief shaded with them.",
+            checks: &[],
+            make: normals_border_zero,
+        },
+        Case {
             id: "normals-unnormalised",
             kind: Kind::Bug,
             about: "Normals written as (−Gx/8, −Gy/8, 1) without dividing by their length (the relief shaded with the unit normals).",
@@ -63,6 +77,13 @@ pub fn cases() -> Vec<Case> {
             about: "Normals with y up, (−Gx/8, +Gy/8, 1) normalised, and the relief shaded with them.",
             checks: &["normals.from_height"],
             make: normals_y_flipped,
+        },
+        Case {
+            id: "central-difference-y-flipped",
+            kind: Kind::Bug,
+            about: "Central-difference normals with y up, normalize(−∂H/∂x, +∂H/∂y, 1), and the relief shaded with them.",
+            checks: &["normals.from_height"],
+            make: central_difference_y_flipped,
         },
         Case {
             id: "light-y-flipped",
@@ -200,6 +221,63 @@ fn normals_unnormalised(input: &CaseInput<'_>) -> Result<(), FileError> {
     // (−Gx/8, −Gy/8, 1): the unit normal divided by its z component.
     let z = n.index_axis(Axis(2), 2).to_owned().insert_axis(Axis(2));
     write(input, &h, &(&n / &z), &relief, false)
+}
+
+/// normalize(−∂H/∂x, −∂H/∂y, 1) with `np.gradient`'s derivatives: central differences
+/// inside, one-sided differences on the border; `y_sign` −1 takes y up.
+fn central_difference_field(height: &Array2<f64>, y_sign: f64) -> Array3<f64> {
+    let (rows, cols) = height.dim();
+    let derivative = |at: &dyn Fn(usize) -> f64, i: usize, n: usize| -> f64 {
+        match (i, n) {
+            (_, 1) => 0.0,
+            (0, _) => at(1) - at(0),
+            (i, n) if i == n - 1 => at(n - 1) - at(n - 2),
+            (i, _) => 0.5 * (at(i + 1) - at(i - 1)),
+        }
+    };
+    let mut n = Array3::zeros((rows, cols, 3));
+    for r in 0..rows {
+        for c in 0..cols {
+            let dx = derivative(&|k| height[(r, k)], c, cols);
+            let dy = derivative(&|k| height[(k, c)], r, rows);
+            let v = [-dx, -y_sign * dy, 1.0];
+            let len = (v[0] * v[0] + v[1] * v[1] + 1.0).sqrt();
+            (0..3).for_each(|k| n[(r, c, k)] = v[k] / len);
+        }
+    }
+    n
+}
+
+fn with_normals(
+    input: &CaseInput<'_>,
+    n: impl Fn(&Array2<f64>) -> Array3<f64>,
+) -> Result<(), FileError> {
+    let given = handout(input)?;
+    let h = height(&given);
+    let n = n(&h);
+    let relief = shaded(&given, &n, &given.params)?;
+    write(input, &h, &n, &relief, false)
+}
+
+fn central_difference_normals(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_normals(input, |h| central_difference_field(h, 1.0))
+}
+
+fn central_difference_y_flipped(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_normals(input, |h| central_difference_field(h, -1.0))
+}
+
+fn normals_border_zero(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_normals(input, |h| {
+        let mut n = normals(h.view());
+        let (rows, cols, _) = n.dim();
+        for ((r, c, _), v) in n.indexed_iter_mut() {
+            if r == 0 || c == 0 || r + 1 == rows || c + 1 == cols {
+                *v = 0.0;
+            }
+        }
+        n
+    })
 }
 
 fn opacity_ignored(input: &CaseInput<'_>) -> Result<(), FileError> {
