@@ -8,7 +8,8 @@
 
 use ndarray::{Array2, ArrayView2, ArrayViewD, Ix3};
 use npar_ref::line_drawing::{
-    initial_etf, isotropic_dog, refine_etf, threshold, EtfParams, FdogParams,
+    fdog, fdog_straight, initial_etf, isotropic_dog, refine_etf, threshold, EtfParams, Fdog,
+    FdogParams,
 };
 
 use super::{
@@ -39,11 +40,112 @@ super::metric_family! {
         /// F-measure of the black (< 0.5) pixels of two drawings, a pixel matched when the
         /// other drawing has a black pixel within `tolerance` px (higher is better).
         LineFmeasure = "line_fmeasure", higher;
+        /// SSIM of the drawing with the canonical one, or, when higher, with the drawing the
+        /// grader makes from the submitted ETF where that ETF is close to the canonical one
+        /// (so that another reading of the ETF costs only the ETF's checks) (higher is
+        /// better).
+        LinesSsim = "lines_ssim", higher;
+        /// How much of the difference between the canonical H and H taken along straight lines
+        /// (Eq. 7 along t(x), never re-reading the tangent) the submitted H follows: the
+        /// least-squares fit H ≈ α·H_flow + β·H_straight + γ over the pixels off the frame
+        /// where the ETF is defined gives α / (α + β), 1 for the flow, 0 for straight lines
+        /// (higher is better).
+        FdogFlow = "fdog_flow", higher;
     }
+}
+
+/// Share of the canonical H's variance (over the compared pixels) below which its difference
+/// from the straight-line H is too small to tell the two apart: `fdog_flow` is neutral there.
+const MIN_FLOW_ENERGY: f64 = 1e-4;
+
+/// The fit of `s ≈ α·a + β·b + γ` by least squares over `pixels`: (α, β); `None` when `a` and
+/// `b` cannot be told apart there.
+fn fit_two(s: &[f64], a: &[f64], b: &[f64]) -> Option<(f64, f64)> {
+    let n = s.len() as f64;
+    let mean = |v: &[f64]| v.iter().sum::<f64>() / n;
+    let (ms, ma, mb) = (mean(s), mean(a), mean(b));
+    let (mut saa, mut sbb, mut sab, mut sas, mut sbs) = (0.0, 0.0, 0.0, 0.0, 0.0);
+    for i in 0..s.len() {
+        let (x, y, z) = (a[i] - ma, b[i] - mb, s[i] - ms);
+        saa += x * x;
+        sbb += y * y;
+        sab += x * y;
+        sas += x * z;
+        sbs += y * z;
+    }
+    let det = saa * sbb - sab * sab;
+    (det > 1e-12 * saa * sbb && det > 0.0)
+        .then(|| ((sas * sbb - sbs * sab) / det, (sbs * saa - sas * sab) / det))
+}
+
+/// Mean |cos| with the canonical ETF (over its defined pixels off the frame) that a submitted
+/// ETF needs for the FDoG and lines checks to compare with the grader's FDoG of it, when
+/// closer than the canonical files: a reading of Eq. 1 (the ≤ r disk: 0.9934 at worst on the
+/// calibration photos) then costs only `etf_orientation`; a field that is not an ETF (zeros, a
+/// transposed or swapped file) never qualifies, so an H made from it is compared with the
+/// canonical one.
+const OWN_ETF_AGREEMENT: f64 = 0.99;
+
+/// The FDoG (Eqs. 6–10, the fixture's parameters) of the student's own `etf.npy`, when it is
+/// an `(H, W, 2)` field of finite values agreeing with the canonical `etf` to
+/// [`OWN_ETF_AGREEMENT`]; `None` otherwise.
+fn own_fdog(
+    files: &mut dyn Files,
+    gray: &Array2<f64>,
+    etf: ndarray::ArrayView3<'_, f64>,
+) -> Option<Fdog> {
+    let own = files.submitted("etf.npy").ok()?;
+    let own = numeric(&own).ok()?;
+    let own = field(&own).ok()?;
+    if own.dim() != etf.dim() || own.iter().any(|v| !v.is_finite()) {
+        return None;
+    }
+    let (h, w, _) = etf.dim();
+    let frame = frame_of(h, w);
+    let (mut sum, mut n) = (0.0, 0usize);
+    for r in 0..h {
+        for c in 0..w {
+            if length(&etf, r, c) > 0.0 && !on_frame(r, c, h, w, frame) {
+                sum += abs_cos(&own, &etf, r, c, false);
+                n += 1;
+            }
+        }
+    }
+    if n == 0 || sum / (n as f64) < OWN_ETF_AGREEMENT {
+        return None;
+    }
+    let p = fdog_params(files).ok()?;
+    Some(fdog(gray, &own.to_owned(), &p))
 }
 
 /// Side in px of the blocks in which messages look for the worst place.
 const BLOCK: usize = 16;
+
+/// Pixels this close to the border are left out of `etf_orientation` and `fdog_correlation`
+/// (and named apart): the paper leaves the border open, and the readings students take there
+/// (OpenCV's default reflect-101 for the Sobel gradient, zeros outside for the FDoG's samples,
+/// as `scipy.ndimage.map_coordinates` does) change only pixels near it. Measured on the 18
+/// calibration photos: their differences from the canonical files vanish by 8 px (mean |cos|
+/// 1.00000, r ≥ 0.998), while at 3 px reflect-101 still measures 0.989 on the smallest photo.
+const FRAME: usize = 8;
+
+/// The frame of an `h × w` image: [`FRAME`], narrower on an image so small that less than an
+/// eighth of its pixels would be left inside (the 37 × 23 calibration photo keeps 8 px: 147
+/// pixels inside).
+fn frame_of(h: usize, w: usize) -> usize {
+    (0..=FRAME)
+        .rev()
+        .find(|&f| 8 * h.saturating_sub(2 * f) * w.saturating_sub(2 * f) >= h * w)
+        .unwrap_or(0)
+}
+
+/// Whether (r, c) lies within `frame` px of the border of an `h × w` image.
+fn on_frame(r: usize, c: usize, h: usize, w: usize, frame: usize) -> bool {
+    r < frame || c < frame || r + frame >= h || c + frame >= w
+}
+
+/// What the messages say of the frame, and the padding the handout asks for.
+const FRAME_NOTE: &str = "only the border differs there (not graded: the paper leaves the border open); the handout asks for 'replicate' borders (np.pad(..., mode='edge')), and OpenCV's default (reflect-101) or zeros outside give such differences";
 
 /// Measures one check of the family. An `Err` is a file that cannot be measured.
 pub fn measure(
@@ -101,7 +203,34 @@ pub fn measure(
                         fmt_num(half)
                     ));
                 }
-                orientation(s, e, strong, &range)
+                let measured = orientation(s, e, strong, &range)?;
+                if measured.value >= spec.threshold.full_at {
+                    return Ok(measured);
+                }
+                // Eq. 2's disk read as ‖x − y‖ ≤ r (the neighbours exactly r away included):
+                // another reading, measured against the field it gives.
+                let inclusive = EtfParams {
+                    // The next float above r (r > 0, finite: validated), so that `< r'` is
+                    // `≤ r` for the squared integer offsets (`f64::next_up` is newer than
+                    // the project's MSRV).
+                    radius: f64::from_bits(etf.radius.to_bits() + 1),
+                    ..etf
+                };
+                let mut field = unrefined.clone();
+                for _ in 0..etf.iterations {
+                    field = refine_etf(&field, &magnitude, &inclusive);
+                }
+                let other = orientation(s, field.view(), strong, &range)?;
+                if other.value > measured.value && other.value >= spec.threshold.full_at {
+                    return Ok(Measurement {
+                        summary: format!(
+                            "{} Your field is Eq. 1 with the disk ‖x − y‖ ≤ r (the neighbours exactly r away included; the handout's w_s takes ‖x − y‖ < r): another reading, measured against the field it gives.",
+                            other.summary
+                        ),
+                        ..other
+                    });
+                }
+                Ok(measured)
             }
         }
         Metric::FdogCorrelation => {
@@ -135,17 +264,108 @@ pub fn measure(
                     fmt_num(half)
                 ));
             }
-            fdog_correlation(s, e, etf, &range)
+            let measured = fdog_correlation(s, e, etf, &range)?;
+            if measured.value >= spec.threshold.full_at {
+                return Ok(measured);
+            }
+            // Another reading of the ETF (the ≤ r disk, say): H compared with the FDoG of the
+            // student's own field, which etf_orientation has already judged.
+            let Some(own) = own_fdog(files, &gray, etf) else {
+                return Ok(measured);
+            };
+            match fdog_correlation(s, own.response.view(), etf, &range) {
+                Ok(other) if other.value > measured.value && other.value >= spec.threshold.full_at => Ok(Measurement {
+                    summary: format!(
+                        "{} Measured against the FDoG the grader computes from your own etf.npy (it differs from the canonical field, which etf_orientation judges): your H is the FDoG of your field.",
+                        other.summary
+                    ),
+                    ..other
+                }),
+                _ => Ok(measured),
+            }
+        }
+        Metric::FdogFlow => {
+            let (s, e) = (image(&submitted)?, image(&expected)?);
+            same_shape(s.shape(), e.shape())?;
+            let etf = files.expected("etf.npy")?;
+            let etf = numeric(&etf)?;
+            let etf = field(&etf).map_err(|e| format!("fixture etf.npy: {e}"))?;
+            same_shape(&etf.shape()[..2], e.shape())?;
+            let photo = files.input()?;
+            let gray = image(&photo)?.to_owned();
+            same_shape(gray.shape(), e.shape())?;
+            let p = fdog_params(files)?;
+            let measure_flow = |flow: ArrayView2<'_, f64>, field: ndarray::ArrayView3<'_, f64>| {
+                let straight = fdog_straight(&gray, &field.to_owned(), &p).response;
+                fdog_flow(s, flow, straight.view(), etf, &range)
+            };
+            let measured = measure_flow(e, etf)?;
+            if measured.value >= spec.threshold.full_at {
+                return Ok(measured);
+            }
+            // Another reading of the ETF: the flow and the straight lines of the student's own
+            // field (which etf_orientation judges).
+            let own_field = files.submitted("etf.npy").ok().and_then(|f| {
+                let f = numeric(&f).ok()?;
+                field(&f).ok().map(|f| f.to_owned())
+            });
+            let Some(own) = own_fdog(files, &gray, etf) else {
+                return Ok(measured);
+            };
+            let own_field = own_field.expect("own_fdog read it");
+            match measure_flow(own.response.view(), own_field.view()) {
+                Ok(other) if other.value > measured.value && other.value >= spec.threshold.full_at => Ok(Measurement {
+                    summary: format!("{} Measured with the FDoG of your own etf.npy (it differs from the canonical field, which etf_orientation judges).", other.summary),
+                    ..other
+                }),
+                _ => Ok(measured),
+            }
+        }
+        Metric::LinesSsim => {
+            let measured = super::compare::measure(super::compare::Metric::Ssim, spec, files)?;
+            if measured.value >= spec.threshold.full_at {
+                return Ok(measured);
+            }
+            let s = image(&submitted)?.to_owned();
+            let etf = files.expected("etf.npy")?;
+            let etf = numeric(&etf)?;
+            let etf = field(&etf).map_err(|e| format!("fixture etf.npy: {e}"))?;
+            let photo = files.input()?;
+            let gray = image(&photo)?.to_owned();
+            if gray.dim() != s.dim() || etf.dim().0 != s.nrows() || etf.dim().1 != s.ncols() {
+                return Ok(measured);
+            }
+            let Some(own) = own_fdog(files, &gray, etf) else {
+                return Ok(measured);
+            };
+            let other =
+                metrics::ssim(s.view(), own.lines.view(), 1.0).map_err(|e| e.to_string())?;
+            if other > measured.value && other >= spec.threshold.full_at {
+                return Ok(Measurement::new(
+                    other,
+                    format!(
+                        "SSIM {other:.4} of your {} with the drawing the grader makes from your own etf.npy ({range}; {:.4} with the canonical drawing): your etf.npy differs from the canonical field, which etf_orientation judges, and your lines follow it.",
+                        spec.file, measured.value
+                    ),
+                ));
+            }
+            Ok(measured)
         }
         Metric::LineFmeasure => {
             let (s, e) = (image(&submitted)?, image(&expected)?);
             same_shape(s.shape(), e.shape())?;
+            // The frame is left out, as for the FDoG (the readings of the border the paper
+            // leaves open draw lines along it).
+            let (rows, cols) = e.dim();
+            let f = frame_of(rows, cols);
+            let inside = ndarray::s![f..rows - f, f..cols - f];
+            let (s, e) = (s.slice(inside), e.slice(inside));
             // A photo without lines (a uniform or smooth one) has nothing to recall: the
             // rubric makes the check neutral there (neutral_unless_reference).
             let lines = e.iter().filter(|&&v| v < 0.5).count();
-            if (lines as f64) < MIN_LINE_SHARE * e.len() as f64 {
+            if (lines as f64) < MIN_LINE_SHARE * e.len() as f64 || lines == 0 {
                 return Err(format!(
-                    "the canonical {} has {lines} black pixels (under {} % of the photo): this photo has almost no lines to compare",
+                    "the canonical {} has {lines} black pixels {f} px or more from the border (under {} % of them): this photo has almost no lines to compare",
                     spec.file,
                     fmt_num(100.0 * MIN_LINE_SHARE)
                 ));
@@ -158,9 +378,10 @@ pub fn measure(
             let h = image(&h)
                 .map_err(|e| format!("fixture fdog.npy: {e}"))?
                 .to_owned();
-            same_shape(h.shape(), e.shape())?;
+            same_shape(h.shape(), &[rows, cols])?;
             let mirrored = threshold(&h.mapv(|v| -v), tau);
-            let plain = line_fmeasure(mirrored.view(), e, spec.tolerance, &range, None)?.value;
+            let plain =
+                line_fmeasure(mirrored.slice(inside), e, spec.tolerance, &range, None)?.value;
             let half = halfway(spec);
             if plain > half {
                 return Err(format!(
@@ -175,9 +396,10 @@ pub fn measure(
                 .submitted("fdog.npy")
                 .ok()
                 .and_then(|h| image(&h).ok().map(|h| h.to_owned()))
-                .filter(|h| h.shape() == s.shape());
+                .filter(|h| h.dim() == (rows, cols));
             let from_own = own.map(|h| {
                 let mine = threshold(&h, tau);
+                let mine = mine.slice(inside);
                 let same = mine
                     .iter()
                     .zip(s.iter())
@@ -420,8 +642,20 @@ fn orientation(
     range: &str,
 ) -> Result<Measurement, String> {
     let (h, w, _) = e.dim();
-    let selected =
+    let frame = frame_of(h, w);
+    let compared =
         |r: usize, c: usize| length(&e, r, c) > 0.0 && strong.is_none_or(|(g, t)| g[[r, c]] > t);
+    let selected = |r: usize, c: usize| compared(r, c) && !on_frame(r, c, h, w, frame);
+    // The frame's own mean |cos|, for the message.
+    let (mut on, mut n_on) = (0.0, 0usize);
+    for r in 0..h {
+        for c in 0..w {
+            if compared(r, c) && on_frame(r, c, h, w, frame) {
+                on += abs_cos(&s, &e, r, c, false);
+                n_on += 1;
+            }
+        }
+    }
     let (mut total, mut swapped, mut defined) = (0.0, 0.0, 0usize);
     let mut worst: Option<(f64, usize, usize)> = None;
     for br in (0..h).step_by(BLOCK) {
@@ -459,6 +693,7 @@ fn orientation(
         ),
         None => "where the canonical ETF is defined".to_string(),
     };
+    let where_ = format!("{where_}, {frame} px or more from the border");
     if defined == 0 {
         return Ok(Measurement::new(
             1.0,
@@ -481,6 +716,16 @@ fn orientation(
             fmt_num(mean),
             fmt_num(degrees(mean))
         ));
+    }
+    if n_on > 0 {
+        let on = on / n_on as f64;
+        if on < value.min(0.9999) {
+            summary.push_str(&format!(
+                "; within {frame} px of the border the mean |cos| is {} ({}°): {FRAME_NOTE}",
+                fmt_num(on),
+                fmt_num(degrees(on))
+            ));
+        }
     }
     summary.push_str(if swapped > 0.99 && swapped > value + 0.01 {
         ". Your x and y components are swapped (the field is transposed): with them exchanged your tangents agree. etf.npy[..., 0] is x (the column direction), etf.npy[..., 1] is y (the row direction, down)."
@@ -518,8 +763,15 @@ fn fdog_correlation(
 ) -> Result<Measurement, String> {
     let mut pairs = Vec::new();
     let mut worst: Option<(f64, usize, usize)> = None;
+    let (h, w) = e.dim();
+    let frame = frame_of(h, w);
+    let mut framed = Vec::new();
     for ((r, c), &ev) in e.indexed_iter() {
         if length(&etf, r, c) == 0.0 {
+            continue;
+        }
+        if on_frame(r, c, h, w, frame) {
+            framed.push((s[[r, c]], ev));
             continue;
         }
         let sv = s[[r, c]];
@@ -529,7 +781,7 @@ fn fdog_correlation(
             worst = Some((d, r, c));
         }
     }
-    let flat = e.len() - pairs.len();
+    let flat = e.len() - pairs.len() - framed.len();
     if pairs.len() < 2 {
         return Ok(Measurement::new(
             1.0,
@@ -554,10 +806,16 @@ fn fdog_correlation(
     }
     let r = sxy / (sxx * syy).sqrt();
     let mut summary = format!(
-        "correlation {} of your H with the canonical one, pixel by pixel over the {} pixels where the canonical ETF is defined ({flat} flat pixels left out: H there is a convention) ({range})",
+        "correlation {} of your H with the canonical one, pixel by pixel over the {} pixels where the canonical ETF is defined, {frame} px or more from the border ({flat} flat pixels left out: H there is a convention) ({range})",
         fmt_num(r),
         pairs.len()
     );
+    if let Some(on) = pearson(&framed).filter(|on| *on < r.min(0.999)) {
+        summary.push_str(&format!(
+            "; within {frame} px of the border the correlation is {}: {FRAME_NOTE}",
+            fmt_num(on)
+        ));
+    }
     if let Some((d, row, col)) = worst.filter(|(d, ..)| *d > 0.0) {
         summary.push_str(&format!(
             "; largest difference {} at row {row}, column {col}: expected {}, found {}",
@@ -577,6 +835,75 @@ fn fdog_correlation(
     })
 }
 
+/// [`Metric::FdogFlow`]: how much of `flow − straight` the submitted `s` follows, over the
+/// pixels off the frame where `etf` is defined.
+fn fdog_flow(
+    s: ArrayView2<'_, f64>,
+    flow: ArrayView2<'_, f64>,
+    straight: ArrayView2<'_, f64>,
+    etf: ndarray::ArrayView3<'_, f64>,
+    range: &str,
+) -> Result<Measurement, String> {
+    let (h, w) = flow.dim();
+    let frame = frame_of(h, w);
+    let (mut sv, mut fv, mut bv) = (Vec::new(), Vec::new(), Vec::new());
+    for ((r, c), &f) in flow.indexed_iter() {
+        if length(&etf, r, c) > 0.0 && !on_frame(r, c, h, w, frame) {
+            sv.push(s[[r, c]]);
+            fv.push(f);
+            bv.push(straight[[r, c]]);
+        }
+    }
+    let n = fv.len().max(1) as f64;
+    let mean = fv.iter().sum::<f64>() / n;
+    let variance: f64 = fv.iter().map(|v| (v - mean) * (v - mean)).sum();
+    let apart: f64 = fv.iter().zip(&bv).map(|(f, b)| (f - b) * (f - b)).sum();
+    if fv.len() < 3 || apart <= MIN_FLOW_ENERGY * variance {
+        return Err(format!(
+            "on this photo H along the flow curves and H along straight lines differ by {} of the canonical H's variance (under {}): its flow curves are too straight to tell whether yours follow them",
+            fmt_num(apart / variance.max(f64::MIN_POSITIVE)),
+            fmt_num(MIN_FLOW_ENERGY)
+        ));
+    }
+    let (alpha, beta) = fit_two(&sv, &fv, &bv).unwrap_or((0.0, 0.0));
+    let share = if alpha + beta > 0.0 && alpha.is_finite() && beta.is_finite() {
+        alpha / (alpha + beta)
+    } else {
+        0.0
+    };
+    let mut summary = format!(
+        "your H fitted as α·H(flow curves) + β·H(straight lines along t(x)) over the {} pixels {frame} px or more from the border where the canonical ETF is defined: α = {}, β = {}, so it follows the flow curves by α / (α + β) = {} ({range})",
+        fv.len(),
+        fmt_num(alpha),
+        fmt_num(beta),
+        fmt_num(share)
+    );
+    summary.push_str(if share < 0.5 && beta > alpha {
+        ". Your H looks integrated along straight lines: Eq. 7 follows the flow curve c_x(s), stepping one pixel along the tangent and reading the tangent again at every step (flipping it when it points back)."
+    } else {
+        "."
+    });
+    Ok(Measurement::new(share, summary))
+}
+
+/// Pearson r of the pairs; `None` for fewer than two or a constant side.
+fn pearson(pairs: &[(f64, f64)]) -> Option<f64> {
+    if pairs.len() < 2 {
+        return None;
+    }
+    let n = pairs.len() as f64;
+    let (ms, me) = pairs
+        .iter()
+        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
+    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
+    for (x, y) in pairs {
+        sxy += (x - ms) * (y - me);
+        sxx += (x - ms) * (x - ms);
+        syy += (y - me) * (y - me);
+    }
+    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -584,6 +911,39 @@ mod tests {
 
     fn rubric_range() -> String {
         "full marks at ≥ 0.99, none at ≤ 0.9".into()
+    }
+
+    #[test]
+    fn the_flow_fit_tells_flow_from_straight_lines_whatever_the_scale() {
+        let a: Vec<f64> = (0..50).map(|i| ((i * 7) % 13) as f64 - 6.0).collect();
+        let b: Vec<f64> = (0..50).map(|i| ((i * 5) % 11) as f64 - 5.0).collect();
+        // H along the flow, scaled by 255 and shifted: α / (α + β) = 1.
+        let s: Vec<f64> = a.iter().map(|v| 255.0 * v + 3.0).collect();
+        let (alpha, beta) = fit_two(&s, &a, &b).unwrap();
+        assert!(
+            (alpha - 255.0).abs() < 1e-9 && beta.abs() < 1e-9,
+            "{alpha} {beta}"
+        );
+        // Straight lines: 0; halfway: 0.5.
+        let (alpha, beta) = fit_two(&b, &a, &b).unwrap();
+        assert!(alpha.abs() < 1e-12 && (beta - 1.0).abs() < 1e-12);
+        let mid: Vec<f64> = a.iter().zip(&b).map(|(x, y)| 0.5 * x + 0.5 * y).collect();
+        let (alpha, beta) = fit_two(&mid, &a, &b).unwrap();
+        assert!((alpha / (alpha + beta) - 0.5).abs() < 1e-12);
+        // The two cannot be told apart where they are the same.
+        assert_eq!(fit_two(&a, &a, &a), None);
+    }
+
+    #[test]
+    fn the_frame_is_8_px_unless_too_little_is_left_inside() {
+        assert_eq!(frame_of(256, 256), 8);
+        // 37 × 23: 21 × 7 = 147 pixels inside, over an eighth of 851.
+        assert_eq!(frame_of(23, 37), 8);
+        // 16 × 16: 5 px leaves 36 pixels inside, at least an eighth of 256; 6 px only 16.
+        assert_eq!(frame_of(16, 16), 5);
+        assert_eq!(frame_of(2, 2), 0);
+        assert!(on_frame(7, 100, 256, 256, 8) && !on_frame(8, 8, 256, 256, 8));
+        assert!(on_frame(248, 100, 256, 256, 8) && !on_frame(247, 247, 256, 256, 8));
     }
 
     #[test]

@@ -10,6 +10,7 @@
 use ndarray::{Array2, Array3};
 
 use super::{Case, CaseInput, Kind};
+use crate::filters::{imgradientxy, GradientMethod};
 use crate::formats::{npy, png, FileError};
 use crate::line_drawing::{
     self, edge_tangent_flow, fdog, initial_etf, threshold, EtfParams, FdogParams, LinesParams,
@@ -45,6 +46,27 @@ pub fn cases() -> Vec<Case> {
             about: "H at flat pixels (zero tangent) set to the maximum of H, as a well-known re-implementation does; the lines are the same",
             checks: &[],
             make: flat_h_max,
+        },
+        Case {
+            id: "sobel-reflect-101",
+            kind: Kind::Variant,
+            about: "the Sobel gradient with OpenCV's default border (reflect-101: the border pixel not repeated) where the handout says replicate: only pixels near the border differ",
+            checks: &[],
+            make: sobel_reflect_101,
+        },
+        Case {
+            id: "fdog-zero-outside",
+            kind: Kind::Variant,
+            about: "the FDoG's samples outside the image read as 0 (scipy.ndimage.map_coordinates' default mode='constant') instead of the nearest pixel",
+            checks: &[],
+            make: fdog_zero_outside,
+        },
+        Case {
+            id: "disk-inclusive",
+            kind: Kind::Variant,
+            about: "Eq. 2's disk taken as ‖x − y‖ ≤ r (the handout says < r): the neighbours exactly r away included",
+            checks: &[],
+            make: disk_inclusive,
         },
         Case {
             id: "etf-in-place",
@@ -94,6 +116,13 @@ pub fn cases() -> Vec<Case> {
             about: "the DoG of Eq. 8 applied with 2-D Gaussians, neither across nor along the flow",
             checks: &["fdog_correlation"],
             make: isotropic_dog,
+        },
+        Case {
+            id: "fdog-straight-line",
+            kind: Kind::Bug,
+            about: "Eq. 7 along the straight line through x in the direction t(x), not along the flow curve",
+            checks: &["fdog_flow"],
+            make: fdog_straight_line,
         },
         Case {
             id: "threshold-sign",
@@ -184,6 +213,8 @@ pub enum Rule {
     NoPhi,
     /// No 1/k: the weighted sum as it is.
     NoNormalisation,
+    /// Eq. 2's disk with ‖x − y‖ ≤ r: a legitimate reading, not a bug.
+    DiskInclusive,
 }
 
 /// `p.iterations` passes of Eq. 1 from [`initial_etf`], written out plainly (disk of radius
@@ -194,7 +225,10 @@ pub fn refine_with(gray: &Array2<f64>, p: &EtfParams, rule: Rule) -> Array3<f64>
     let reach = p.radius.ceil() as isize;
     let disk: Vec<(isize, isize)> = (-reach..=reach)
         .flat_map(|dr| (-reach..=reach).map(move |dc| (dr, dc)))
-        .filter(|(dr, dc)| ((dr * dr + dc * dc) as f64) < p.radius * p.radius)
+        .filter(|(dr, dc)| {
+            let d = (dr * dr + dc * dc) as f64;
+            d < p.radius * p.radius || (rule == Rule::DiskInclusive && d == p.radius * p.radius)
+        })
         .collect();
     let mut cur: Vec<[f64; 2]> = (0..h * w)
         .map(|i| [t0[[i / w, i % w, 0]], t0[[i / w, i % w, 1]]])
@@ -319,4 +353,168 @@ fn threshold_sign(input: &CaseInput<'_>) -> Result<(), FileError> {
         &d.response,
         &threshold(&d.response.mapv(|v| -v), p.tau),
     )
+}
+
+fn disk_inclusive(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_rule(input, Rule::DiskInclusive)
+}
+
+/// How pixels beyond the border are read by [`initial_etf_padded`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Pad {
+    /// The nearest border pixel (the handout's rule, the reference's).
+    Replicate,
+    /// Mirrored without repeating the border pixel (OpenCV's BORDER_REFLECT_101).
+    Reflect101,
+}
+
+/// [`initial_etf`] with the Sobel gradient's outside pixels read by `pad`: the photo padded by
+/// one pixel, the reference's gradient taken of that, the padding cut off again (the
+/// replicate case is the reference's own field, tested below).
+pub fn initial_etf_padded(gray: &Array2<f64>, pad: Pad) -> (Array3<f64>, Array2<f64>) {
+    let (h, w) = gray.dim();
+    let index = |i: isize, n: usize| -> usize {
+        let n = n as isize;
+        let i = match pad {
+            Pad::Replicate => i.clamp(0, n - 1),
+            Pad::Reflect101 if n > 1 && i < 0 => -i,
+            Pad::Reflect101 if n > 1 && i >= n => 2 * n - 2 - i,
+            Pad::Reflect101 if n > 1 => i,
+            Pad::Reflect101 => 0,
+        };
+        i as usize
+    };
+    let padded = Array2::from_shape_fn((h + 2, w + 2), |(r, c)| {
+        gray[[index(r as isize - 1, h), index(c as isize - 1, w)]]
+    });
+    let (gx, gy) = imgradientxy(padded.view(), GradientMethod::Sobel);
+    let crop = |a: Array2<f64>| a.slice(ndarray::s![1..=h, 1..=w]).to_owned();
+    let (gx, gy) = (crop(gx), crop(gy));
+    // As initial_etf: t⁰ = (−g_y, g_x) / ‖g⁰‖ (zero where ‖g⁰‖ ≤ 1e-12), ĝ = ‖g⁰‖ / max.
+    let magnitude = ndarray::Zip::from(&gx)
+        .and(&gy)
+        .map_collect(|x, y| x.hypot(*y));
+    let mut t = Array3::zeros((h, w, 2));
+    for ((r, c), &m) in magnitude.indexed_iter() {
+        if m > 1e-12 {
+            t[[r, c, 0]] = -gy[[r, c]] / m;
+            t[[r, c, 1]] = gx[[r, c]] / m;
+        }
+    }
+    let max = magnitude.iter().fold(0.0_f64, |a, &b| a.max(b));
+    let g = if max > 1e-12 {
+        magnitude.mapv(|m| m / max)
+    } else {
+        Array2::zeros((h, w))
+    };
+    (t, g)
+}
+
+fn with_pad(input: &CaseInput<'_>, pad: Pad) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let (mut t, g) = initial_etf_padded(&gray, pad);
+    for _ in 0..p.etf.iterations {
+        t = line_drawing::refine_etf(&t, &g, &p.etf);
+    }
+    draw(input, &gray, &t)
+}
+
+fn sobel_reflect_101(input: &CaseInput<'_>) -> Result<(), FileError> {
+    with_pad(input, Pad::Reflect101)
+}
+
+/// Bilinear interpolation at (x, y) (x = column), `None` outside the image; the reference's
+/// rule inside it.
+fn bilinear_inside(img: &Array2<f64>, x: f64, y: f64) -> Option<f64> {
+    let (h, w) = img.dim();
+    if x < 0.0 || y < 0.0 || x > (w - 1) as f64 || y > (h - 1) as f64 {
+        return None;
+    }
+    let (c0, r0) = (x.floor() as usize, y.floor() as usize);
+    let (c1, r1) = ((c0 + 1).min(w - 1), (r0 + 1).min(h - 1));
+    let (fx, fy) = (x - c0 as f64, y - r0 as f64);
+    let top = img[[r0, c0]] * (1.0 - fx) + img[[r0, c1]] * fx;
+    let bottom = img[[r1, c0]] * (1.0 - fx) + img[[r1, c1]] * fx;
+    Some(top * (1.0 - fy) + bottom * fy)
+}
+
+/// `exp(−k²/2σ²)`, k = 0..=reach, divided by their sum over −reach..=reach.
+fn gaussian_half(sigma: f64, reach: usize) -> Vec<f64> {
+    let g: Vec<f64> = (0..=reach)
+        .map(|k| (-((k * k) as f64) / (2.0 * sigma * sigma)).exp())
+        .collect();
+    let total = g[0] + 2.0 * g[1..].iter().sum::<f64>();
+    g.iter().map(|v| v / total).collect()
+}
+
+/// Eq. 6 with the samples outside the photo read as 0 (`map_coordinates`' default), then the
+/// reference's Eq. 7.
+fn fdog_zero_outside(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    let sigma_s = 1.6 * p.fdog.sigma_c;
+    let reach = (3.0 * sigma_s).ceil() as usize;
+    let (gc, gs) = (
+        gaussian_half(p.fdog.sigma_c, reach),
+        gaussian_half(sigma_s, reach),
+    );
+    let mut image = gray.clone();
+    let mut out = None;
+    for _ in 0..p.fdog.iterations.max(1) {
+        let across = Array2::from_shape_fn(gray.dim(), |(r, c)| {
+            let (tx, ty) = (etf[[r, c, 0]], etf[[r, c, 1]]);
+            let (nx, ny) = (ty, -tx);
+            let (x, y) = (c as f64, r as f64);
+            let mut sum = (gc[0] - p.fdog.rho * gs[0]) * image[[r, c]];
+            for k in 1..=reach {
+                let d = k as f64;
+                let plus = bilinear_inside(&image, x + d * nx, y + d * ny).unwrap_or(0.0);
+                let minus = bilinear_inside(&image, x - d * nx, y - d * ny).unwrap_or(0.0);
+                sum += (gc[k] - p.fdog.rho * gs[k]) * (plus + minus);
+            }
+            sum
+        });
+        let response = line_drawing::fdog::flow_smooth(&across, &etf, p.fdog.sigma_m);
+        let lines = threshold(&response, p.fdog.tau);
+        image = ndarray::Zip::from(&gray)
+            .and(&lines)
+            .map_collect(|&i, &l| i.min(l));
+        out = Some((response, lines));
+    }
+    let (response, lines) = out.expect("at least one pass");
+    write(input, &etf, &response, &lines)
+}
+
+/// Eq. 7 along the straight line through x in the direction t(x)
+/// ([`line_drawing::fdog_straight`]).
+fn fdog_straight_line(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let p = params(input)?;
+    let gray = png::read_gray(input.photo)?;
+    let etf = edge_tangent_flow(&gray, &p.etf);
+    let d = line_drawing::fdog_straight(&gray, &etf, &p.fdog);
+    write(input, &etf, &d.response, &d.lines)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn the_replicate_padding_is_the_references_own_initial_field() {
+        let gray = crate::testing::noise((23, 31), 7);
+        let (t, g) = initial_etf(&gray);
+        let (tp, gp) = initial_etf_padded(&gray, Pad::Replicate);
+        assert_eq!(t, tp);
+        assert_eq!(g, gp);
+        // Reflect-101 changes only the border pixels' tangents.
+        let (tr, _) = initial_etf_padded(&gray, Pad::Reflect101);
+        for ((r, c, k), v) in tr.indexed_iter() {
+            if r > 0 && c > 0 && r < 22 && c < 30 {
+                assert_eq!(*v, t[[r, c, k]], "({r}, {c})");
+            }
+        }
+        assert_ne!(tr, t);
+    }
 }

@@ -135,11 +135,28 @@ pub struct Fdog {
 /// # References
 /// Kang et al. 2007, Eqs. 6–10 and Sec. 3.2.
 pub fn fdog(gray: &Array2<f64>, etf: &Array3<f64>, params: &FdogParams) -> Fdog {
+    fdog_with(gray, etf, params, flow_smooth)
+}
+
+/// [`fdog`] with Eq. 7 taken along the straight line through x in the direction t(x)
+/// ([`straight_smooth`]) instead of the flow curve. Not the paper's filter: what H is without
+/// following the flow (the grader compares a student's H with both to tell whether it
+/// follows the flow; the calibration's bug of that name).
+pub fn fdog_straight(gray: &Array2<f64>, etf: &Array3<f64>, params: &FdogParams) -> Fdog {
+    fdog_with(gray, etf, params, straight_smooth)
+}
+
+fn fdog_with(
+    gray: &Array2<f64>,
+    etf: &Array3<f64>,
+    params: &FdogParams,
+    smooth: fn(&Array2<f64>, &Array3<f64>, f64) -> Array2<f64>,
+) -> Fdog {
     let mut image = gray.clone();
     let mut result = None;
     for _ in 0..params.iterations.max(1) {
         let across = dog_across(&image, etf, params.sigma_c, params.rho);
-        let response = flow_smooth(&across, etf, params.sigma_m);
+        let response = smooth(&across, etf, params.sigma_m);
         let lines = threshold(&response, params.tau);
         image = ndarray::Zip::from(gray)
             .and(&lines)
@@ -213,6 +230,51 @@ pub fn flow_smooth(across: &Array2<f64>, etf: &Array3<f64>, sigma_m: f64) -> Arr
                 sum += g[k] * bilinear(&values, h, w, x, y);
                 weight += g[k];
             });
+            *out = sum / weight;
+        }
+    })
+}
+
+/// Eq. 7 along the straight line x ± s·t(x), s = 1..S, S = ⌈3σ_m⌉, instead of the flow curve:
+/// the same unit steps, Gaussian weights and stops (the border, a zero tangent under the
+/// sample) as [`flow_smooth`], but the direction is never re-read. Not the paper's filter (see
+/// [`fdog_straight`]).
+///
+/// # Panics
+/// If `etf` is not `(H, W, 2)` with `across` `(H, W)`.
+pub fn straight_smooth(across: &Array2<f64>, etf: &Array3<f64>, sigma_m: f64) -> Array2<f64> {
+    let (h, w) = across.dim();
+    assert_eq!(
+        etf.dim(),
+        (h, w, 2),
+        "straight_smooth: etf must be (H, W, 2)"
+    );
+    let steps = (3.0 * sigma_m).ceil() as usize;
+    let g = half_gaussian(sigma_m, steps);
+    let values = flat(across);
+    let flow = Flow::new(etf);
+    rows(h, w, |r, row| {
+        for (c, out) in row.iter_mut().enumerate() {
+            let (tx, ty) = flow.at(r, c);
+            let (mut sum, mut weight) = (g[0] * values[r * w + c], g[0]);
+            if tx != 0.0 || ty != 0.0 {
+                for sign in [1.0, -1.0] {
+                    for (k, &gk) in g.iter().enumerate().skip(1) {
+                        let x = c as f64 + sign * k as f64 * tx;
+                        let y = r as f64 + sign * k as f64 * ty;
+                        if x < 0.0 || y < 0.0 || x > (w - 1) as f64 || y > (h - 1) as f64 {
+                            break;
+                        }
+                        // The nearest pixel; x, y ≥ 0 here, so the casts are exact floors.
+                        let (cr, cc) = ((y + 0.5) as usize, (x + 0.5) as usize);
+                        if flow.at(cr, cc) == (0.0, 0.0) {
+                            break;
+                        }
+                        sum += gk * bilinear(&values, h, w, x, y);
+                        weight += gk;
+                    }
+                }
+            }
             *out = sum / weight;
         }
     })

@@ -28,7 +28,8 @@ use serde::{Deserialize, Serialize};
 use crate::formats::{json, npy, png, FileError};
 pub use etf::{edge_tangent_flow, initial_etf, refine_etf, EtfParams};
 pub use fdog::{
-    dog_across, fdog, flow_smooth, isotropic_dog, threshold, Fdog, FdogParams, SIGMA_RATIO,
+    dog_across, fdog, fdog_straight, flow_smooth, isotropic_dog, straight_smooth, threshold, Fdog,
+    FdogParams, SIGMA_RATIO,
 };
 pub use lic::{line_integral_convolution, white_noise};
 
