@@ -231,6 +231,7 @@ fn bad_files_are_errors_on_their_checks_only() {
         "etf_orientation",
         "etf_unit",
         "fdog_correlation",
+        "fdog_flow",
         "lines_fmeasure",
         "lines_ssim",
     ]
@@ -240,6 +241,11 @@ fn bad_files_are_errors_on_their_checks_only() {
     assert_eq!(lost, expected);
     assert!(message(&report, "camera/etf_unit").contains("etf.npy"));
     assert!(message(&report, "camera/fdog_correlation").contains("fdog.npy"));
+    assert_eq!(
+        cause(&report, "camera/fdog_flow"),
+        cause(&report, "camera/fdog_correlation"),
+        "one file, one cause"
+    );
     assert!(cause(&report, "camera/lines_ssim").contains("lines.png"));
     assert_eq!(report["score"], 100.0, "astronaut still scores");
 }
@@ -363,4 +369,57 @@ fn a_soft_drawing_and_extra_lines_are_explained() {
         "{m}"
     );
     assert!(m.contains("τ = 0.99 for gray in [0, 1]"), "{m}");
+}
+
+#[test]
+fn border_only_differences_keep_full_marks_and_name_the_padding() {
+    // OpenCV's default Sobel border (reflect-101) where the handout says replicate: before,
+    // 0 / 25 on etf_orientation with a hint about in-place passes and w_m.
+    let (_, report) = case_report("sobel-reflect-101");
+    assert!(lost(&report).is_empty(), "{:?}", lost(&report));
+    let m = message(&report, "camera/etf_orientation");
+    assert!(m.contains(", 8 px or more from the border"), "{m}");
+    assert!(
+        m.contains("within 8 px of the border the mean |cos| is ")
+            && m.contains("'replicate' borders (np.pad(..., mode='edge'))"),
+        "{m}"
+    );
+    assert!(!m.contains("previous pass's field"), "{m}");
+    // The FDoG's samples outside the photo read as 0: before, r = 0.86–0.95 with the frame.
+    let (_, report) = case_report("fdog-zero-outside");
+    assert!(lost(&report).is_empty(), "{:?}", lost(&report));
+    let m = message(&report, "camera/fdog_correlation");
+    assert!(
+        m.contains("within 8 px of the border the correlation is ") && m.contains("reflect-101"),
+        "{m}"
+    );
+}
+
+#[test]
+fn the_inclusive_disk_is_a_reading_that_costs_nothing() {
+    // Eq. 2 read as ‖x − y‖ ≤ r: before, etf_orientation 0 / 25 on every photo (mean |cos|
+    // 0.997–0.998) and part of fdog_correlation on flat photos.
+    let (_, report) = case_report("disk-inclusive");
+    assert!(lost(&report).is_empty(), "{:?}", lost(&report));
+    for stem in INPUTS {
+        let m = message(&report, &format!("{stem}/etf_orientation"));
+        assert!(m.contains("the disk ‖x − y‖ ≤ r"), "{m}");
+    }
+}
+
+#[test]
+fn an_fdog_along_straight_lines_loses_fdog_flow() {
+    // Before: fdog_correlation 0.98–0.996 kept full marks on 17 of 18 calibration photos.
+    let (_, report) = case_report("fdog-straight-line");
+    for stem in INPUTS {
+        let c = check(&report, &format!("{stem}/fdog_flow"));
+        assert_eq!(c["score"], 0.0, "{stem}: {}", c["message"]);
+        assert_eq!(c["max_score"], 10.0);
+        let m = c["message"].as_str().unwrap();
+        assert!(
+            m.contains("Your H looks integrated along straight lines"),
+            "{m}"
+        );
+        assert!(m.contains("α / (α + β) = "), "{m}");
+    }
 }

@@ -235,3 +235,40 @@ fn missing_and_malformed_files_are_errors_of_their_checks_only() {
     assert_eq!(unit["status"], "passed", "{unit}");
     assert!(message(&report, &format!("{STEM}/relief.ssim")).contains("relief.png"));
 }
+
+#[test]
+fn central_difference_normals_and_a_zero_border_keep_full_marks_with_a_word() {
+    // Central differences (np.gradient): before, 4.1° from the four quads' normals, all 20
+    // points of normals.from_height and half of relief.ssim lost with no word about why.
+    let report = case_report("central-difference-normals");
+    assert!(lost_ids(&report).is_empty(), "{:?}", lost_ids(&report));
+    let m = message(&report, &format!("{STEM}/normals.from_height"));
+    assert!(
+        m.contains("Yours are closest to the central-difference normals"),
+        "{m}"
+    );
+    let m = message(&report, &format!("{STEM}/relief.ssim"));
+    assert!(
+        m.contains("Your normals are the central-difference ones (accepted)"),
+        "{m}"
+    );
+    // Zero vectors on the 1-px border (a loop over the pixels with all their neighbours): the
+    // border is not graded, and the message says so.
+    let report = case_report("normals-border-zero");
+    assert!(lost_ids(&report).is_empty(), "{:?}", lost_ids(&report));
+    let m = message(&report, &format!("{STEM}/normals.from_height"));
+    assert!(
+        m.contains("On the 1-px border (not graded: the paper leaves the border's normals open) the mean angle is 90°, with zero vectors there."),
+        "{m}"
+    );
+    let m = message(&report, &format!("{STEM}/normals.unit"));
+    assert!(m.contains("some of them zero vectors"), "{m}");
+    // Central differences with y up are still caught.
+    let report = case_report("central-difference-y-flipped");
+    let c = check(&report, &format!("{STEM}/normals.from_height"));
+    assert_eq!(c["score"].as_f64(), Some(0.0), "{c}");
+    assert!(c["message"]
+        .as_str()
+        .unwrap()
+        .contains("your y axis is flipped (y grows downwards)"));
+}
