@@ -485,6 +485,47 @@ impl Record {
         Some(Blame { problem, files })
     }
 
+    /// The failures of calls whose files no check reads (`graded` are the files the checks
+    /// read), e.g. A3's optional LIC raising or hanging, as "etf_lic.png: not written: ...":
+    /// nothing else would mention them. A function that is missing or not implemented is
+    /// left out (an optional function may be), as is one that failed only for files a check
+    /// reads.
+    pub fn unread_failures(
+        &self,
+        assignment: &str,
+        graded: &[&str],
+        stop: Option<&Stop>,
+    ) -> Vec<String> {
+        let mut said = Vec::new();
+        for call in &self.functions {
+            let failed = matches!(
+                call.status.as_str(),
+                "raised" | "bad_result" | "running" | "killed"
+            );
+            if !failed
+                || call.files.is_empty()
+                || call.files.iter().any(|f| graded.contains(&f.as_str()))
+            {
+                continue;
+            }
+            let Some(blame) = self.blame(assignment, &call.files[0], stop) else {
+                continue;
+            };
+            let line = format!(
+                "{}{NOT_WRITTEN}{}",
+                blame.shown(""),
+                blame
+                    .problem
+                    .trim_start_matches("not written: ")
+                    .trim_end_matches('.')
+            );
+            if !said.contains(&line) {
+                said.push(line);
+            }
+        }
+        said
+    }
+
     /// Why `file`, which the driver wrote in place of a failed function's value (a stand-in,
     /// e.g. A4's labels of the student's own curves), is not graded as the student's: the
     /// function's failure, in the words [`Record::blame`] gives every file of that cause (one

@@ -1800,6 +1800,36 @@ pub fn grade_program(
             check.message = format!("{own}{stop} {}", describe(outcome));
         }
     }
+    // A call whose files no check reads (A3's optional LIC) that failed or hung is said once,
+    // on the photo's first check: otherwise nothing would mention it.
+    let graded: Vec<&str> = rubric.checks.iter().map(|c| c.file.as_str()).collect();
+    for (stem, _) in &runs {
+        let Some(record) =
+            crate::driver::Record::read(&submission.join(stem).join(crate::driver::RECORD))
+        else {
+            continue;
+        };
+        let unread = record.unread_failures(assignment.id(), &graded, stops.get(stem));
+        if unread.is_empty() {
+            continue;
+        }
+        // The first check of the photo that shows its message in every format (one not
+        // passed), else its first check.
+        let of_photo =
+            |c: &crate::report::CheckResult| c.id.split('/').next() == Some(stem.as_str());
+        let at = report
+            .checks
+            .iter()
+            .position(|c| of_photo(c) && c.status != Status::Passed)
+            .or_else(|| report.checks.iter().position(of_photo));
+        if let Some(first) = at.map(|i| &mut report.checks[i]) {
+            let own = first.message.trim_end().to_string();
+            first.message = format!(
+                "{own} (Also on this photo, for files no check grades: {}.)",
+                unread.join("; ")
+            );
+        }
+    }
     let mut report = Report::new(report.assignment, report.checks);
     report.group_errors();
     Ok(ProgramGrade {

@@ -347,6 +347,49 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
 }
 
 #[test]
+fn a_hang_in_the_optional_lic_is_said_once_and_costs_nothing() {
+    if !python_ready() {
+        return;
+    }
+    // Before: etf_lic.png is graded by no check, so the kill inside the optional LIC was
+    // mentioned nowhere.
+    let report = grade_api("a3", "a3_lic_hangs.py", &["--time-limit", "6"]);
+    for stem in ["astronaut", "camera"] {
+        let said: Vec<String> = grading::checks(&report)
+            .into_iter()
+            .filter(|c| c["id"].as_str().unwrap().starts_with(&format!("{stem}/")))
+            .map(|c| c["message"].as_str().unwrap().to_string())
+            .filter(|m| m.contains("a3.line_integral_convolution"))
+            .collect();
+        assert_eq!(said.len(), 1, "{said:?}");
+        assert!(
+            said[0].contains("(Also on this photo, for files no check grades: etf_lic.png: not written: the run was killed at the CPU-time limit of 6 s after "),
+            "{}",
+            said[0]
+        );
+        assert!(said[0].contains("(`while True:`): check that the `while` loop ends"));
+        // It is on the photo's first row that is not passed (fdog is missing), and the LIC
+        // costs nothing: the ETF's checks keep full marks.
+        let first = grading::checks(&report)
+            .into_iter()
+            .find(|c| {
+                c["id"].as_str().unwrap().starts_with(&format!("{stem}/"))
+                    && c["status"] != "passed"
+            })
+            .unwrap();
+        assert!(first["message"]
+            .as_str()
+            .unwrap()
+            .contains("a3.line_integral_convolution"));
+        let lost = lost_points(&report, stem);
+        assert!(
+            !lost.contains_key("etf_unit") && !lost.contains_key("etf_orientation"),
+            "{lost:?}"
+        );
+    }
+}
+
+#[test]
 fn after_the_last_restart_the_files_after_a_kill_name_the_call_it_was_inside() {
     if !python_ready() {
         return;
