@@ -17,8 +17,9 @@ wrong value), the driver labels the student's own curves itself (4-connected reg
 curves) and gives them to `mosaic`: labels_F.npy is written as the driver's stand-in, which
 the grader does not grade as the student's (the record marks it), and the mosaic is graded.
 Tolerated and noted: `(labels, count)` as `scipy.ndimage.label` returns it, curves returned
-transposed ((W, H) on a photo that is not square; used transposed back), a mosaic on 0..255
-(drive.py divides it by 255).
+transposed ((W, H) on a photo that is not square; on a square one, a map that holds every
+seed only when read as curve[x, y]; used transposed back), a mosaic on 0..255 (drive.py
+divides it by 255).
 """
 
 # The handed-out files this driver reads (assignment.toml [fixtures] handout).
@@ -58,7 +59,20 @@ def _what(value, array):
     return f"{array.dtype} values"
 
 
-def _curves(d, value, name, shape):
+def _seeds_on(curves, seeds):
+    """How many seeds (x, y) lie on a curve pixel of `curves` read as curve[row, col], and read
+    as curve[x, y] (transposed), over the seeds inside the map."""
+    h, w = curves.shape
+    on = on_t = 0
+    for x, y in seeds:
+        c, r = int(x), int(y)
+        if 0 <= r < h and 0 <= c < w:
+            on += bool(curves[r, c])
+            on_t += bool(curves[c, r]) if c < h and r < w else 0
+    return on, on_t
+
+
+def _curves(d, value, name, shape, seeds):
     """The curve map (H, W) bool from the student's value (nonzero = curve), or None."""
     np = d.np
     try:
@@ -77,6 +91,18 @@ def _curves(d, value, name, shape):
                f"{shape} transposed (curve[x, y] instead of curve[y, x]?); the driver wrote "
                "and used it transposed back.")
         array = array.T
+    if array.ndim == 2 and array.shape == shape and shape[0] == shape[1] and len(seeds):
+        # On a square photo the shape cannot tell; the seeds can: every seed's pixel is a
+        # curve pixel (the handout's invariant), so a map holding them only as curve[x, y] is
+        # transposed.
+        on, on_t = _seeds_on(array != 0, seeds)
+        n = len(seeds)
+        if on_t >= 0.99 * n and on <= 0.9 * n:
+            d.note(name, f"a4.trace_curves returned a map that holds every seed's pixel only "
+                   f"read as curve[x, y] ({on_t} of {n} seeds; as curve[y, x]: {on}): "
+                   "transposed (curve[x, y] instead of curve[y, x]?); the driver wrote and "
+                   "used it transposed back.")
+            array = array.T
     if array.shape != shape:
         d.fail("trace_curves", f"returned {_shape_text(value)} for {name}; the handout asks "
                f"for the photo's (H, W) = {shape}", [name])
@@ -205,7 +231,7 @@ def drive(d):
                                               f"mosaic_{field}.png")
         value = d.call("trace_curves", etf.copy(), seeds.copy(), field=field, step=step,
                        max_steps=max_steps, charge_scale=charge_scale, files=[curves_png])
-        curves = _curves(d, value, curves_png, shape) if d.ok(value) else None
+        curves = _curves(d, value, curves_png, shape, seeds) if d.ok(value) else None
         if curves is None or not d.save_png(curves_png, curves, "trace_curves"):
             d.blocked("label_regions", "trace_curves", [labels_npy])
             d.blocked("mosaic", "trace_curves", [mosaic_png])

@@ -844,18 +844,13 @@ fn a4_curves_transposed_on_a_non_square_photo_are_used_transposed_back() {
         seeds.contains("a4.trace_curves returned shape (256, 170), the photo's (H, W) = (170, 256) transposed (curve[x, y] instead of curve[y, x]?); the driver wrote and used it transposed back."),
         "{seeds}"
     );
-    // On the square astronaut the driver cannot tell: the curve checks measure it.
-    let lost = lost_points(&report, "astronaut");
-    assert_eq!(
-        lost.keys().map(String::as_str).collect::<Vec<_>>(),
-        [
-            "curves_etf",
-            "curves_lorentz",
-            "follows_etf",
-            "follows_lorentz",
-            "seeds_etf",
-            "seeds_lorentz"
-        ]
+    // On the square astronaut the seeds tell (before: 42 points lost, seeds, follows and
+    // curves of both fields, with the driver unable to tell).
+    assert_eq!(lost_points(&report, "astronaut"), BTreeMap::new());
+    let seeds = grading::message(&report, "astronaut/seeds_etf");
+    assert!(
+        seeds.contains("a4.trace_curves returned a map that holds every seed's pixel only read as curve[x, y] (512 of 512 seeds; as curve[y, x]: "),
+        "{seeds}"
     );
 }
 
@@ -932,8 +927,20 @@ fn a4_messages_name_counts_and_no_sign_the_measurement_rules_out() {
         return;
     }
     // Before: the seeds check said "Read as (row, col), 1 of the seeds lie on your curves"
-    // (a fraction where the sentence reads a count).
-    let transposed = grade_api("a4", "a4_curves_transposed.py", &[]);
+    // (a fraction where the sentence reads a count). A submission of files (no driver to
+    // transpose it back): the canonical astronaut with its curve map transposed.
+    let dir = tempfile::tempdir().unwrap();
+    let photo = dir.path().join("astronaut");
+    std::fs::create_dir_all(&photo).unwrap();
+    let fixture = project_root().join("fixtures/a4-tessellation/astronaut");
+    for entry in std::fs::read_dir(&fixture).unwrap() {
+        let entry = entry.unwrap();
+        std::fs::copy(entry.path(), photo.join(entry.file_name())).unwrap();
+    }
+    let curves = npar_ref::formats::png::read_gray(&photo.join("curves_etf.png")).unwrap();
+    npar_ref::formats::png::write_gray(&photo.join("curves_etf.png"), &curves.t().to_owned())
+        .unwrap();
+    let transposed = grading::grade_json("a4", dir.path());
     let seeds = grading::message(&transposed, "astronaut/seeds_etf");
     assert!(
         seeds.contains("Read as (row, col), 512 of the 512 seeds (fraction 1) lie on your curves"),

@@ -1,6 +1,7 @@
 """A4, a layout mistake: `trace_curves` returns its curve map transposed, curve[x, y].
-On the non-square chelsea the driver writes and uses it transposed back, with a note (on
-the square astronaut it cannot tell); label_regions and mosaic are correct."""
+On the non-square chelsea the driver writes and uses it transposed back, with a note, and so
+it does on the square astronaut, where the seeds tell (each lies on the map only read as
+curve[x, y]); label_regions and mosaic are correct."""
 
 import math
 
