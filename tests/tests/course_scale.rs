@@ -1313,7 +1313,19 @@ fn github_actions_classroom_step_reports_every_assignment_and_fails_only_for_the
     assert_eq!(result["status"], "pass");
     assert_eq!(result["max_score"], 400.0);
     let tests = result["tests"].as_array().unwrap();
-    assert_eq!(tests.len(), 56 + 10);
+    // One test per check and photo of each rubric (a1: 28 checks, a3: 6, two photos each).
+    let per_photo = |folder: &str| {
+        npar_grade::rubric::Rubric::load(
+            &project_root().join(format!("assignments/{folder}/assignment.toml")),
+        )
+        .unwrap()
+        .checks
+        .len()
+    };
+    assert_eq!(
+        tests.len(),
+        2 * per_photo("a1-filters") + 2 * per_photo("a3-lines")
+    );
     assert!(tests
         .iter()
         .all(|t| t["status"] == "pass" && t["score"].is_number()));

@@ -823,11 +823,21 @@ fn a3_fields_channels_first_or_two_pixels_short_reach_the_downstream_functions()
             "passed"
         );
     }
-    // Only the border differs: what that costs is etf_orientation's (issue 27's item 5 is
-    // to bound it).
-    let lost = |stem| lost_points(&short, stem).get("etf_orientation").copied();
-    assert_eq!(lost("astronaut"), Some(3.686836));
-    assert_eq!(lost("camera"), Some(25.0));
+    // Only the border differs, which the checks leave out and name (before: 3.7 and 25 of
+    // etf_orientation's 25 points on astronaut and camera).
+    for stem in ["astronaut", "camera"] {
+        assert_eq!(
+            lost_points(&short, stem).get("etf_orientation"),
+            None,
+            "{stem}"
+        );
+        let m = grading::message(&short, &format!("{stem}/etf_orientation"));
+        assert!(
+            m.contains("within 8 px of the border the mean |cos| is ")
+                && m.contains("'replicate' borders"),
+            "{m}"
+        );
+    }
 }
 
 #[test]
