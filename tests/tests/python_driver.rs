@@ -715,12 +715,28 @@ fn a_file_of_the_wrong_shape_names_the_function_whose_value_it_is() {
 }
 
 /// The report of `module` of tests/programs/api with `from` replaced by `to` (the same
-/// module written to the handout's convention).
+/// module written to the handout's convention), beside the helper modules it may import
+/// (`_*.py`).
 fn grade_fixed(id: &str, module: &str, from: &str, to: &str) -> Value {
-    let text =
-        std::fs::read_to_string(project_root().join("tests/programs/api").join(module)).unwrap();
+    let api = project_root().join("tests/programs/api");
+    let text = std::fs::read_to_string(api.join(module)).unwrap();
     assert!(text.contains(from), "{module}: {from}");
-    let dir = readable_dir(&[(module, &text.replace(from, to))]);
+    let fixed = text.replace(from, to);
+    let mut files = vec![(module.to_string(), fixed)];
+    for entry in std::fs::read_dir(&api).unwrap() {
+        let name = entry.unwrap().file_name().to_string_lossy().into_owned();
+        if name.starts_with('_') && name.ends_with(".py") {
+            files.push((
+                name.clone(),
+                std::fs::read_to_string(api.join(&name)).unwrap(),
+            ));
+        }
+    }
+    let files: Vec<(&str, &str)> = files
+        .iter()
+        .map(|(n, t)| (n.as_str(), t.as_str()))
+        .collect();
+    let dir = readable_dir(&files);
     let path = dir.path().join(module);
     grade(&[id, "--python", path.to_str().unwrap()]).0
 }
@@ -788,8 +804,8 @@ fn a3_fields_channels_first_or_two_pixels_short_reach_the_downstream_functions()
     let fixed = grade_fixed(
         "a3",
         "a3_etf_channels_first.py",
-        "return np.moveaxis(t, -1, 0)",
-        "return t",
+        "return np.moveaxis(_etf(gray, radius, eta, iterations), -1, 0)",
+        "return _etf(gray, radius, eta, iterations)",
     );
     let short = grade_api("a3", "a3_etf_valid_size.py", &[]);
     for stem in ["astronaut", "camera"] {
