@@ -576,6 +576,20 @@ pub fn credit(value: f64, t: &Threshold) -> f64 {
 
 #[cfg(test)]
 mod tests {
+    #[test]
+    fn every_assignments_points_sum_to_100_per_photo() {
+        let root = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+        for a in npar_ref::assignment::Assignment::ALL {
+            let path = root
+                .join("assignments")
+                .join(a.folder())
+                .join("assignment.toml");
+            let rubric = super::Rubric::load(&path).unwrap();
+            let total: f64 = rubric.checks.iter().map(|c| c.points).sum();
+            assert!((total - 100.0).abs() < 1e-9, "{}: {total}", a.id());
+        }
+    }
+
     use super::*;
 
     const HEAD: &str = "[assignment]\nid = \"a1\"\nname = \"filters\"\ntitle = \"T\"\n[fixtures]\ninputs = [\"camera\"]\n";

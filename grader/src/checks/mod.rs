@@ -588,6 +588,17 @@ mod tests {
     }
 
     #[test]
+    fn metric_names_are_unique_across_families() {
+        // A name in two families would resolve to the first one's metric (FromStr tries them
+        // in turn).
+        let mut names = Metric::names();
+        let count = names.len();
+        names.sort_unstable();
+        names.dedup();
+        assert_eq!(names.len(), count, "a metric name is in two families");
+    }
+
+    #[test]
     fn metric_names_round_trip_and_unknown_ones_list_the_choices() {
         for name in Metric::names() {
             assert_eq!(name.parse::<Metric>().unwrap().name(), name);
