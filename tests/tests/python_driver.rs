@@ -535,7 +535,7 @@ fn every_assignment_has_a_driver_a_starter_and_a_what_you_write_section() {
             "{id}"
         );
         // The time limit the handout states is the rubric's, and a plain-loop solution's
-        // measured CPU time (tests/programs/loops/README.md) fits in it twice.
+        // measured CPU time (calibration/time-limits.md) fits in it twice.
         let rubric: toml::Value =
             toml::from_str(&std::fs::read_to_string(dir.join("assignment.toml")).unwrap()).unwrap();
         let limit = rubric["run"]["time_limit"].as_integer().unwrap();
@@ -544,7 +544,7 @@ fn every_assignment_has_a_driver_a_starter_and_a_what_you_write_section() {
             "{id}: the handout does not state the rubric's limit {limit} s"
         );
         let loops =
-            std::fs::read_to_string(project_root().join("tests/programs/loops/README.md")).unwrap();
+            std::fs::read_to_string(project_root().join("calibration/time-limits.md")).unwrap();
         let slowest = loops
             .lines()
             .filter(|l| l.starts_with(&format!("| {id} | ")))
