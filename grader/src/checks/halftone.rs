@@ -10,13 +10,15 @@
 //! | `region_count` | \|N − 2^depth\| / 2^depth, depth from the fixture's `params.json` | lower |
 //! | `density_cv` | coefficient of variation of the ink ∫∫(1 − I) of the regions | lower |
 //! | `points_at_centres` | largest distance in px from point i to the centre of region i | lower |
-//! | `dots_at_points` | SSIM (after a blur of `sigma` px) of `dots.png` against dots the grader draws at the student's points | higher |
+//! | `dots_at_points` | Dice overlap of the ink of `dots.png` with disks of `dot_radius` the grader draws at the student's points, pixel for pixel (size, shape and place of every dot) | higher |
 //! | `tour_permutation` | (missing + repeated + out-of-range indices) / N | lower |
 //! | `tour_length_ratio` | student's closed tour length / the reference tour's through the student's points | lower |
 
 //! | `longer_side` | fraction of the rebuilt tree's splits that cut across the shorter side (or whose two halves are not consecutive) | lower |
 //! | `halftone_tone` | Pearson r of the ink of 8×8 blocks of a style with the photo's density (neutral on a uniform photo) | higher |
 //! | `own_drawing` | Pearson r, after a blur of `sigma` px, of a line style with the grader's drawing of the student's own regions or tour | higher |
+//! | `drawing_holes` | fraction of the grader's line pixels, next to the student's ink, where the student's line has less than half the ink (a uint8 canvas that wraps) | lower |
+//! | `tiles_inset` | how much of the gaps the inset leaves between tiles the student's `tiles.png` fills (0 as the grader's, 1 as without inset) | lower |
 //!
 //! Every file's size is checked against the photo's parameters before any work: at most
 //! [`COUNT_LIMIT`] × 2^depth regions, points or tour entries, so a check costs what the photo
@@ -60,6 +62,10 @@ super::metric_family! {
         Tone = "halftone_tone", higher;
         /// A line style shows the student's own regions or tour.
         OwnDrawing = "own_drawing", higher;
+        /// A line style has no light holes where its lines overlap.
+        DrawingHoles = "drawing_holes", lower;
+        /// The tiles leave the inset's gaps.
+        TilesInset = "tiles_inset", lower;
     }
 }
 
@@ -262,21 +268,32 @@ fn measure_value(
             let radius = fixture_parameter(files, "dot_radius")?;
             let xy: Vec<(f64, f64)> = points.iter().map(|p| (p[0], p[1])).collect();
             let drawn = render::render_dots(&xy, radius, w, h)?;
+            let (dice, ratio) = drawing::ink_overlap(dots, drawn.view());
             let r = drawing::correlation(dots, drawn.view(), spec.sigma)?;
+            let mut summary = format!(
+                "the ink of {} overlaps disks of dot_radius {} px the grader draws at the {} points of points.npy at {:.4} (Dice, pixel for pixel: the size, shape and place of every dot; {range}); it holds {}× their ink, and blurred by σ = {} px the two correlate at r = {r:.4}",
+                spec.file,
+                fmt_num(radius),
+                xy.len(),
+                dice,
+                fmt_num(ratio),
+                spec.sigma,
+            );
+            if dice < spec.threshold.full_at {
+                summary.push_str(if r < 0.5 {
+                    ": the ink is not where the points are; draw one dot at every (x, y) = (column, row) of points.npy"
+                } else if ratio < 0.6 {
+                    ": the ink is where the points are but the dots are too small (one pixel per point?); draw a filled disk of radius dot_radius at every point"
+                } else if ratio > 1.6 {
+                    ": the ink is near the points but there is too much of it (larger dots, or a thresholded photo?); draw a filled disk of radius dot_radius at every point"
+                } else {
+                    ": draw a filled, antialiased disk of radius dot_radius at every (x, y) of points.npy"
+                });
+            }
+            summary.push('.');
             Ok(Measurement {
-                value: r,
-                summary: format!(
-                    "the ink of {} correlates at r = {:.4} (both blurred by σ = {} px) with disks the grader draws at the {} points of points.npy ({range}); this measures where the dots are, not their size or shape (the expected image shows where your points say the dots are){}.",
-                    spec.file,
-                    r,
-                    spec.sigma,
-                    xy.len(),
-                    if r < spec.threshold.full_at {
-                        ": draw one dot at every (x, y) = (column, row) of points.npy"
-                    } else {
-                        ""
-                    }
-                ),
+                value: dice,
+                summary,
                 images: Some(super::error_images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())),
             })
         }
@@ -361,6 +378,8 @@ fn measure_value(
             tone(style, gray, &spec.file, &range)
         }
         Metric::OwnDrawing => own_drawing(spec, files, (w, h), &range),
+        Metric::DrawingHoles => drawing_holes(spec, files, (w, h), &range),
+        Metric::TilesInset => tiles_inset(spec, files, (w, h), &range),
     }
 }
 
@@ -502,16 +521,16 @@ fn tone(
     Ok(Measurement::new(r, summary))
 }
 
-/// A line style against the grader's drawing of the student's own regions (or tour).
-fn own_drawing(
+/// The style of `spec.file` and the student's own regions (or tour through their points) it
+/// is drawn from.
+fn own_geometry(
     spec: &CheckSpec,
     files: &mut dyn Files,
     (w, h): (usize, usize),
-    range: &str,
-) -> Result<Measurement, String> {
+) -> Result<(Style, Vec<npar_ref::halftone::Region>, Vec<(f64, f64)>), String> {
     let style = Style::of_file(&spec.file).ok_or_else(|| {
         format!(
-            "rubric problem, tell your instructor: own_drawing draws edges.png, tiles.png, loops.png or path.png, not {}",
+            "rubric problem, tell your instructor: the drawn styles are edges.png, tiles.png, loops.png or path.png, not {}",
             spec.file
         )
     })?;
@@ -519,8 +538,6 @@ fn own_drawing(
     if style != Style::Path {
         supra_pixel(depth, w, h)?;
     }
-    let inset = fixture_parameter(files, "inset")?;
-    let width = fixture_parameter(files, "line_width")?;
     let (regions, path) = match style {
         Style::Path => {
             let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
@@ -544,6 +561,19 @@ fn own_drawing(
             (drawing::as_regions(&regions, &cuts), Vec::new())
         }
     };
+    Ok((style, regions, path))
+}
+
+/// A line style against the grader's drawing of the student's own regions (or tour).
+fn own_drawing(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    (w, h): (usize, usize),
+    range: &str,
+) -> Result<Measurement, String> {
+    let (style, regions, path) = own_geometry(spec, files, (w, h))?;
+    let inset = fixture_parameter(files, "inset")?;
+    let width = fixture_parameter(files, "line_width")?;
     let submitted = files.submitted(&spec.file)?;
     let submitted = same_size(image(&submitted)?, &spec.file, w, h)?;
     let mut best: Option<(f64, &str, ndarray::Array2<f64>)> = None;
@@ -577,6 +607,107 @@ fn own_drawing(
             drawn.view(),
             submitted,
             (&submitted - &drawn).mapv(f64::abs).view(),
+        )),
+    })
+}
+
+/// Light holes in a line style where its lines overlap (a uint8 canvas that wraps past 255):
+/// [`drawing::holes`] against the grader's drawing of the student's own regions or tour.
+fn drawing_holes(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    (w, h): (usize, usize),
+    range: &str,
+) -> Result<Measurement, String> {
+    let (style, regions, path) = own_geometry(spec, files, (w, h))?;
+    let inset = fixture_parameter(files, "inset")?;
+    let width = fixture_parameter(files, "line_width")?;
+    let submitted = files.submitted(&spec.file)?;
+    let submitted = same_size(image(&submitted)?, &spec.file, w, h)?;
+    let Some((what, lines)) = drawing::expected_drawings(style, &regions, &path, inset)
+        .into_iter()
+        .next()
+    else {
+        return Err("nothing to draw".into());
+    };
+    let drawn = render::render_lines(&lines, width, w, h)?;
+    let (value, counted, scale) = drawing::holes(submitted, drawn.view());
+    let mut summary = if counted == 0 {
+        format!(
+            "{} has no ink next to the lines of {what} (drawn by the grader), so every line pixel is a hole ({range})",
+            spec.file
+        )
+    } else {
+        format!(
+            "{} of the {counted} pixels of {what} (drawn by the grader, ink ≥ 0.25) next to your ink have less than half the ink the grader's drawing has there, scaled by your drawing's {}× ({range})",
+            fmt_num(value * counted as f64),
+            fmt_num(scale)
+        )
+    };
+    if value > spec.threshold.full_at && counted > 0 {
+        summary.push_str(&format!(
+            ": {} %% of your line pixels are light where ink is expected, typically where two lines overlap: an 8-bit canvas that wraps past 255 (ink added in uint8 arithmetic)? Accumulate in float and clip to [0, 1] before converting",
+            fmt_num(100.0 * value)
+        ).replace("%%", "%"));
+    }
+    summary.push('.');
+    Ok(Measurement {
+        value,
+        summary,
+        images: Some(super::error_images(
+            drawn.view(),
+            submitted,
+            (&submitted - &drawn).mapv(f64::abs).view(),
+        )),
+    })
+}
+
+/// Whether `tiles.png` leaves the gaps of the inset: [`drawing::inset_fill`] against the
+/// grader's tiles of the student's regions drawn with and without the inset.
+fn tiles_inset(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    (w, h): (usize, usize),
+    range: &str,
+) -> Result<Measurement, String> {
+    let (style, regions, _) = own_geometry(spec, files, (w, h))?;
+    if style != Style::Tiles {
+        return Err(format!(
+            "rubric problem, tell your instructor: tiles_inset reads tiles.png, not {}",
+            spec.file
+        ));
+    }
+    let inset = fixture_parameter(files, "inset")?;
+    let width = fixture_parameter(files, "line_width")?;
+    let submitted = files.submitted(&spec.file)?;
+    let submitted = same_size(image(&submitted)?, &spec.file, w, h)?;
+    let with = render::render_lines(&render::tiles(&regions, inset), width, w, h)?;
+    let without = render::render_lines(&render::tiles(&regions, 0.0), width, w, h)?;
+    let (_, _, scale) = drawing::holes(submitted, with.view());
+    let Some(value) = drawing::inset_fill(submitted, with.view(), without.view(), scale) else {
+        return Err(format!(
+            "an inset of {} px leaves no gap between the tiles of your regions.npy (every edge is left out or none is shortened), so tiles.png cannot show it",
+            fmt_num(inset)
+        ));
+    };
+    let mut summary = format!(
+        "{} fills the gaps the inset of {} px leaves at the ends of your regions' tiles to {} (0: as empty as the grader's tiles, 1: inked as tiles without inset; your ink scaled by {}×; {range})",
+        spec.file,
+        fmt_num(inset),
+        fmt_num(value),
+        fmt_num(scale)
+    );
+    if value > spec.threshold.full_at {
+        summary.push_str(": shorten each left and bottom edge by inset px at both ends, so that neighbouring tiles do not join (an edge no longer than 2·inset is left out)");
+    }
+    summary.push('.');
+    Ok(Measurement {
+        value,
+        summary,
+        images: Some(super::error_images(
+            with.view(),
+            submitted,
+            (&submitted - &with).mapv(f64::abs).view(),
         )),
     })
 }

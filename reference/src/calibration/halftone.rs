@@ -44,11 +44,11 @@ pub fn cases() -> Vec<Case> {
             make: pixel_rounded_centres,
         },
         Case {
-            id: "one-pixel-dots",
+            id: "soft-line-renderer",
             kind: Kind::Variant,
-            about: "dots.png marks one black pixel per point (the paper's pseudo-code) instead of a disk of dot_radius",
+            about: "edges, tiles, loops and path drawn by a common numpy renderer: ink clip(0.5 + line_width/2 − distance to the segment) per pixel, summed in float and clipped to 1",
             checks: &[],
-            make: one_pixel_dots,
+            make: soft_line_renderer,
         },
         Case {
             id: "float32",
@@ -133,6 +133,34 @@ pub fn cases() -> Vec<Case> {
             about: "dots.png drawn at (y, x) while points.npy is right",
             checks: &["dots_at_points"],
             make: dots_at_swapped_points,
+        },
+        Case {
+            id: "one-pixel-dots",
+            kind: Kind::Bug,
+            about: "dots.png marks one black pixel per point (the paper's pseudo-code) instead of the handout's disk of dot_radius",
+            checks: &["dots_at_points"],
+            make: one_pixel_dots,
+        },
+        Case {
+            id: "thresholded-photo-as-dots",
+            kind: Kind::Bug,
+            about: "dots.png is the photo thresholded at gray 0.5 (black below), not dots",
+            checks: &["dots_at_points"],
+            make: thresholded_photo_as_dots,
+        },
+        Case {
+            id: "path-uint8-wrap",
+            kind: Kind::Bug,
+            about: "path.png drawn by the soft-line renderer on a uint8 canvas, each segment's ink subtracted in uint8 arithmetic: where segments overlap the value wraps past 0 and turns light",
+            checks: &["path_holes"],
+            make: path_uint8_wrap,
+        },
+        Case {
+            id: "tiles-without-inset",
+            kind: Kind::Bug,
+            about: "tiles.png draws each region's left and bottom edge at full length (the inset ignored)",
+            checks: &["tiles_inset"],
+            make: tiles_without_inset,
         },
         Case {
             id: "path-in-index-order",
@@ -678,4 +706,87 @@ fn path_in_index_order(input: &CaseInput<'_>) -> Result<(), FileError> {
     let order: Vec<usize> = (0..points.len()).collect();
     let path = render::path(&points, &order).map_err(|e| FileError::new(input.out, e))?;
     lines_png(input, "path.png", &path)
+}
+
+/// `lines` drawn by a common numpy renderer: each segment inks the pixels around it by
+/// `clip(0.5 + width/2 − d)`, d the distance from the pixel centre to the segment, rounded to
+/// 8 bits. `wrap`: the inks are subtracted from a white uint8 canvas in uint8 arithmetic
+/// (values wrap past 0); else summed and clipped.
+fn soft_lines(lines: &[Polyline], width: f64, (w, h): (usize, usize), wrap: bool) -> Array2<f64> {
+    let mut acc = vec![0i64; w * h];
+    let reach = 0.5 + 0.5 * width;
+    for line in lines {
+        let n = line.points.len();
+        let segments = if line.closed { n } else { n.saturating_sub(1) };
+        for k in 0..segments {
+            let (a, b) = (line.points[k], line.points[(k + 1) % n]);
+            let (dx, dy) = (b.0 - a.0, b.1 - a.1);
+            let len2 = (dx * dx + dy * dy).max(1e-12);
+            let lo_x = (a.0.min(b.0) - reach).floor().max(0.0) as usize;
+            let hi_x = ((a.0.max(b.0) + reach).ceil().max(0.0) as usize).min(w);
+            let lo_y = (a.1.min(b.1) - reach).floor().max(0.0) as usize;
+            let hi_y = ((a.1.max(b.1) + reach).ceil().max(0.0) as usize).min(h);
+            for r in lo_y..hi_y {
+                let y = r as f64 + 0.5;
+                for c in lo_x..hi_x {
+                    let x = c as f64 + 0.5;
+                    let t = (((x - a.0) * dx + (y - a.1) * dy) / len2).clamp(0.0, 1.0);
+                    let d = (x - a.0 - t * dx).hypot(y - a.1 - t * dy);
+                    let ink = (reach - d).clamp(0.0, 1.0);
+                    acc[r * w + c] += (255.0 * ink).round() as i64;
+                }
+            }
+        }
+    }
+    Array2::from_shape_fn((h, w), |(r, c)| {
+        let ink = acc[r * w + c];
+        let value = if wrap {
+            (255 - ink).rem_euclid(256)
+        } else {
+            255 - ink.min(255)
+        };
+        value as f64 / 255.0
+    })
+}
+
+fn soft_line_renderer(input: &CaseInput<'_>) -> Result<(), FileError> {
+    copy_fixture(input)?;
+    let (h, w) = gray(input)?.dim();
+    let p = params(input);
+    let regions = fixture_regions(input)?;
+    let points = fixture_points(input)?;
+    let path = render::path(&points, &fixture_tour(input)?)
+        .map_err(|e| FileError::new(input.fixture.join("tour.npy"), e))?;
+    for (name, lines) in [
+        ("edges.png", render::edges(&regions)),
+        ("tiles.png", render::tiles(&regions, p.inset)),
+        ("loops.png", render::loops(&regions, p.inset)),
+        ("path.png", path),
+    ] {
+        write_png(input, name, &soft_lines(&lines, p.line_width, (w, h), false))?;
+    }
+    Ok(())
+}
+
+fn path_uint8_wrap(input: &CaseInput<'_>) -> Result<(), FileError> {
+    copy_fixture(input)?;
+    let (h, w) = gray(input)?.dim();
+    let path = render::path(&fixture_points(input)?, &fixture_tour(input)?)
+        .map_err(|e| FileError::new(input.fixture.join("tour.npy"), e))?;
+    write_png(
+        input,
+        "path.png",
+        &soft_lines(&path, params(input).line_width, (w, h), true),
+    )
+}
+
+fn tiles_without_inset(input: &CaseInput<'_>) -> Result<(), FileError> {
+    copy_fixture(input)?;
+    lines_png(input, "tiles.png", &render::tiles(&fixture_regions(input)?, 0.0))
+}
+
+fn thresholded_photo_as_dots(input: &CaseInput<'_>) -> Result<(), FileError> {
+    copy_fixture(input)?;
+    let img = gray(input)?.mapv(|v| if v < 0.5 { 0.0 } else { 1.0 });
+    write_png(input, "dots.png", &img)
 }

@@ -104,6 +104,103 @@ pub fn correlation(
     }
 }
 
+/// The Dice overlap of the ink of `submitted` and `drawn` (ink = 1 − intensity), pixel for
+/// pixel, unblurred: `2 Σ min(a, b) / (Σ a + Σ b)`, 1 for the same dots, lower for dots of
+/// another size or shape or at other places; and the ink ratio `Σ a / Σ b`. Both blank: 1.
+pub fn ink_overlap(submitted: ArrayView2<'_, f64>, drawn: ArrayView2<'_, f64>) -> (f64, f64) {
+    let (mut both, mut a, mut b) = (0.0, 0.0, 0.0);
+    for (&s, &d) in submitted.iter().zip(drawn.iter()) {
+        let (s, d) = ((1.0 - s).clamp(0.0, 1.0), (1.0 - d).clamp(0.0, 1.0));
+        both += s.min(d);
+        a += s;
+        b += d;
+    }
+    if a + b <= 0.0 {
+        return (1.0, 1.0);
+    }
+    (2.0 * both / (a + b), a / b.max(1e-12))
+}
+
+/// A pixel of the grader's drawing is on a line where its ink is at least this.
+const LINE_INK: f64 = 0.25;
+
+/// Holes in the student's lines: among the pixels the grader's drawing inks at least
+/// [`LINE_INK`] and next to which (8-neighbours) the student's drawing has ink, the fraction
+/// where the student's ink is below half the grader's, after scaling the grader's by `scale`
+/// (the median ratio of the two inks on the line pixels, clamped to [0.5, 2]: a darker or
+/// lighter renderer is not a hole). A drawing on a uint8 canvas that wraps past 255 turns the
+/// pixels where lines overlap light; an empty drawing is all holes. Returns (fraction,
+/// pixels counted, scale).
+pub fn holes(submitted: ArrayView2<'_, f64>, drawn: ArrayView2<'_, f64>) -> (f64, usize, f64) {
+    let (h, w) = drawn.dim();
+    let ink = |a: ArrayView2<'_, f64>, r: usize, c: usize| (1.0 - a[(r, c)]).clamp(0.0, 1.0);
+    let mut ratios: Vec<f64> = Vec::new();
+    for r in 0..h {
+        for c in 0..w {
+            let e = ink(drawn, r, c);
+            if e >= LINE_INK {
+                ratios.push(ink(submitted, r, c) / e);
+            }
+        }
+    }
+    if ratios.is_empty() {
+        return (0.0, 0, 1.0);
+    }
+    ratios.sort_by(f64::total_cmp);
+    let scale = ratios[ratios.len() / 2].clamp(0.5, 2.0);
+    let (mut counted, mut holes) = (0usize, 0usize);
+    for r in 0..h {
+        for c in 0..w {
+            let e = ink(drawn, r, c);
+            if e < LINE_INK {
+                continue;
+            }
+            let want = 0.5 * scale * e;
+            let mut near = false;
+            for (dr, dc) in [(-1i64, -1i64), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+                let (rr, cc) = (r as i64 + dr, c as i64 + dc);
+                if rr >= 0 && cc >= 0 && (rr as usize) < h && (cc as usize) < w && ink(submitted, rr as usize, cc as usize) >= want {
+                    near = true;
+                    break;
+                }
+            }
+            if !near {
+                continue;
+            }
+            counted += 1;
+            if ink(submitted, r, c) < want {
+                holes += 1;
+            }
+        }
+    }
+    if counted == 0 {
+        return (1.0, 0, scale);
+    }
+    (holes as f64 / counted as f64, counted, scale)
+}
+
+/// How much of the gaps the inset leaves the student's drawing fills: over the pixels where
+/// the grader's tiles drawn without inset (`full`) ink at least 0.1 more than with it
+/// (`inset`), `Σ (a / scale − inset) / Σ (full − inset)` (ink = 1 − intensity), 0 when the
+/// gaps are as empty as the grader's, 1 when they are inked as without inset. `None` when there
+/// is no gap (every edge too short to shorten, or none).
+pub fn inset_fill(
+    submitted: ArrayView2<'_, f64>,
+    inset: ArrayView2<'_, f64>,
+    full: ArrayView2<'_, f64>,
+    scale: f64,
+) -> Option<f64> {
+    let (mut num, mut den) = (0.0, 0.0);
+    for ((&s, &i), &f) in submitted.iter().zip(inset.iter()).zip(full.iter()) {
+        let (s, i, f) = (1.0 - s, 1.0 - i, 1.0 - f);
+        if f - i >= 0.1 {
+            num += s.clamp(0.0, 1.0) / scale - i;
+            den += f - i;
+        }
+    }
+    (den > 0.0).then(|| (num / den).max(0.0))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
