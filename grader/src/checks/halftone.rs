@@ -535,9 +535,9 @@ fn own_geometry(
         )
     })?;
     let depth = fixture_depth(files)?;
-    if style != Style::Path {
-        supra_pixel(depth, w, h)?;
-    }
+    // The path too: with more points than pixels it is a scribble whose pixels any two
+    // renderers draw differently (a correct float renderer measured 0.26 on the 37x23 photo).
+    supra_pixel(depth, w, h)?;
     let (regions, path) = match style {
         Style::Path => {
             let points = rows::<2>(&sized(files, "points.npy", depth)?, "points.npy")?;
@@ -1506,12 +1506,10 @@ mod tests {
 
     #[test]
     fn dots_are_drawn_where_points_say() {
-        // The grader's own disks at the points compare with themselves at SSIM 1.
+        // The grader's own disks at the points overlap themselves at 1, moved ones not at all.
         let drawn = render::render_dots(&[(8.0, 8.0)], 2.0, 16, 16).unwrap();
-        let map = metrics::ssim_map(drawn.view(), drawn.view(), 1.0).unwrap();
-        assert!((map.mean - 1.0).abs() < 1e-12);
-        let moved = render::render_dots(&[(4.0, 4.0)], 2.0, 16, 16).unwrap();
-        let map = metrics::ssim_map(drawn.view(), moved.view(), 1.0).unwrap();
-        assert!(map.mean < 0.9);
+        assert_eq!(drawing::ink_overlap(drawn.view(), drawn.view()).0, 1.0);
+        let moved = render::render_dots(&[(3.0, 3.0)], 2.0, 16, 16).unwrap();
+        assert_eq!(drawing::ink_overlap(drawn.view(), moved.view()).0, 0.0);
     }
 }

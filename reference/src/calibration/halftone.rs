@@ -46,7 +46,7 @@ pub fn cases() -> Vec<Case> {
         Case {
             id: "soft-line-renderer",
             kind: Kind::Variant,
-            about: "edges, tiles, loops and path drawn by a common numpy renderer: ink clip(0.5 + line_width/2 − distance to the segment) per pixel, summed in float and clipped to 1",
+            about: "path drawn by a common numpy renderer: ink clip(0.5 + line_width/2 − distance across the segment) · clip(0.5 + distance inside its ends) per pixel (butt caps), summed in float and clipped to 1",
             checks: &[],
             make: soft_line_renderer,
         },
@@ -151,7 +151,7 @@ pub fn cases() -> Vec<Case> {
         Case {
             id: "path-uint8-wrap",
             kind: Kind::Bug,
-            about: "path.png drawn by the soft-line renderer on a uint8 canvas, each segment's ink subtracted in uint8 arithmetic: where segments overlap the value wraps past 0 and turns light",
+            about: "path.png drawn by a numpy renderer (ink clip(0.5 + line_width/2 − distance to the segment), round caps) on a uint8 canvas, each segment's ink subtracted in uint8 arithmetic: where segments overlap the value wraps past 0 and turns light",
             checks: &["path_holes"],
             make: path_uint8_wrap,
         },
@@ -709,10 +709,18 @@ fn path_in_index_order(input: &CaseInput<'_>) -> Result<(), FileError> {
 }
 
 /// `lines` drawn by a common numpy renderer: each segment inks the pixels around it by
-/// `clip(0.5 + width/2 − d)`, d the distance from the pixel centre to the segment, rounded to
-/// 8 bits. `wrap`: the inks are subtracted from a white uint8 canvas in uint8 arithmetic
-/// (values wrap past 0); else summed and clipped.
-fn soft_lines(lines: &[Polyline], width: f64, (w, h): (usize, usize), wrap: bool) -> Array2<f64> {
+/// `clip(0.5 + width/2 − d)`, d the distance from the pixel centre to the segment (`round`:
+/// caps reaching past the ends), or by `clip(0.5 + width/2 − across) · clip(0.5 + along)`,
+/// across and along the distances from the segment's line and inside its span (butt caps, an
+/// approximate box-filtered rectangle), rounded to 8 bits. `wrap`: the inks are subtracted from
+/// a white uint8 canvas in uint8 arithmetic (values wrap past 0); else summed and clipped.
+fn soft_lines(
+    lines: &[Polyline],
+    width: f64,
+    (w, h): (usize, usize),
+    round: bool,
+    wrap: bool,
+) -> Array2<f64> {
     let mut acc = vec![0i64; w * h];
     let reach = 0.5 + 0.5 * width;
     for line in lines {
@@ -730,9 +738,17 @@ fn soft_lines(lines: &[Polyline], width: f64, (w, h): (usize, usize), wrap: bool
                 let y = r as f64 + 0.5;
                 for c in lo_x..hi_x {
                     let x = c as f64 + 0.5;
-                    let t = (((x - a.0) * dx + (y - a.1) * dy) / len2).clamp(0.0, 1.0);
-                    let d = (x - a.0 - t * dx).hypot(y - a.1 - t * dy);
-                    let ink = (reach - d).clamp(0.0, 1.0);
+                    let u = ((x - a.0) * dx + (y - a.1) * dy) / len2;
+                    let ink = if round {
+                        let t = u.clamp(0.0, 1.0);
+                        let d = (x - a.0 - t * dx).hypot(y - a.1 - t * dy);
+                        (reach - d).clamp(0.0, 1.0)
+                    } else {
+                        let len = len2.sqrt();
+                        let across = ((x - a.0) * dy - (y - a.1) * dx).abs() / len;
+                        let inside = (u * len).min((1.0 - u) * len);
+                        (reach - across).clamp(0.0, 1.0) * (0.5 + inside).clamp(0.0, 1.0)
+                    };
                     acc[r * w + c] += (255.0 * ink).round() as i64;
                 }
             }
@@ -753,19 +769,13 @@ fn soft_line_renderer(input: &CaseInput<'_>) -> Result<(), FileError> {
     copy_fixture(input)?;
     let (h, w) = gray(input)?.dim();
     let p = params(input);
-    let regions = fixture_regions(input)?;
-    let points = fixture_points(input)?;
-    let path = render::path(&points, &fixture_tour(input)?)
+    let path = render::path(&fixture_points(input)?, &fixture_tour(input)?)
         .map_err(|e| FileError::new(input.fixture.join("tour.npy"), e))?;
-    for (name, lines) in [
-        ("edges.png", render::edges(&regions)),
-        ("tiles.png", render::tiles(&regions, p.inset)),
-        ("loops.png", render::loops(&regions, p.inset)),
-        ("path.png", path),
-    ] {
-        write_png(input, name, &soft_lines(&lines, p.line_width, (w, h), false))?;
-    }
-    Ok(())
+    write_png(
+        input,
+        "path.png",
+        &soft_lines(&path, p.line_width, (w, h), false, false),
+    )
 }
 
 fn path_uint8_wrap(input: &CaseInput<'_>) -> Result<(), FileError> {
@@ -776,7 +786,7 @@ fn path_uint8_wrap(input: &CaseInput<'_>) -> Result<(), FileError> {
     write_png(
         input,
         "path.png",
-        &soft_lines(&path, params(input).line_width, (w, h), true),
+        &soft_lines(&path, params(input).line_width, (w, h), true, true),
     )
 }
 

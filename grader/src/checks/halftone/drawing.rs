@@ -227,4 +227,75 @@ mod tests {
         assert_eq!(Style::of_file("loops.png"), Some(Style::Loops));
         assert_eq!(Style::of_file("dots.png"), None);
     }
+
+    #[test]
+    fn dots_are_measured_by_size_shape_and_place() {
+        let points = [(5.0, 5.0), (12.0, 6.0), (6.0, 12.0)];
+        let own = render::render_dots(&points, 1.5, 18, 18).unwrap();
+        let (dice, ratio) = ink_overlap(own.view(), own.view());
+        assert!((dice - 1.0).abs() < 1e-12 && (ratio - 1.0).abs() < 1e-12);
+        // One black pixel per point: the place is right, the size is not.
+        let mut one = Array2::from_elem((18, 18), 1.0);
+        for &(x, y) in &points {
+            one[(y as usize, x as usize)] = 0.0;
+        }
+        let (dice, ratio) = ink_overlap(one.view(), own.view());
+        assert!(dice < 0.5 && ratio < 0.5, "{dice} {ratio}");
+        // A blob covering the dots and their surroundings (a thresholded photo).
+        let blob = Array2::from_shape_fn((18, 18), |(r, c)| if r < 14 && c < 14 { 0.0 } else { 1.0 });
+        let (dice, ratio) = ink_overlap(blob.view(), own.view());
+        assert!(dice < 0.4 && ratio > 3.0, "{dice} {ratio}");
+        let white = Array2::from_elem((18, 18), 1.0);
+        assert_eq!(ink_overlap(white.view(), white.view()), (1.0, 1.0));
+        assert_eq!(ink_overlap(white.view(), own.view()).0, 0.0);
+    }
+
+    #[test]
+    fn wrapped_ink_is_a_hole_and_a_darker_renderer_is_not() {
+        let line = [Polyline {
+            points: vec![(2.0, 8.2), (14.0, 8.2), (14.0, 2.0)],
+            closed: false,
+        }];
+        let drawn = render::render_lines(&line, 0.5, 16, 16).unwrap();
+        let (value, counted, scale) = holes(drawn.view(), drawn.view());
+        assert_eq!(value, 0.0);
+        assert!(counted >= 10 && (scale - 1.0).abs() < 1e-12, "{counted} {scale}");
+        // Twice as dark everywhere (clipped): no holes.
+        let dark = drawn.mapv(|v| (1.0 - 2.0 * (1.0 - v)).max(0.0));
+        assert_eq!(holes(dark.view(), drawn.view()).0, 0.0);
+        // Every other line pixel turned white: about half are holes.
+        let mut k = 0;
+        let holed = drawn.mapv(|v| {
+            if v <= 0.75 {
+                k += 1;
+                if k % 2 == 0 {
+                    return 1.0;
+                }
+            }
+            v
+        });
+        let (value, _, _) = holes(holed.view(), drawn.view());
+        assert!((0.3..=0.6).contains(&value), "{value}");
+        // Nothing drawn: all holes.
+        let white = Array2::from_elem((16, 16), 1.0);
+        assert_eq!(holes(white.view(), drawn.view()).0, 1.0);
+    }
+
+    #[test]
+    fn tiles_without_the_inset_fill_its_gaps() {
+        let r = |x0, y0, x1, y1| Region {
+            x0,
+            y0,
+            x1,
+            y1,
+            last_cut: Some(Cut::Vertical),
+        };
+        let regions = [r(0.0, 0.0, 8.0, 8.0), r(8.0, 0.0, 16.0, 8.0), r(0.0, 8.0, 8.0, 16.0), r(8.0, 8.0, 16.0, 16.0)];
+        let with = render::render_lines(&render::tiles(&regions, 0.5), 0.5, 16, 16).unwrap();
+        let without = render::render_lines(&render::tiles(&regions, 0.0), 0.5, 16, 16).unwrap();
+        let own = inset_fill(with.view(), with.view(), without.view(), 1.0).unwrap();
+        let full = inset_fill(without.view(), with.view(), without.view(), 1.0).unwrap();
+        assert!(own < 1e-9 && (full - 1.0).abs() < 1e-9, "{own} {full}");
+        assert_eq!(inset_fill(with.view(), with.view(), with.view(), 1.0), None);
+    }
 }
