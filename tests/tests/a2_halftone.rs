@@ -280,6 +280,51 @@ fn dots_drawn_elsewhere_than_the_points_fail_the_dot_check() {
 }
 
 #[test]
+fn a_thresholded_photo_is_not_dots() {
+    // Issue 29: the photo thresholded at 0.5 submitted as dots.png kept full marks on
+    // dots_at_points (blurred r >= 0.73) on 5 of 6 unseen photos. Measured as dots (Dice
+    // overlap with disks of dot_radius) it is 0 - 0.51 on the calibration photos.
+    let sub = canonical_submission();
+    let thresholded = gray("camera").mapv(|v| if v < 0.5 { 0.0 } else { 1.0 });
+    png::write_gray(&sub.path().join("camera/dots.png"), &thresholded).unwrap();
+    let report = grade_json("a2", sub.path());
+    let c = check(&report, "camera/dots_at_points");
+    assert_eq!(c["status"], "failed");
+    assert_eq!(c["score"].as_f64(), Some(0.0), "{c}");
+    let m = message(&report, "camera/dots_at_points");
+    assert!(m.contains("too much of it"), "{m}");
+    assert!(m.contains("Dice"), "{m}");
+}
+
+#[test]
+fn tiles_without_the_inset_lose_the_inset_check() {
+    let sub = canonical_submission();
+    let regions = npy::read_f64_2d(&sub.path().join("camera/regions.npy")).unwrap();
+    let regions: Vec<Region> = regions
+        .rows()
+        .into_iter()
+        .map(|r| Region {
+            x0: r[0],
+            y0: r[1],
+            x1: r[2],
+            y1: r[3],
+            last_cut: None,
+        })
+        .collect();
+    let (h, w) = gray("camera").dim();
+    let full = render::render_lines(&render::tiles(&regions, 0.0), 0.5, w, h).unwrap();
+    png::write_gray(&sub.path().join("camera/tiles.png"), &full).unwrap();
+    let report = grade_json("a2", sub.path());
+    assert_eq!(check(&report, "camera/tiles_inset")["status"], "failed");
+    let m = message(&report, "camera/tiles_inset");
+    assert!(
+        m.contains("shorten each left and bottom edge by inset"),
+        "{m}"
+    );
+    assert_eq!(check(&report, "chelsea/tiles_inset")["status"], "passed");
+}
+
+#[test]
 fn bad_files_are_errors_on_their_checks_and_the_others_still_run() {
     let sub = canonical_submission();
     let cam = sub.path().join("camera");
@@ -308,6 +353,8 @@ fn bad_files_are_errors_on_their_checks_and_the_others_still_run() {
             "tiles_drawn",
             "loops_drawn",
             "path_drawn",
+            "path_holes",
+            "tiles_inset",
             "loops_ssim"
         ]
     );
@@ -361,7 +408,13 @@ fn hostile_200k_points_with_a_valid_tour_are_refused_before_any_work() {
     let report = grade_json("a2", sub.path());
     assert_eq!(
         refused_for(&report, "camera", &limit("points.npy", n)),
-        ["centres", "dots_at_points", "tour_length", "path_drawn"]
+        [
+            "centres",
+            "dots_at_points",
+            "tour_length",
+            "path_drawn",
+            "path_holes"
+        ]
     );
     assert_eq!(
         refused_for(&report, "camera", &limit("tour.npy", n)),
@@ -396,6 +449,7 @@ fn hostile_regions_files_are_refused_by_size_not_aborted() {
         "edges_drawn",
         "tiles_drawn",
         "loops_drawn",
+        "tiles_inset",
     ];
     assert_eq!(
         // 2^24 values: refused from the .npy header by the reader's budget, before the

@@ -294,7 +294,11 @@ fn measure_value(
             Ok(Measurement {
                 value: dice,
                 summary,
-                images: Some(super::error_images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())),
+                images: Some(super::error_images(
+                    drawn.view(),
+                    dots,
+                    (&dots - &drawn).mapv(f64::abs).view(),
+                )),
             })
         }
         Metric::TourPermutation => {

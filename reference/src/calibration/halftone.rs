@@ -792,7 +792,11 @@ fn path_uint8_wrap(input: &CaseInput<'_>) -> Result<(), FileError> {
 
 fn tiles_without_inset(input: &CaseInput<'_>) -> Result<(), FileError> {
     copy_fixture(input)?;
-    lines_png(input, "tiles.png", &render::tiles(&fixture_regions(input)?, 0.0))
+    lines_png(
+        input,
+        "tiles.png",
+        &render::tiles(&fixture_regions(input)?, 0.0),
+    )
 }
 
 fn thresholded_photo_as_dots(input: &CaseInput<'_>) -> Result<(), FileError> {

@@ -157,9 +157,23 @@ pub fn holes(submitted: ArrayView2<'_, f64>, drawn: ArrayView2<'_, f64>) -> (f64
             }
             let want = 0.5 * scale * e;
             let mut near = false;
-            for (dr, dc) in [(-1i64, -1i64), (-1, 0), (-1, 1), (0, -1), (0, 1), (1, -1), (1, 0), (1, 1)] {
+            for (dr, dc) in [
+                (-1i64, -1i64),
+                (-1, 0),
+                (-1, 1),
+                (0, -1),
+                (0, 1),
+                (1, -1),
+                (1, 0),
+                (1, 1),
+            ] {
                 let (rr, cc) = (r as i64 + dr, c as i64 + dc);
-                if rr >= 0 && cc >= 0 && (rr as usize) < h && (cc as usize) < w && ink(submitted, rr as usize, cc as usize) >= want {
+                if rr >= 0
+                    && cc >= 0
+                    && (rr as usize) < h
+                    && (cc as usize) < w
+                    && ink(submitted, rr as usize, cc as usize) >= want
+                {
                     near = true;
                     break;
                 }
@@ -242,7 +256,8 @@ mod tests {
         let (dice, ratio) = ink_overlap(one.view(), own.view());
         assert!(dice < 0.5 && ratio < 0.5, "{dice} {ratio}");
         // A blob covering the dots and their surroundings (a thresholded photo).
-        let blob = Array2::from_shape_fn((18, 18), |(r, c)| if r < 14 && c < 14 { 0.0 } else { 1.0 });
+        let blob =
+            Array2::from_shape_fn((18, 18), |(r, c)| if r < 14 && c < 14 { 0.0 } else { 1.0 });
         let (dice, ratio) = ink_overlap(blob.view(), own.view());
         assert!(dice < 0.4 && ratio > 3.0, "{dice} {ratio}");
         let white = Array2::from_elem((18, 18), 1.0);
@@ -259,7 +274,10 @@ mod tests {
         let drawn = render::render_lines(&line, 0.5, 16, 16).unwrap();
         let (value, counted, scale) = holes(drawn.view(), drawn.view());
         assert_eq!(value, 0.0);
-        assert!(counted >= 10 && (scale - 1.0).abs() < 1e-12, "{counted} {scale}");
+        assert!(
+            counted >= 10 && (scale - 1.0).abs() < 1e-12,
+            "{counted} {scale}"
+        );
         // Twice as dark everywhere (clipped): no holes.
         let dark = drawn.mapv(|v| (1.0 - 2.0 * (1.0 - v)).max(0.0));
         assert_eq!(holes(dark.view(), drawn.view()).0, 0.0);
@@ -290,7 +308,12 @@ mod tests {
             y1,
             last_cut: Some(Cut::Vertical),
         };
-        let regions = [r(0.0, 0.0, 8.0, 8.0), r(8.0, 0.0, 16.0, 8.0), r(0.0, 8.0, 8.0, 16.0), r(8.0, 8.0, 16.0, 16.0)];
+        let regions = [
+            r(0.0, 0.0, 8.0, 8.0),
+            r(8.0, 0.0, 16.0, 8.0),
+            r(0.0, 8.0, 8.0, 16.0),
+            r(8.0, 8.0, 16.0, 16.0),
+        ];
         let with = render::render_lines(&render::tiles(&regions, 0.5), 0.5, 16, 16).unwrap();
         let without = render::render_lines(&render::tiles(&regions, 0.0), 0.5, 16, 16).unwrap();
         let own = inset_fill(with.view(), with.view(), without.view(), 1.0).unwrap();
