@@ -70,6 +70,10 @@ super::metric_family! {
         /// ([`metrics::density::tone_gain`]): 1 = ink proportional to the density, 0 = no
         /// better than a flat page (higher is better).
         ToneGain = "tone_gain", higher;
+        /// Dice overlap, pixel for pixel, of the stipples' ink with disks of `dot_radius` (the
+        /// fixture's parameter) the grader draws at the submitted sites: the stipples are the
+        /// student's own sites, as disks of the right size (higher is better).
+        StipplesAtSites = "stipples_at_sites", higher;
     }
 }
 
@@ -88,6 +92,7 @@ pub fn measure(
         Metric::MosaicColour => mosaic_colour(spec, files, &range),
         Metric::InkCorrelation => ink_correlation(spec, files, &range),
         Metric::ToneGain => ink_tone(spec, files, &range),
+        Metric::StipplesAtSites => stipples_at_sites(spec, files, &range),
     }
 }
 
@@ -517,6 +522,93 @@ fn ink_tone(spec: &CheckSpec, files: &mut dyn Files, range: &str) -> Result<Meas
             fmt_num(1.0 - gain),
         ),
     ))
+}
+
+/// `dot_radius` of the fixture's `params.json`.
+fn dot_radius(files: &mut dyn Files) -> Result<f64, String> {
+    let params = files.expected("params.json")?;
+    let Loaded::Json(json) = &*params else {
+        return Err("fixture problem, tell your instructor: params.json is not JSON".into());
+    };
+    json["parameters"]["dot_radius"]
+        .as_f64()
+        .filter(|r| *r > 0.0)
+        .ok_or_else(|| {
+            "fixture problem, tell your instructor: params.json has no parameters.dot_radius".into()
+        })
+}
+
+/// The Dice overlap `2 Σ min(a, b) / (Σ a + Σ b)` of two inks and the ratio `Σ a / Σ b`.
+fn ink_overlap(a: ArrayView2<'_, f64>, b: ArrayView2<'_, f64>) -> (f64, f64) {
+    let (mut both, mut sa, mut sb) = (0.0, 0.0, 0.0);
+    for (&x, &y) in a.iter().zip(b.iter()) {
+        let (x, y) = (x.clamp(0.0, 1.0), y.clamp(0.0, 1.0));
+        both += x.min(y);
+        sa += x;
+        sb += y;
+    }
+    if sa + sb <= 0.0 {
+        return (1.0, 1.0);
+    }
+    (2.0 * both / (sa + sb), sa / sb.max(1e-12))
+}
+
+/// `stipples.png` against disks of `dot_radius` at the student's own `sites.npy`.
+fn stipples_at_sites(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let (ink, _) = ink_and_density(spec, files)?;
+    let (h, w) = ink.dim();
+    let sites = submitted_sites(files)?;
+    if sites.points.len() * MIN_PIXELS_PER_SITE > h * w {
+        return Err(format!(
+            "{} sites on a {w}×{h} photo leave fewer than {MIN_PIXELS_PER_SITE} px per site: the dots cover the photo, so stipples.png cannot show where they are",
+            sites.points.len()
+        ));
+    }
+    let radius = dot_radius(files)?;
+    let xy: Vec<(f64, f64)> = sites.points.iter().map(|p| (p[0], p[1])).collect();
+    let drawn = npar_ref::halftone::render::render_dots(&xy, radius, w, h)?;
+    let expected = drawn.mapv(|v| 1.0 - v);
+    let (dice, ratio) = ink_overlap(ink.view(), expected.view());
+    let transposed = xy.iter().map(|&(x, y)| (y, x)).collect::<Vec<_>>();
+    let transposed_dice = if h == w {
+        let t = npar_ref::halftone::render::render_dots(&transposed, radius, w, h)?;
+        Some(ink_overlap(ink.view(), t.mapv(|v| 1.0 - v).view()).0)
+    } else {
+        None
+    };
+    let mut summary = format!(
+        "the ink of {} overlaps disks of dot_radius {} px the grader draws at the {} sites of {SITES} at {:.4} (Dice, pixel for pixel: the place, size and shape of every dot; {range}); it holds {}× their ink",
+        spec.file,
+        fmt_num(radius),
+        xy.len(),
+        dice,
+        fmt_num(ratio)
+    );
+    if dice < spec.threshold.full_at {
+        summary.push_str(match transposed_dice {
+            Some(t) if t > dice + 0.2 => ": your dots are at (y, x) of the sites (the image indexed image[x, y]?); a site (x, y) is column x, row y",
+            _ if ratio < 0.6 => ": the dots are too small or too few; draw a black disk of radius dot_radius at every site of sites.npy",
+            _ if ratio > 1.6 => ": there is more ink than the disks hold; draw a black disk of radius dot_radius at every site of sites.npy",
+            _ => ": the dots are not at your sites; draw a black, antialiased disk of radius dot_radius at every (x, y) of sites.npy (your final sites)",
+        });
+        if let Some(t) = transposed_dice {
+            summary.push_str(&format!(" (at the transposed sites: {t:.4})"));
+        }
+    }
+    summary.push('.');
+    Ok(Measurement {
+        value: dice,
+        summary,
+        images: Some(super::error_images(
+            drawn.view(),
+            ink.mapv(|v| 1.0 - v).view(),
+            (&expected - &ink).mapv(f64::abs).view(),
+        )),
+    })
 }
 
 /// Mean over pixels of the largest difference between a channel of `photo` and `gray`, in

@@ -58,6 +58,10 @@ super::metric_family! {
         /// level over their region; an error on a gray photo (neutral where the rubric
         /// allows): a tile filled from the gray image has no colour.
         MosaicColour = "tile_colour", higher;
+        /// Fraction of the curve pixels (of the `curves` file, else label < 0 of the `labels`
+        /// file) that the mosaic paints black (every channel within `tolerance` 8-bit levels
+        /// of 0, default 1).
+        MosaicCurves = "mosaic_curves", higher;
         /// Fraction of the handed-out seeds (`seeds.npy`, `(x, y)`) whose pixel is a curve
         /// pixel of the check's file, read as written.
         SeedsOnCurves = "seeds_on_curves", higher;
@@ -93,6 +97,7 @@ pub fn measure(
             Ok(m)
         }
         Metric::SeedsOnCurves => seeds_on_curves(spec, files, &range),
+        Metric::MosaicCurves => mosaic_curves(spec, files, &range),
         Metric::FollowsField => follows_field(spec, files, &range),
         Metric::CurveDensity => curve_density(spec, files, &range),
         Metric::MosaicUniform | Metric::MosaicAverage | Metric::MosaicColour => {
@@ -150,6 +155,74 @@ pub fn measure(
             Ok(agreement.measurement(&mosaic.view(), spec))
         }
     }
+}
+
+/// The curve pixels of the mosaic: black, as the handout says. Curve pixels are those of the
+/// student's own `curves` file (read inverted where [`curve_map`] says so), else where the
+/// student's `labels` are negative.
+fn mosaic_curves(
+    spec: &CheckSpec,
+    files: &mut dyn Files,
+    range: &str,
+) -> Result<Measurement, String> {
+    let tolerance = spec.option_f64("tolerance", 1.0)?;
+    let mosaic = files.submitted(&spec.file)?;
+    let mosaic = rgb(&mosaic)?;
+    let (h, w) = (mosaic.shape()[0], mosaic.shape()[1]);
+    let from_curves = match spec.options.get("curves").and_then(|v| v.as_str()) {
+        Some(name) => match curve_map(files, name) {
+            Ok((on, _)) if on.dim() == (h, w) => Some((on, name.to_string())),
+            _ => None,
+        },
+        None => None,
+    };
+    let (on, source) = match from_curves {
+        Some(found) => found,
+        None => {
+            let labels_name = option_file(spec, "labels")?;
+            let labels = files.submitted(&labels_name)?;
+            let labels = region_ids(&labels, &labels_name)?;
+            same_shape(labels.shape(), &[h, w]).map_err(|e| format!("{e} (of {labels_name})"))?;
+            (labels.mapv(|l| l < 0), format!("{labels_name} (label −1)"))
+        }
+    };
+    let curve: Vec<(usize, usize)> = on
+        .indexed_iter()
+        .filter(|(_, &b)| b)
+        .map(|(p, _)| p)
+        .collect();
+    if curve.is_empty() {
+        return Err(format!(
+            "{source} has no curve pixels, so {} cannot show whether they are black",
+            spec.file
+        ));
+    }
+    let level = |r: usize, c: usize| -> f64 {
+        (0..3)
+            .map(|k| mosaic[[r, c, k]] * 255.0)
+            .fold(0.0f64, f64::max)
+    };
+    let black = curve
+        .iter()
+        .filter(|&&(r, c)| level(r, c) <= tolerance)
+        .count();
+    let value = black as f64 / curve.len() as f64;
+    let mut summary = format!(
+        "{black} of the {} curve pixels of {source} are black in {} (every channel within {} levels of 0), fraction {} ({range})",
+        curve.len(),
+        spec.file,
+        fmt_num(tolerance),
+        fmt_num(value)
+    );
+    if value < spec.threshold.full_at {
+        let mean: f64 = curve.iter().map(|&(r, c)| level(r, c)).sum::<f64>() / curve.len() as f64;
+        summary.push_str(&format!(
+            "; their brightest channel is {} levels on average: paint every curve pixel (label −1) black (0, 0, 0), not white, the photo or a region's mean",
+            fmt_num(mean)
+        ));
+    }
+    summary.push('.');
+    Ok(Measurement::new(value, summary))
 }
 
 /// The file named by the string option `name` of the check.

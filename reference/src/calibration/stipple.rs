@@ -112,6 +112,20 @@ pub fn cases() -> Vec<Case> {
             checks: &["stipple_density", "stipple_tone"],
             make: uniform_random_dots,
         },
+        Case {
+            id: "stipples-at-initial-points",
+            kind: Kind::Bug,
+            about: "stipples.png draws the handed-out initial points instead of the final sites of sites.npy.",
+            checks: &["stipples_at_sites"],
+            make: stipples_at_initial_points,
+        },
+        Case {
+            id: "stipples-transposed",
+            kind: Kind::Bug,
+            about: "stipples.png drawn at image[x, y]: each dot at (y, x) of its site (dots that fall outside a non-square photo are lost); sites.npy is right.",
+            checks: &["stipples_at_sites"],
+            make: stipples_transposed,
+        },
     ]
 }
 
@@ -423,4 +437,26 @@ fn uniform_random_dots(input: &CaseInput<'_>) -> Result<(), FileError> {
     let img =
         render_dots(&dots, p.params.dot_radius, w, h).map_err(|e| FileError::new(input.out, e))?;
     png::write_gray(&input.out.join("stipples.png"), &img)
+}
+
+/// `stipples.png` drawn at `dots` over the canonical folder.
+fn stipples_at(input: &CaseInput<'_>, dots: &[(f64, f64)]) -> Result<(), FileError> {
+    copy_fixture(input)?;
+    let p = Photo::read(input)?;
+    let (h, w) = p.gray.dim();
+    let img =
+        render_dots(dots, p.params.dot_radius, w, h).map_err(|e| FileError::new(input.out, e))?;
+    png::write_gray(&input.out.join("stipples.png"), &img)
+}
+
+fn stipples_at_initial_points(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let initial = read_points(&input.fixture.join("initial_points.npy"))?;
+    let dots: Vec<(f64, f64)> = initial.iter().map(|p| (p[0], p[1])).collect();
+    stipples_at(input, &dots)
+}
+
+fn stipples_transposed(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let sites = read_points(&input.fixture.join("sites.npy"))?;
+    let dots: Vec<(f64, f64)> = sites.iter().map(|p| (p[1], p[0])).collect();
+    stipples_at(input, &dots)
 }

@@ -109,6 +109,20 @@ pub fn cases() -> Vec<Case> {
             checks: &["mosaic_colour_etf", "mosaic_colour_lorentz"],
             make: mosaic_from_gray,
         },
+        Case {
+            id: "mosaic-curves-white",
+            kind: Kind::Bug,
+            about: "The mosaic paints the curve pixels white instead of black (the handout: curve pixels are black).",
+            checks: &["mosaic_curves_etf", "mosaic_curves_lorentz"],
+            make: mosaic_curves_white,
+        },
+        Case {
+            id: "mosaic-curves-photo",
+            kind: Kind::Bug,
+            about: "The mosaic leaves the curve pixels as the photo's colour instead of black.",
+            checks: &["mosaic_curves_etf", "mosaic_curves_lorentz"],
+            make: mosaic_curves_photo,
+        },
     ]
 }
 
@@ -494,6 +508,32 @@ fn mosaic_from_gray(input: &CaseInput<'_>) -> Result<(), FileError> {
         write(input, suffix, &t, false)?;
     }
     Ok(())
+}
+
+/// The reference's solution with every curve pixel of the mosaic painted by `paint(r, c, k)`.
+fn mosaic_curves_painted(
+    input: &CaseInput<'_>,
+    paint: &dyn Fn(usize, usize, usize) -> f64,
+) -> Result<(), FileError> {
+    copy_fixture(input)?;
+    for (suffix, mut t) in solve(input, RULES)? {
+        for ((r, c, k), v) in t.mosaic.indexed_iter_mut() {
+            if t.curves[[r, c]] {
+                *v = paint(r, c, k);
+            }
+        }
+        write(input, suffix, &t, false)?;
+    }
+    Ok(())
+}
+
+fn mosaic_curves_white(input: &CaseInput<'_>) -> Result<(), FileError> {
+    mosaic_curves_painted(input, &|_, _, _| 1.0)
+}
+
+fn mosaic_curves_photo(input: &CaseInput<'_>) -> Result<(), FileError> {
+    let rgb = png::read_rgb(input.photo)?;
+    mosaic_curves_painted(input, &|r, c, k| rgb[[r, c, k]])
 }
 
 #[cfg(test)]

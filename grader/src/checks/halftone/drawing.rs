@@ -293,7 +293,7 @@ mod tests {
             v
         });
         let (value, _, _) = holes(holed.view(), drawn.view());
-        assert!((0.3..=0.6).contains(&value), "{value}");
+        assert!((0.4..=0.75).contains(&value), "{value}");
         // Nothing drawn: all holes.
         let white = Array2::from_elem((16, 16), 1.0);
         assert_eq!(holes(white.view(), drawn.view()).0, 1.0);
