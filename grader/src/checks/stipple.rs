@@ -569,10 +569,57 @@ fn stipples_at_sites(
         ));
     }
     let radius = dot_radius(files)?;
+    // A photo whose sites barely move from the handed-out initial points cannot tell stipples
+    // at the sites from stipples at the initial points (a mostly white photo).
+    let canonical = points(&*files.expected(SITES)?, SITES)?;
+    let initial = points(
+        &*files.expected("initial_points.npy")?,
+        "initial_points.npy",
+    )?;
+    let disks = |pts: &[[f64; 2]]| -> Result<Array2<f64>, String> {
+        let xy: Vec<(f64, f64)> = pts.iter().map(|p| (p[0], p[1])).collect();
+        Ok(npar_ref::halftone::render::render_dots(&xy, radius, w, h)?.mapv(|v| 1.0 - v))
+    };
+    let still = ink_overlap(disks(&initial)?.view(), disks(&canonical)?.view()).0;
+    let middle = 0.5 * (spec.threshold.full_at + spec.threshold.zero_at);
+    if still >= middle {
+        return Err(format!(
+            "on this photo the canonical sites barely move from initial_points.npy (their disks overlap at {} ≥ {}), so stipples at the sites cannot be told from stipples at the initial points",
+            fmt_num(still),
+            fmt_num(middle)
+        ));
+    }
     let xy: Vec<(f64, f64)> = sites.points.iter().map(|p| (p[0], p[1])).collect();
     let drawn = npar_ref::halftone::render::render_dots(&xy, radius, w, h)?;
+    // Antialiased disks, or aliased ones (a pixel inked when its centre is within the radius):
+    // the better overlap counts.
+    let mut aliased = Array2::<f64>::zeros((h, w));
+    for &(x, y) in &xy {
+        let (c0, c1) = (
+            (x - radius).floor().max(0.0) as usize,
+            ((x + radius).ceil().max(0.0) as usize).min(w),
+        );
+        let (r0, r1) = (
+            (y - radius).floor().max(0.0) as usize,
+            ((y + radius).ceil().max(0.0) as usize).min(h),
+        );
+        for r in r0..r1 {
+            for c in c0..c1 {
+                let (dx, dy) = (c as f64 + 0.5 - x, r as f64 + 0.5 - y);
+                if dx * dx + dy * dy <= radius * radius {
+                    aliased[(r, c)] = 1.0;
+                }
+            }
+        }
+    }
     let expected = drawn.mapv(|v| 1.0 - v);
     let (dice, ratio) = ink_overlap(ink.view(), expected.view());
+    let (dice_aliased, ratio_aliased) = ink_overlap(ink.view(), aliased.view());
+    let (dice, ratio) = if dice_aliased > dice {
+        (dice_aliased, ratio_aliased)
+    } else {
+        (dice, ratio)
+    };
     let transposed = xy.iter().map(|&(x, y)| (y, x)).collect::<Vec<_>>();
     let transposed_dice = if h == w {
         let t = npar_ref::halftone::render::render_dots(&transposed, radius, w, h)?;
@@ -581,7 +628,7 @@ fn stipples_at_sites(
         None
     };
     let mut summary = format!(
-        "the ink of {} overlaps disks of dot_radius {} px the grader draws at the {} sites of {SITES} at {:.4} (Dice, pixel for pixel: the place, size and shape of every dot; {range}); it holds {}× their ink",
+        "the ink of {} overlaps disks of dot_radius {} px the grader draws at the {} sites of {SITES} at {:.4} (Dice, pixel for pixel, the better of antialiased and aliased disks: the place, size and shape of every dot; {range}); it holds {}× their ink",
         spec.file,
         fmt_num(radius),
         xy.len(),

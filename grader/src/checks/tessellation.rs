@@ -169,47 +169,71 @@ fn mosaic_curves(
     let mosaic = files.submitted(&spec.file)?;
     let mosaic = rgb(&mosaic)?;
     let (h, w) = (mosaic.shape()[0], mosaic.shape()[1]);
-    let from_curves = match spec.options.get("curves").and_then(|v| v.as_str()) {
-        Some(name) => match curve_map(files, name) {
-            Ok((on, _)) if on.dim() == (h, w) => Some((on, name.to_string())),
-            _ => None,
-        },
-        None => None,
-    };
-    let (on, source) = match from_curves {
-        Some(found) => found,
-        None => {
-            let labels_name = option_file(spec, "labels")?;
-            let labels = files.submitted(&labels_name)?;
-            let labels = region_ids(&labels, &labels_name)?;
-            same_shape(labels.shape(), &[h, w]).map_err(|e| format!("{e} (of {labels_name})"))?;
-            (labels.mapv(|l| l < 0), format!("{labels_name} (label −1)"))
+    // The student's curve pixels two ways, the better reading counts: the curves file (read
+    // inverted where it looks black on white) and the labels' −1 (the mosaic is computed from
+    // the labels); a missing or unreadable one is skipped.
+    let mut readings: Vec<(Array2<bool>, String)> = Vec::new();
+    if let Some(name) = spec.options.get("curves").and_then(|v| v.as_str()) {
+        if let Ok((on, _)) = curve_map(files, name) {
+            if on.dim() == (h, w) {
+                readings.push((on, name.to_string()));
+            }
         }
-    };
-    let curve: Vec<(usize, usize)> = on
-        .indexed_iter()
-        .filter(|(_, &b)| b)
-        .map(|(p, _)| p)
-        .collect();
-    if curve.is_empty() {
-        return Err(format!(
-            "{source} has no curve pixels, so {} cannot show whether they are black",
-            spec.file
-        ));
+    }
+    let labels_name = option_file(spec, "labels")?;
+    let labels = files
+        .submitted(&labels_name)
+        .and_then(|l| region_ids(&l, &labels_name));
+    match labels {
+        Ok(l) if l.dim() == (h, w) => {
+            if l.iter().any(|&v| v < 0) {
+                readings.push((l.mapv(|v| v < 0), format!("{labels_name} (label −1)")));
+            }
+        }
+        Ok(_) | Err(_) if readings.is_empty() => {
+            return Err(format!(
+                "neither {} nor {labels_name} can be read as your curve pixels for {}",
+                spec.options
+                    .get("curves")
+                    .and_then(|v| v.as_str())
+                    .unwrap_or("a curves file"),
+                spec.file
+            ))
+        }
+        _ => {}
     }
     let level = |r: usize, c: usize| -> f64 {
         (0..3)
             .map(|k| mosaic[[r, c, k]] * 255.0)
             .fold(0.0f64, f64::max)
     };
-    let black = curve
-        .iter()
-        .filter(|&&(r, c)| level(r, c) <= tolerance)
-        .count();
-    let value = black as f64 / curve.len() as f64;
+    let mut best: Option<(f64, usize, usize, String, Vec<(usize, usize)>)> = None;
+    for (on, source) in readings {
+        let curve: Vec<(usize, usize)> = on
+            .indexed_iter()
+            .filter(|(_, &b)| b)
+            .map(|(p, _)| p)
+            .collect();
+        if curve.is_empty() {
+            continue;
+        }
+        let black = curve
+            .iter()
+            .filter(|&&(r, c)| level(r, c) <= tolerance)
+            .count();
+        let value = black as f64 / curve.len() as f64;
+        if best.as_ref().is_none_or(|b| value > b.0) {
+            best = Some((value, black, curve.len(), source, curve));
+        }
+    }
+    let Some((value, black, total, source, curve)) = best else {
+        return Err(format!(
+            "your curves and labels have no curve pixels, so {} cannot show whether they are black",
+            spec.file
+        ));
+    };
     let mut summary = format!(
-        "{black} of the {} curve pixels of {source} are black in {} (every channel within {} levels of 0), fraction {} ({range})",
-        curve.len(),
+        "{black} of the {total} curve pixels of {source} are black in {} (every channel within {} levels of 0), fraction {} ({range})",
         spec.file,
         fmt_num(tolerance),
         fmt_num(value)

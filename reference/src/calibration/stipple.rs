@@ -109,7 +109,7 @@ pub fn cases() -> Vec<Case> {
             id: "uniform-random-dots",
             kind: Kind::Bug,
             about: "stipples.png has N dots at uniformly random positions (seeded), ignoring the photo.",
-            checks: &["stipple_density", "stipple_tone"],
+            checks: &["stipple_density", "stipple_tone", "stipples_at_sites"],
             make: uniform_random_dots,
         },
         Case {
