@@ -192,6 +192,38 @@ fn legitimate_variants_keep_full_marks_off_the_diagnostic() {
 }
 
 #[test]
+fn white_curves_in_the_mosaic_cost_the_curves_check_only() {
+    // Issue 29: a mosaic whose curve pixels are not black passed (no check looked). Painted
+    // white they measure 0 (0 of the curve pixels black); the other checks skip curve pixels.
+    let sub = canonical_submission();
+    let dir = sub.path().join("astronaut");
+    let labels = npy::read_f64_2d(&dir.join("labels_etf.npy")).unwrap();
+    let mut mosaic = npar_ref::formats::png::read_rgb(&dir.join("mosaic_etf.png")).unwrap();
+    for ((r, c, _), v) in mosaic.indexed_iter_mut() {
+        if labels[(r, c)] < 0.0 {
+            *v = 1.0;
+        }
+    }
+    npar_ref::formats::png::write_rgb(&dir.join("mosaic_etf.png"), &mosaic).unwrap();
+    let report = grade_json(sub.path());
+    assert_eq!(
+        lost(&report),
+        [(
+            "astronaut/mosaic_curves_etf".to_string(),
+            "failed".to_string()
+        )]
+    );
+    let m = check(&report, "astronaut/mosaic_curves_etf")["message"]
+        .as_str()
+        .unwrap()
+        .to_string();
+    assert!(
+        m.contains("fraction 0 ") && m.contains("paint every curve pixel (label −1) black"),
+        "{m}"
+    );
+}
+
+#[test]
 fn missing_and_malformed_files_are_errors_on_their_checks_only() {
     let sub = canonical_submission();
     let dir = sub.path().join("astronaut");
@@ -214,6 +246,7 @@ fn missing_and_malformed_files_are_errors_on_their_checks_only() {
             "astronaut/mosaic_average_lorentz",
             "astronaut/mosaic_colour_etf",
             "astronaut/mosaic_colour_lorentz",
+            "astronaut/mosaic_curves_lorentz",
             "astronaut/mosaic_uniform_etf",
             "astronaut/mosaic_uniform_lorentz",
             "chelsea/curves_lorentz",

@@ -647,11 +647,34 @@ fn colour_site(
     } else {
         ([0.0; 2], f64::INFINITY)
     };
-    if error.is_nan() || error > max_error {
+    // The standard error a correct solution's colours would give on these strokes: the
+    // handout's jitters (±15 levels, intensity ×[0.85, 1.15]) scatter a colour by about
+    // NOMINAL_SCATTER around the photo. Above max_error even so, the photo cannot tell; below
+    // it, the student's own colours scatter too much to tell.
+    const NOMINAL_SCATTER: f64 = 0.05;
+    let photo_error = if det > 1e-12 * (s11 * s22).max(f64::MIN_POSITIVE) && samples > 2 {
+        NOMINAL_SCATTER * ((s11 + s22 + 2.0 * s12) / det).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    if photo_error.is_nan() || photo_error > max_error {
         return Err(format!(
-            "the photo changes too little between the {n} strokes' centres and ends to tell where their colours were sampled (standard error of the measure {}, above {})",
-            fmt_num(error),
+            "the photo changes too little between the {n} strokes' centres and ends to tell where their colours were sampled (standard error of the measure {} with the handout's colour jitters, above {})",
+            fmt_num(photo_error),
             fmt_num(max_error)
+        ));
+    }
+    if error.is_nan() || error > max_error {
+        let scatter = (rr / samples.max(1) as f64).sqrt();
+        return Ok(Measurement::new(
+            0.0,
+            format!(
+                "Neutral for your strokes (full marks): their colours scatter around the photo at the centre by {} levels of 255 (root mean square over channels; the handout's jitters, ±15 levels and intensity ×[0.85, 1.15], give about {}), so much that where they were sampled cannot be told (standard error of the measure {}, above {}; {range}). strokes.colour measures how far they are from the photo: check that the colour jitter is divided by 255 before it is added to colours on 0..1.",
+                fmt_num(255.0 * scatter),
+                fmt_num(255.0 * NOMINAL_SCATTER),
+                fmt_num(error),
+                fmt_num(max_error)
+            ),
         ));
     }
     let value = (beta[0] - beta[1]).abs();
@@ -692,12 +715,18 @@ fn clipping(
         let [p1, p2] = s.endpoints;
         let (dx, dy) = (p1[0] - p2[0], p1[1] - p2[1]);
         let len = dx.hypot(dy);
-        if len < 0.5 {
-            continue;
-        }
-        let d = (dx / len, dy / len);
-        let along = (c.0 - p2[0]) * d.0 + (c.1 - p2[1]) * d.1;
-        let halves = [len - along, along];
+        // A dot (no length) runs past no edge; it reaches one along the photo's stroke
+        // direction at its centre (the rule's, without jitter), so it counts among the strokes
+        // that reach an edge.
+        let (d, halves) = if len < 0.5 {
+            let (r, col) = pixel(c.0, c.1, gray.nrows(), gray.ncols());
+            let t = field.stroke_angle_deg(r, col).to_radians();
+            ((t.cos(), -t.sin()), [0.0, 0.0])
+        } else {
+            let d = (dx / len, dy / len);
+            let along = (c.0 - p2[0]) * d.0 + (c.1 - p2[1]) * d.1;
+            (d, [len - along, along])
+        };
         let mut reached = false;
         let mut past = None::<(f64, f64)>;
         let mut past_dir = d;
@@ -748,6 +777,24 @@ fn clipping(
         }
     }
     if (touching as f64) < min_touching {
+        let dots = list
+            .strokes
+            .iter()
+            .filter(|s| {
+                let [p1, p2] = s.endpoints;
+                (p1[0] - p2[0]).hypot(p1[1] - p2[1]) < 0.5
+            })
+            .count();
+        if dots * 2 > list.strokes.len() {
+            return Ok(Measurement::new(
+                0.0,
+                format!(
+                    "Neutral for your strokes (full marks): only {touching} of them reach an edge within L_max / 2 = {} px of their centre, too few to tell whether they stop at edges, and {dots} of your {} strokes have no length (endpoints within 0.5 px of each other): strokes.length checks how long they are ({range}).",
+                    fmt_num(cap),
+                    list.strokes.len()
+                ),
+            ));
+        }
         return Err(format!(
             "only {touching} of the strokes reach an edge within L_max / 2 = {} px of their centre (where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {}), fewer than {}: too few to tell whether strokes stop at edges",
             fmt_num(cap),

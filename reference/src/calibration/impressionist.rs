@@ -42,6 +42,12 @@ struct Rules {
     float32: bool,
     /// Paint in grid order instead of shuffling (a bug).
     shuffle: bool,
+    /// Stop a half at the first pixel whose magnitude reaches the threshold, without waiting
+    /// for it to start falling (a bug: the stroke stops before the edge).
+    early_stop: bool,
+    /// The colour jitter's divisor: 255 (levels of 255, the handout), 1 (a bug: the jitter
+    /// drawn in levels and added to colours on 0..1).
+    jitter_divisor: f64,
 }
 
 impl Rules {
@@ -53,6 +59,8 @@ impl Rules {
         along_gradient: false,
         float32: false,
         shuffle: true,
+        early_stop: false,
+        jitter_divisor: 255.0,
     };
 }
 
@@ -238,6 +246,38 @@ pub fn cases() -> Vec<Case> {
                 )
             },
         },
+        Case {
+            id: "early-stop",
+            kind: Kind::Bug,
+            about: "each half stops at the first pixel whose magnitude reaches edge_threshold, without waiting for it to start falling: strokes stop before the edge (centres on an edge band get no length)",
+            checks: &["strokes.length"],
+            make: |i| {
+                placed(
+                    i,
+                    0,
+                    Rules {
+                        early_stop: true,
+                        ..Rules::REFERENCE
+                    },
+                )
+            },
+        },
+        Case {
+            id: "colour-jitter-in-levels",
+            kind: Kind::Bug,
+            about: "the colour jitter δ drawn in levels (±15) and added to colours on 0..1 without dividing by 255: most channels clamp to 0 or 1",
+            checks: &["strokes.colour"],
+            make: |i| {
+                placed(
+                    i,
+                    0,
+                    Rules {
+                        jitter_divisor: 1.0,
+                        ..Rules::REFERENCE
+                    },
+                )
+            },
+        },
     ]
 }
 
@@ -303,7 +343,8 @@ fn place(rgb: ArrayView3<'_, f64>, params: &ImpressionistParams, rules: Rules) -
             let radius = rng.random_range(params.radius_min..=params.radius_max);
             let dtheta = rng.random_range(-params.angle_jitter..=params.angle_jitter);
             let delta: [f64; 3] = std::array::from_fn(|_| {
-                rng.random_range(-params.colour_jitter..=params.colour_jitter) / 255.0
+                rng.random_range(-params.colour_jitter..=params.colour_jitter)
+                    / rules.jitter_divisor
             });
             let scale = 1.0 + rng.random_range(-params.intensity_jitter..=params.intensity_jitter);
             let turn = if rules.along_gradient { -90.0 } else { 0.0 };
@@ -312,7 +353,11 @@ fn place(rgb: ArrayView3<'_, f64>, params: &ImpressionistParams, rules: Rules) -
             let centre = (c as f64 + 0.5, r as f64 + 0.5);
             let mag = field.magnitude.view();
             let half_length = |d: (f64, f64), half: f64| {
-                grow(mag, centre, d, half, threshold, rules.sampling).length()
+                if rules.early_stop {
+                    early_stop_length(mag, centre, d, half, threshold)
+                } else {
+                    grow(mag, centre, d, half, threshold, rules.sampling).length()
+                }
             };
             let (l1, l2) = if rules.both_sides {
                 (
@@ -356,6 +401,39 @@ fn place(rgb: ArrayView3<'_, f64>, params: &ImpressionistParams, rules: Rules) -
         width: w,
         height: h,
         strokes,
+    }
+}
+
+/// A half grown from `centre` along `d` one pixel at a time that stops at the first `k` whose
+/// pixel's magnitude reaches `threshold` (the early-stop bug), when the next point leaves the
+/// image, or at `half`.
+fn early_stop_length(
+    mag: ndarray::ArrayView2<'_, f64>,
+    centre: (f64, f64),
+    d: (f64, f64),
+    half: f64,
+    threshold: f64,
+) -> f64 {
+    let (h, w) = mag.dim();
+    let inside = |k: f64| {
+        let (x, y) = (centre.0 + k * d.0, centre.1 + k * d.1);
+        (x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64).then(|| (y as usize, x as usize))
+    };
+    let mut k = 0.0;
+    loop {
+        let Some(p) = inside(k) else {
+            return (k - 1.0).max(0.0);
+        };
+        if mag[p] >= threshold {
+            return k;
+        }
+        if k + 1.0 > half {
+            return half;
+        }
+        if inside(k + 1.0).is_none() {
+            return k;
+        }
+        k += 1.0;
     }
 }
 
