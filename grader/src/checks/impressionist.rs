@@ -12,8 +12,8 @@ use std::sync::OnceLock;
 use ndarray::{Array3, ArrayView2};
 use npar_ref::formats::png::rgb_to_gray;
 use npar_ref::impressionist::{
-    clipped_length, coverage, edge_field, grow, render, EdgeField, Sampling, Stop, Stroke,
-    StrokeList,
+    clipped_length, coverage, edge_field, grow, magnitude_at, render, EdgeField, Sampling, Stop,
+    Stroke, StrokeList,
 };
 use serde::Deserialize;
 
@@ -705,9 +705,15 @@ fn clipping(
     let threshold = spec.option_f64("edge_threshold", 0.5)?;
     let tolerance = spec.option_f64("tolerance", 1.0)?;
     let min_touching = spec.option_f64("min_touching", 20.0)?;
+    let length_min = spec.option_f64("length_min", 4.0)?;
+    // Endpoints are written to 0.01 px: halves within this of each other are equal.
+    const ROUNDING: f64 = 0.05;
     let mag = field.magnitude.view();
     let cap = 0.5 * length_max;
     let (mut crossing, mut touching, mut worst) = (0usize, 0usize, None::<(f64, f64, usize)>);
+    // Strokes that stop before an edge (the magnitude still rising where a half ends), and the
+    // first of them: (stroke, half, its length).
+    let (mut early, mut first_early) = (0usize, None::<(usize, usize, f64)>);
     // Each stroke that runs past an edge: how far past, the kept part and the part past it.
     let mut past_edges: Vec<(f64, [Segment; 2])> = Vec::new();
     for (i, s) in list.strokes.iter().enumerate() {
@@ -753,6 +759,45 @@ fn clipping(
             continue;
         }
         touching += 1;
+        // A half shorter than the other (L is shared by both halves) or than L_min / 2 was
+        // stopped by an edge or the border: it must end where the magnitude starts to fall or
+        // where the next point leaves the canvas. Still rising there by both readings (the
+        // pixel holding each point, and bilinear), it stopped before the edge.
+        let early_half = (0..2).find(|&k| {
+            let (half, other) = (halves[k], halves[1 - k]);
+            // Shorter than the other half or than L_min / 2 (beyond the endpoints' rounding):
+            // not L / 2, so an edge or the border stopped it, at a whole number of steps.
+            // A dot's direction is the photo's guess, not the stroke's own: not judged here.
+            let stopped = half < other - ROUNDING || half < 0.5 * length_min - ROUNDING;
+            if len < 0.5 || !stopped || (half - half.round()).abs() > ROUNDING {
+                return false;
+            }
+            let dir = if k == 0 { d } else { (-d.0, -d.1) };
+            let at = |t: f64| (c.0 + t * dir.0, c.1 + t * dir.1);
+            let k0 = half.round();
+            let (here, next) = (at(k0), at(k0 + 1.0));
+            [Sampling::Nearest, Sampling::Bilinear]
+                .iter()
+                .all(|&sampling| {
+                    match (
+                        magnitude_at(mag, here.0, here.1, sampling),
+                        magnitude_at(mag, next.0, next.1, sampling),
+                    ) {
+                        (Some(m0), Some(m1)) => m1 > m0 + 1e-9,
+                        _ => false,
+                    }
+                })
+        });
+        if past.is_none() {
+            if let Some(k) = early_half {
+                early += 1;
+                crossing += 1;
+                if first_early.is_none() {
+                    first_early = Some((i, k, halves[k]));
+                }
+                continue;
+            }
+        }
         if let Some((half, stop)) = past {
             let at = |t: f64| [c.0 + t * past_dir.0, c.1 + t * past_dir.1];
             past_edges.push((
@@ -805,12 +850,25 @@ fn clipping(
     }
     let value = 100.0 * crossing as f64 / touching as f64;
     let mut summary = format!(
-        "{} % of your strokes that reach an edge ({crossing} of {touching}) run more than {} px past it: a half is longer than the distance from the centre to where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {} (the longer of two readings: the pixel holding each point, or bilinear; {range})",
+        "{} % of your strokes that reach an edge ({crossing} of {touching}) do not stop at it: {} run more than {} px past it (a half longer than the distance from the centre to where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {}, the longer of two readings: the pixel holding each point, or bilinear) and {early} stop before it (a half shorter than the other ends where the magnitude still rises, by both readings; {range})",
         fmt_num(value),
+        crossing - early,
         fmt_num(tolerance),
         fmt_num(spec.sigma),
         fmt_num(threshold)
     );
+    if let Some((i, k, half)) = first_early {
+        if 2 * early >= crossing {
+            let s = &list.strokes[i];
+            summary.push_str(&format!(
+                "; the first that stops early: the half of strokes[{i}] centred at ({}, {}) towards its {} endpoint ends at {} px where the magnitude still rises. Stop a half at k only when m_k ≥ edge_threshold and m_(k+1) < m_k (the magnitude starts to fall), not as soon as m_k reaches the threshold",
+                fmt_num(s.centre[0]),
+                fmt_num(s.centre[1]),
+                if k == 0 { "first" } else { "second" },
+                fmt_num(half)
+            ));
+        }
+    }
     match worst {
         Some((half, stop, i)) => {
             let s = &list.strokes[i];

@@ -250,7 +250,7 @@ pub fn cases() -> Vec<Case> {
             id: "early-stop",
             kind: Kind::Bug,
             about: "each half stops at the first pixel whose magnitude reaches edge_threshold, without waiting for it to start falling: strokes stop before the edge (centres on an edge band get no length)",
-            checks: &["strokes.length"],
+            checks: &["strokes.clipping"],
             make: |i| {
                 placed(
                     i,
