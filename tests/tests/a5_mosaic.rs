@@ -122,7 +122,7 @@ fn reference_output_scores_full_marks() {
     assert_eq!(report["assignment"], "a5");
     assert_eq!(report["score"], report["max_score"], "{}", summary(&report));
     assert_eq!(report["max_score"].as_f64(), Some(200.0));
-    assert_eq!(report["checks"].as_array().unwrap().len(), 2 * 7);
+    assert_eq!(report["checks"].as_array().unwrap().len(), 2 * 8);
 }
 
 #[test]

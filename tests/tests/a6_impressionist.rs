@@ -123,6 +123,36 @@ fn bug_messages_name_the_likely_cause() {
     let report = grade_json(case_submission("one-side-only").path());
     let m = grading::message(&report, "chelsea/strokes.length");
     assert!(m.contains("grow both halves from the centre"), "{m}");
+    // Issue 29: the early-stop rule kept full marks on 5 of 6 unseen photos (the ±1 px of the
+    // length check absorbs it); its halves end where the magnitude still rises.
+    let report = grade_json(case_submission("early-stop").path());
+    assert_eq!(
+        check(&report, "astronaut/strokes.clipping")["status"],
+        "failed"
+    );
+    let m = grading::message(&report, "astronaut/strokes.clipping");
+    assert!(
+        m.contains("stop before it") && m.contains("not as soon as m_k reaches the threshold"),
+        "{m}"
+    );
+    // A colour jitter not divided by 255: strokes.colour fails; colour_site is never an
+    // error that blames the photo.
+    let report = grade_json(case_submission("colour-jitter-in-levels").path());
+    for photo in ["astronaut", "chelsea"] {
+        assert_eq!(
+            check(&report, &format!("{photo}/strokes.colour"))["status"],
+            "failed"
+        );
+        let c = check(&report, &format!("{photo}/strokes.colour_site"));
+        assert_eq!(c["status"], "passed", "{c}");
+        assert!(
+            !c["message"]
+                .as_str()
+                .unwrap()
+                .contains("the photo changes too little"),
+            "{c}"
+        );
+    }
 }
 
 /// Grades the canonical submission with `list` as astronaut's strokes.json (its painting kept).

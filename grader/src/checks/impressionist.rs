@@ -1112,6 +1112,59 @@ mod tests {
     }
 
     #[test]
+    fn strokes_that_stop_before_an_edge_are_counted_with_those_that_run_past_it() {
+        // A vertical step edge at x = 32 (black left of it). Strokes centred at x = 28.5 point
+        // at it along +x: the rule grows the +x half to where the magnitude peaks; the early
+        // stop ends it at the first pixel above the threshold, where it still rises.
+        let gray =
+            ndarray::Array2::from_shape_fn((64, 64), |(_, c)| if c < 32 { 0.0 } else { 1.0 });
+        let field = edge_field(gray.view(), 2.0);
+        let m = field.magnitude.view();
+        let row: Vec<f64> = (0..64).map(|c| m[(20, c)]).collect();
+        let first = (28..64).find(|&c| row[c] >= 0.5).unwrap();
+        let peak = (first..63).find(|&c| row[c + 1] < row[c]).unwrap();
+        assert!(first < peak, "first {first}, peak {peak}: {row:?}");
+        let spec = crate::rubric::Rubric::parse(
+            std::path::Path::new("t.toml"),
+            "[assignment]\nid = \"a6\"\ntitle = \"T\"\n[[files]]\nname = \"strokes.json\"\nkind = \"json\"\n[[checks]]\nid = \"c\"\nname = \"C\"\nmetric = \"stroke_clipping\"\nfile = \"strokes.json\"\nzero_at = 4.5\nfull_at = 2\npoints = 1\nsigma = 2.0\noptions = { length_min = 4.0, length_max = 10.0, edge_threshold = 0.5, tolerance = 1.0 }\n",
+        )
+        .unwrap()
+        .checks
+        .remove(0);
+        let strokes = |plus: f64| StrokeList {
+            width: 64,
+            height: 64,
+            strokes: (0..30)
+                .map(|k| {
+                    let y = 2.0 * k as f64 + 2.5;
+                    Stroke {
+                        centre: [28.5, y],
+                        endpoints: [[28.5 + plus, y], [28.5 - 4.0, y]],
+                        radius: 2.0,
+                        colour: [0.5; 3],
+                    }
+                })
+                .collect(),
+        };
+        let rule = clipping(&strokes(peak as f64 - 28.0), gray.view(), &spec, "").unwrap();
+        assert_eq!(rule.value, 0.0, "{}", rule.summary);
+        let early = clipping(&strokes(first as f64 - 28.0), gray.view(), &spec, "").unwrap();
+        assert_eq!(early.value, 100.0, "{}", early.summary);
+        assert!(
+            early.summary.contains("30 stop before it"),
+            "{}",
+            early.summary
+        );
+        assert!(
+            early
+                .summary
+                .contains("not as soon as m_k reaches the threshold"),
+            "{}",
+            early.summary
+        );
+    }
+
+    #[test]
     fn a_half_stops_where_the_magnitude_starts_to_fall_above_the_threshold() {
         // One row, magnitudes rising to a ridge at column 4 (x = 4.5), then falling.
         let m = ndarray::Array2::from_shape_vec(
