@@ -37,11 +37,15 @@ struct Threshold {
 
 impl std::fmt::Display for Threshold {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        match (self.mult, self.add) {
-            (m, a) if m == 0.0 => write!(f, "{a}"),
-            (m, a) if a == 0.0 => write!(f, "{m} × reference"),
-            (m, a) if a < 0.0 => write!(f, "{m} × reference − {}", -a),
-            (m, a) => write!(f, "{m} × reference + {a}"),
+        let (m, a) = (self.mult, self.add);
+        if m == 0.0 {
+            write!(f, "{a}")
+        } else if a == 0.0 {
+            write!(f, "{m} × reference")
+        } else if a < 0.0 {
+            write!(f, "{m} × reference − {}", -a)
+        } else {
+            write!(f, "{m} × reference + {a}")
         }
     }
 }

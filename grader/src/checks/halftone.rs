@@ -525,13 +525,16 @@ fn tone(
     Ok(Measurement::new(r, summary))
 }
 
+/// A drawn style and what it is drawn from: the student's regions, or their tour's points.
+type Geometry = (Style, Vec<npar_ref::halftone::Region>, Vec<(f64, f64)>);
+
 /// The style of `spec.file` and the student's own regions (or tour through their points) it
 /// is drawn from.
 fn own_geometry(
     spec: &CheckSpec,
     files: &mut dyn Files,
     (w, h): (usize, usize),
-) -> Result<(Style, Vec<npar_ref::halftone::Region>, Vec<(f64, f64)>), String> {
+) -> Result<Geometry, String> {
     let style = Style::of_file(&spec.file).ok_or_else(|| {
         format!(
             "rubric problem, tell your instructor: the drawn styles are edges.png, tiles.png, loops.png or path.png, not {}",

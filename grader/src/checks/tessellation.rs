@@ -185,10 +185,8 @@ fn mosaic_curves(
         .submitted(&labels_name)
         .and_then(|l| region_ids(&l, &labels_name));
     match labels {
-        Ok(l) if l.dim() == (h, w) => {
-            if l.iter().any(|&v| v < 0) {
-                readings.push((l.mapv(|v| v < 0), format!("{labels_name} (label −1)")));
-            }
+        Ok(l) if l.dim() == (h, w) && l.iter().any(|&v| v < 0) => {
+            readings.push((l.mapv(|v| v < 0), format!("{labels_name} (label −1)")));
         }
         Ok(_) | Err(_) if readings.is_empty() => {
             return Err(format!(
@@ -207,7 +205,9 @@ fn mosaic_curves(
             .map(|k| mosaic[[r, c, k]] * 255.0)
             .fold(0.0f64, f64::max)
     };
-    let mut best: Option<(f64, usize, usize, String, Vec<(usize, usize)>)> = None;
+    // The best reading: (fraction black, black pixels, curve pixels, source, the pixels).
+    type Reading = (f64, usize, usize, String, Vec<(usize, usize)>);
+    let mut best: Option<Reading> = None;
     for (on, source) in readings {
         let curve: Vec<(usize, usize)> = on
             .indexed_iter()

@@ -417,7 +417,7 @@ fn early_stop_length(
     let (h, w) = mag.dim();
     let inside = |k: f64| {
         let (x, y) = (centre.0 + k * d.0, centre.1 + k * d.1);
-        (x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64).then(|| (y as usize, x as usize))
+        (x >= 0.0 && y >= 0.0 && x < w as f64 && y < h as f64).then_some((y as usize, x as usize))
     };
     let mut k = 0.0;
     loop {
