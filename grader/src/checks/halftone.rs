@@ -17,7 +17,7 @@
 //! | `longer_side` | fraction of the rebuilt tree's splits that cut across the shorter side (or whose two halves are not consecutive) | lower |
 //! | `halftone_tone` | Pearson r of the ink of 8×8 blocks of a style with the photo's density (neutral on a uniform photo) | higher |
 //! | `own_drawing` | Pearson r, after a blur of `sigma` px, of a line style with the grader's drawing of the student's own regions or tour | higher |
-//! | `drawing_holes` | fraction of the grader's line pixels, next to the student's ink, where the student's line has less than half the ink (a uint8 canvas that wraps) | lower |
+//! | `drawing_holes` | fraction of the grader's line pixels (ink ≥ 0.35), next to the student's ink, where the student's line has less than 0.35 of that ink (a uint8 canvas that wraps) | lower |
 //! | `tiles_inset` | how much of the gaps the inset leaves between tiles the student's `tiles.png` fills (0 as the grader's, 1 as without inset) | lower |
 //!
 //! Every file's size is checked against the photo's parameters before any work: at most
@@ -646,7 +646,7 @@ fn drawing_holes(
         )
     } else {
         format!(
-            "{} of the {counted} pixels of {what} (drawn by the grader, ink ≥ 0.25) next to your ink have less than half the ink the grader's drawing has there, scaled by your drawing's {}× ({range})",
+            "{} of the {counted} pixels of {what} (drawn by the grader, ink ≥ 0.35) next to your ink have less than 0.35 of the ink the grader's drawing has there, scaled by your drawing's {}× ({range})",
             fmt_num(value * counted as f64),
             fmt_num(scale)
         )

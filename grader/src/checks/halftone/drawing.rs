@@ -121,12 +121,17 @@ pub fn ink_overlap(submitted: ArrayView2<'_, f64>, drawn: ArrayView2<'_, f64>) -
     (2.0 * both / (a + b), a / b.max(1e-12))
 }
 
-/// A pixel of the grader's drawing is on a line where its ink is at least this.
-const LINE_INK: f64 = 0.25;
+/// A pixel of the grader's drawing is on a line where its ink is at least this: with
+/// `line_width` 0.5 the pixels a line crosses near its middle, and where lines overlap; the
+/// thinner flanks are left out, where an aliased renderer (PIL's lines on a 4× canvas, box
+/// downsampled) legitimately puts little ink.
+const LINE_INK: f64 = 0.35;
+/// A line pixel is a hole where the student's ink is below this fraction of the grader's.
+const HOLE: f64 = 0.35;
 
 /// Holes in the student's lines: among the pixels the grader's drawing inks at least
 /// [`LINE_INK`] and next to which (8-neighbours) the student's drawing has ink, the fraction
-/// where the student's ink is below half the grader's, after scaling the grader's by `scale`
+/// where the student's ink is below [`HOLE`] of the grader's, after scaling the grader's by `scale`
 /// (the median ratio of the two inks on the line pixels, clamped to [0.5, 2]: a darker or
 /// lighter renderer is not a hole). A drawing on a uint8 canvas that wraps past 255 turns the
 /// pixels where lines overlap light; an empty drawing is all holes. Returns (fraction,
@@ -155,7 +160,7 @@ pub fn holes(submitted: ArrayView2<'_, f64>, drawn: ArrayView2<'_, f64>) -> (f64
             if e < LINE_INK {
                 continue;
             }
-            let want = 0.5 * scale * e;
+            let want = HOLE * scale * e;
             let mut near = false;
             for (dr, dc) in [
                 (-1i64, -1i64),
@@ -284,7 +289,7 @@ mod tests {
         // Every other line pixel turned white: about half are holes.
         let mut k = 0;
         let holed = drawn.mapv(|v| {
-            if v <= 0.75 {
+            if v <= 0.65 {
                 k += 1;
                 if k % 2 == 0 {
                     return 1.0;
