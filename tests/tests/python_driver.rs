@@ -312,7 +312,7 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
             "{message}"
         );
         assert!(
-            message.contains(" s inside a5.stipple (it did not return); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 1 more check of this photo: stipple_tone.)"),
+            message.contains(" s inside a5.stipple (it did not return); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 2 more checks of this photo: stipple_tone, stipples_at_sites.)"),
             "{message}"
         );
         // lloyd returned the initial points: among the causes listed, pixel corners (before:
@@ -534,7 +534,7 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
         assert_eq!(rows[0].0, format!("{stem}/centroidal"));
         assert_eq!(
             rows[0].1,
-            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). The driver wrote sites.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. (This also blocks 4 more checks of this photo: weighted, sites, stipple_density, stipple_tone.)")
+            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). The driver wrote sites.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. (This also blocks 5 more checks of this photo: weighted, sites, stipple_density, stipple_tone, stipples_at_sites.)")
         );
         assert_eq!(
             grading::check(&report, &format!("{stem}/cells"))["status"],
@@ -680,8 +680,10 @@ fn a2_points_and_regions_one_row_per_column_are_written_as_n_rows_at_no_cost() {
         );
     }
     assert_eq!(tuple["score"], fixed["score"]);
+    // 57 per photo since issue 29's A2 points (count 4, tour_permutation 5, the new
+    // path_holes its path passes; 58 before).
     assert_eq!(
-        regions["score"], 116.0,
+        regions["score"], 114.0,
         "the module's missing renderers and depth-first tour"
     );
 }
