@@ -323,8 +323,9 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
             "{centroidal}"
         );
         let lost = lost_points(&report, stem);
-        assert_eq!(lost["stipple_density"], 15.0);
-        assert_eq!(lost["stipple_tone"], 10.0);
+        assert_eq!(lost["stipple_density"], 10.0);
+        assert_eq!(lost["stipple_tone"], 7.0);
+        assert_eq!(lost["stipples_at_sites"], 8.0);
         assert!(!lost.contains_key("mosaic_colour"), "{lost:?}");
     }
 }
@@ -546,8 +547,9 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
                 ("centroidal", 20.0),
                 ("weighted", 15.0),
                 ("sites", 8.0),
-                ("stipple_density", 15.0),
-                ("stipple_tone", 10.0),
+                ("stipple_density", 10.0),
+                ("stipple_tone", 7.0),
+                ("stipples_at_sites", 8.0),
             ])
         );
     }
