@@ -276,7 +276,9 @@ mod tests {
             points: vec![(2.0, 8.2), (14.0, 8.2), (14.0, 2.0)],
             closed: false,
         }];
-        let drawn = render::render_lines(&line, 0.5, 16, 16).unwrap();
+        // 1 px wide: its pixels hold at least LINE_INK (tiny-skia's 0.5 px hairlines spread
+        // thinner over two rows).
+        let drawn = render::render_lines(&line, 1.0, 16, 16).unwrap();
         let (value, counted, scale) = holes(drawn.view(), drawn.view());
         assert_eq!(value, 0.0);
         assert!(
