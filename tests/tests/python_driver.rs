@@ -329,7 +329,7 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
             "{message}"
         );
         assert!(
-            message.contains(", inside the loop at line 40 (`while True:`): check that the `while` loop ends (its condition never turning false, or no cap on its iterations?); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 1 more check of this photo: stipple_tone.)"),
+            message.contains(", inside the loop at line 40 (`while True:`): check that the `while` loop ends (its condition never turning false, or no cap on its iterations?); the grader ran the driver again without that call (nor the later calls of a5.stipple), so that the other functions' files are graded. (This also blocks 2 more checks of this photo: stipple_tone, stipples_at_sites.)"),
             "{message}"
         );
         // lloyd returned the initial points: among the causes listed, pixel corners (before:
@@ -340,8 +340,9 @@ fn a_hang_in_stipple_costs_only_the_stipples_not_the_mosaic() {
             "{centroidal}"
         );
         let lost = lost_points(&report, stem);
-        assert_eq!(lost["stipple_density"], 15.0);
-        assert_eq!(lost["stipple_tone"], 10.0);
+        assert_eq!(lost["stipple_density"], 10.0);
+        assert_eq!(lost["stipple_tone"], 7.0);
+        assert_eq!(lost["stipples_at_sites"], 8.0);
         assert!(!lost.contains_key("mosaic_colour"), "{lost:?}");
     }
 }
@@ -626,7 +627,7 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
         assert_eq!(rows[0].0, format!("{stem}/centroidal"));
         assert_eq!(
             rows[0].1,
-            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). The driver wrote sites.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. (This also blocks 4 more checks of this photo: weighted, sites, stipple_density, stipple_tone.)")
+            format!("{stem}/sites.npy, stipples.png: not written: a5.lloyd raised ValueError: bad sites (at a5_lloyd_raises.py:36 in lloyd: raise ValueError(\"bad sites\")). Not run because of it: a5.stipple (the stipples are drawn at its sites). The driver wrote sites.npy in its place (its stand-in, not graded as yours), so that the files computed from it are graded. (This also blocks 5 more checks of this photo: weighted, sites, stipple_density, stipple_tone, stipples_at_sites.)")
         );
         assert_eq!(
             grading::check(&report, &format!("{stem}/cells"))["status"],
@@ -638,8 +639,9 @@ fn one_cause_is_one_row_for_every_assignments_api_errors() {
                 ("centroidal", 20.0),
                 ("weighted", 15.0),
                 ("sites", 8.0),
-                ("stipple_density", 15.0),
-                ("stipple_tone", 10.0),
+                ("stipple_density", 10.0),
+                ("stipple_tone", 7.0),
+                ("stipples_at_sites", 8.0),
             ])
         );
     }
@@ -788,8 +790,10 @@ fn a2_points_and_regions_one_row_per_column_are_written_as_n_rows_at_no_cost() {
         );
     }
     assert_eq!(tuple["score"], fixed["score"]);
+    // 57 per photo since issue 29's A2 points (count 4, tour_permutation 5, the new
+    // path_holes its path passes; 58 before).
     assert_eq!(
-        regions["score"], 116.0,
+        regions["score"], 114.0,
         "the module's missing renderers and depth-first tour"
     );
 }

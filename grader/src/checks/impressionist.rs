@@ -12,8 +12,8 @@ use std::sync::OnceLock;
 use ndarray::{Array3, ArrayView2};
 use npar_ref::formats::png::rgb_to_gray;
 use npar_ref::impressionist::{
-    clipped_length, coverage, edge_field, grow, render, EdgeField, Sampling, Stop, Stroke,
-    StrokeList,
+    clipped_length, coverage, edge_field, grow, magnitude_at, render, EdgeField, Sampling, Stop,
+    Stroke, StrokeList,
 };
 use serde::Deserialize;
 
@@ -647,11 +647,34 @@ fn colour_site(
     } else {
         ([0.0; 2], f64::INFINITY)
     };
-    if error.is_nan() || error > max_error {
+    // The standard error a correct solution's colours would give on these strokes: the
+    // handout's jitters (±15 levels, intensity ×[0.85, 1.15]) scatter a colour by about
+    // NOMINAL_SCATTER around the photo. Above max_error even so, the photo cannot tell; below
+    // it, the student's own colours scatter too much to tell.
+    const NOMINAL_SCATTER: f64 = 0.05;
+    let photo_error = if det > 1e-12 * (s11 * s22).max(f64::MIN_POSITIVE) && samples > 2 {
+        NOMINAL_SCATTER * ((s11 + s22 + 2.0 * s12) / det).sqrt()
+    } else {
+        f64::INFINITY
+    };
+    if photo_error.is_nan() || photo_error > max_error {
         return Err(format!(
-            "the photo changes too little between the {n} strokes' centres and ends to tell where their colours were sampled (standard error of the measure {}, above {})",
-            fmt_num(error),
+            "the photo changes too little between the {n} strokes' centres and ends to tell where their colours were sampled (standard error of the measure {} with the handout's colour jitters, above {})",
+            fmt_num(photo_error),
             fmt_num(max_error)
+        ));
+    }
+    if error.is_nan() || error > max_error {
+        let scatter = (rr / samples.max(1) as f64).sqrt();
+        return Ok(Measurement::new(
+            0.0,
+            format!(
+                "Neutral for your strokes (full marks): their colours scatter around the photo at the centre by {} levels of 255 (root mean square over channels; the handout's jitters, ±15 levels and intensity ×[0.85, 1.15], give about {}), so much that where they were sampled cannot be told (standard error of the measure {}, above {}; {range}). strokes.colour measures how far they are from the photo: check that the colour jitter is divided by 255 before it is added to colours on 0..1.",
+                fmt_num(255.0 * scatter),
+                fmt_num(255.0 * NOMINAL_SCATTER),
+                fmt_num(error),
+                fmt_num(max_error)
+            ),
         ));
     }
     let value = (beta[0] - beta[1]).abs();
@@ -682,9 +705,15 @@ fn clipping(
     let threshold = spec.option_f64("edge_threshold", 0.5)?;
     let tolerance = spec.option_f64("tolerance", 1.0)?;
     let min_touching = spec.option_f64("min_touching", 20.0)?;
+    let length_min = spec.option_f64("length_min", 4.0)?;
+    // Endpoints are written to 0.01 px: halves within this of each other are equal.
+    const ROUNDING: f64 = 0.05;
     let mag = field.magnitude.view();
     let cap = 0.5 * length_max;
     let (mut crossing, mut touching, mut worst) = (0usize, 0usize, None::<(f64, f64, usize)>);
+    // Strokes that stop before an edge (the magnitude still rising where a half ends), and the
+    // first of them: (stroke, half, its length).
+    let (mut early, mut first_early) = (0usize, None::<(usize, usize, f64)>);
     // Each stroke that runs past an edge: how far past, the kept part and the part past it.
     let mut past_edges: Vec<(f64, [Segment; 2])> = Vec::new();
     for (i, s) in list.strokes.iter().enumerate() {
@@ -692,12 +721,18 @@ fn clipping(
         let [p1, p2] = s.endpoints;
         let (dx, dy) = (p1[0] - p2[0], p1[1] - p2[1]);
         let len = dx.hypot(dy);
-        if len < 0.5 {
-            continue;
-        }
-        let d = (dx / len, dy / len);
-        let along = (c.0 - p2[0]) * d.0 + (c.1 - p2[1]) * d.1;
-        let halves = [len - along, along];
+        // A dot (no length) runs past no edge; it reaches one along the photo's stroke
+        // direction at its centre (the rule's, without jitter), so it counts among the strokes
+        // that reach an edge.
+        let (d, halves) = if len < 0.5 {
+            let (r, col) = pixel(c.0, c.1, gray.nrows(), gray.ncols());
+            let t = field.stroke_angle_deg(r, col).to_radians();
+            ((t.cos(), -t.sin()), [0.0, 0.0])
+        } else {
+            let d = (dx / len, dy / len);
+            let along = (c.0 - p2[0]) * d.0 + (c.1 - p2[1]) * d.1;
+            (d, [len - along, along])
+        };
         let mut reached = false;
         let mut past = None::<(f64, f64)>;
         let mut past_dir = d;
@@ -724,6 +759,45 @@ fn clipping(
             continue;
         }
         touching += 1;
+        // A half shorter than the other (L is shared by both halves) or than L_min / 2 was
+        // stopped by an edge or the border: it must end where the magnitude starts to fall or
+        // where the next point leaves the canvas. Still rising there by both readings (the
+        // pixel holding each point, and bilinear), it stopped before the edge.
+        let early_half = (0..2).find(|&k| {
+            let (half, other) = (halves[k], halves[1 - k]);
+            // Shorter than the other half or than L_min / 2 (beyond the endpoints' rounding):
+            // not L / 2, so an edge or the border stopped it, at a whole number of steps.
+            // A dot's direction is the photo's guess, not the stroke's own: not judged here.
+            let stopped = half < other - ROUNDING || half < 0.5 * length_min - ROUNDING;
+            if len < 0.5 || !stopped || (half - half.round()).abs() > ROUNDING {
+                return false;
+            }
+            let dir = if k == 0 { d } else { (-d.0, -d.1) };
+            let at = |t: f64| (c.0 + t * dir.0, c.1 + t * dir.1);
+            let k0 = half.round();
+            let (here, next) = (at(k0), at(k0 + 1.0));
+            [Sampling::Nearest, Sampling::Bilinear]
+                .iter()
+                .all(|&sampling| {
+                    match (
+                        magnitude_at(mag, here.0, here.1, sampling),
+                        magnitude_at(mag, next.0, next.1, sampling),
+                    ) {
+                        (Some(m0), Some(m1)) => m1 > m0 + 1e-9,
+                        _ => false,
+                    }
+                })
+        });
+        if past.is_none() {
+            if let Some(k) = early_half {
+                early += 1;
+                crossing += 1;
+                if first_early.is_none() {
+                    first_early = Some((i, k, halves[k]));
+                }
+                continue;
+            }
+        }
         if let Some((half, stop)) = past {
             let at = |t: f64| [c.0 + t * past_dir.0, c.1 + t * past_dir.1];
             past_edges.push((
@@ -748,6 +822,24 @@ fn clipping(
         }
     }
     if (touching as f64) < min_touching {
+        let dots = list
+            .strokes
+            .iter()
+            .filter(|s| {
+                let [p1, p2] = s.endpoints;
+                (p1[0] - p2[0]).hypot(p1[1] - p2[1]) < 0.5
+            })
+            .count();
+        if dots * 2 > list.strokes.len() {
+            return Ok(Measurement::new(
+                0.0,
+                format!(
+                    "Neutral for your strokes (full marks): only {touching} of them reach an edge within L_max / 2 = {} px of their centre, too few to tell whether they stop at edges, and {dots} of your {} strokes have no length (endpoints within 0.5 px of each other): strokes.length checks how long they are ({range}).",
+                    fmt_num(cap),
+                    list.strokes.len()
+                ),
+            ));
+        }
         return Err(format!(
             "only {touching} of the strokes reach an edge within L_max / 2 = {} px of their centre (where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {}), fewer than {}: too few to tell whether strokes stop at edges",
             fmt_num(cap),
@@ -758,12 +850,25 @@ fn clipping(
     }
     let value = 100.0 * crossing as f64 / touching as f64;
     let mut summary = format!(
-        "{} % of your strokes that reach an edge ({crossing} of {touching}) run more than {} px past it: a half is longer than the distance from the centre to where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {} (the longer of two readings: the pixel holding each point, or bilinear; {range})",
+        "{} % of your strokes that reach an edge ({crossing} of {touching}) do not stop at it: {} run more than {} px past it (a half longer than the distance from the centre to where the edge magnitude of the photo smoothed with σ = {} px starts to fall above {}, the longer of two readings: the pixel holding each point, or bilinear) and {early} stop before it (a half shorter than the other ends where the magnitude still rises, by both readings; {range})",
         fmt_num(value),
+        crossing - early,
         fmt_num(tolerance),
         fmt_num(spec.sigma),
         fmt_num(threshold)
     );
+    if let Some((i, k, half)) = first_early {
+        if 2 * early >= crossing {
+            let s = &list.strokes[i];
+            summary.push_str(&format!(
+                "; the first that stops early: the half of strokes[{i}] centred at ({}, {}) towards its {} endpoint ends at {} px where the magnitude still rises. Stop a half at k only when m_k ≥ edge_threshold and m_(k+1) < m_k (the magnitude starts to fall), not as soon as m_k reaches the threshold",
+                fmt_num(s.centre[0]),
+                fmt_num(s.centre[1]),
+                if k == 0 { "first" } else { "second" },
+                fmt_num(half)
+            ));
+        }
+    }
     match worst {
         Some((half, stop, i)) => {
             let s = &list.strokes[i];
@@ -1004,6 +1109,59 @@ mod tests {
         assert_eq!(orientation_difference(0.0, 90.0), 90.0);
         assert_eq!(orientation_difference(-80.0, 80.0), 20.0);
         assert_eq!(orientation_difference(179.0, 1.0), 2.0);
+    }
+
+    #[test]
+    fn strokes_that_stop_before_an_edge_are_counted_with_those_that_run_past_it() {
+        // A vertical step edge at x = 32 (black left of it). Strokes centred at x = 28.5 point
+        // at it along +x: the rule grows the +x half to where the magnitude peaks; the early
+        // stop ends it at the first pixel above the threshold, where it still rises.
+        let gray =
+            ndarray::Array2::from_shape_fn((64, 64), |(_, c)| if c < 32 { 0.0 } else { 1.0 });
+        let field = edge_field(gray.view(), 2.0);
+        let m = field.magnitude.view();
+        let row: Vec<f64> = (0..64).map(|c| m[(20, c)]).collect();
+        let first = (28..64).find(|&c| row[c] >= 0.5).unwrap();
+        let peak = (first..63).find(|&c| row[c + 1] < row[c]).unwrap();
+        assert!(first < peak, "first {first}, peak {peak}: {row:?}");
+        let spec = crate::rubric::Rubric::parse(
+            std::path::Path::new("t.toml"),
+            "[assignment]\nid = \"a6\"\ntitle = \"T\"\n[[files]]\nname = \"strokes.json\"\nkind = \"json\"\n[[checks]]\nid = \"c\"\nname = \"C\"\nmetric = \"stroke_clipping\"\nfile = \"strokes.json\"\nzero_at = 4.5\nfull_at = 2\npoints = 1\nsigma = 2.0\noptions = { length_min = 4.0, length_max = 10.0, edge_threshold = 0.5, tolerance = 1.0 }\n",
+        )
+        .unwrap()
+        .checks
+        .remove(0);
+        let strokes = |plus: f64| StrokeList {
+            width: 64,
+            height: 64,
+            strokes: (0..30)
+                .map(|k| {
+                    let y = 2.0 * k as f64 + 2.5;
+                    Stroke {
+                        centre: [28.5, y],
+                        endpoints: [[28.5 + plus, y], [28.5 - 4.0, y]],
+                        radius: 2.0,
+                        colour: [0.5; 3],
+                    }
+                })
+                .collect(),
+        };
+        let rule = clipping(&strokes(peak as f64 - 28.0), gray.view(), &spec, "").unwrap();
+        assert_eq!(rule.value, 0.0, "{}", rule.summary);
+        let early = clipping(&strokes(first as f64 - 28.0), gray.view(), &spec, "").unwrap();
+        assert_eq!(early.value, 100.0, "{}", early.summary);
+        assert!(
+            early.summary.contains("30 stop before it"),
+            "{}",
+            early.summary
+        );
+        assert!(
+            early
+                .summary
+                .contains("not as soon as m_k reaches the threshold"),
+            "{}",
+            early.summary
+        );
     }
 
     #[test]
