@@ -294,11 +294,10 @@ fn measure_value(
             Ok(Measurement {
                 value: dice,
                 summary,
-                images: Some(super::error_images(
-                    drawn.view(),
-                    dots,
-                    (&dots - &drawn).mapv(f64::abs).view(),
-                )),
+                // Photo-sized pictures only for a check that loses points (memory).
+                images: super::loses_points(spec, dice).then(|| {
+                    super::error_images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())
+                }),
             })
         }
         Metric::TourPermutation => {
@@ -610,11 +609,13 @@ fn own_drawing(
     Ok(Measurement {
         value: r,
         summary,
-        images: Some(super::error_images(
-            drawn.view(),
-            submitted,
-            (&submitted - &drawn).mapv(f64::abs).view(),
-        )),
+        images: super::loses_points(spec, r).then(|| {
+            super::error_images(
+                drawn.view(),
+                submitted,
+                (&submitted - &drawn).mapv(f64::abs).view(),
+            )
+        }),
     })
 }
 
@@ -661,11 +662,13 @@ fn drawing_holes(
     Ok(Measurement {
         value,
         summary,
-        images: Some(super::error_images(
-            drawn.view(),
-            submitted,
-            (&submitted - &drawn).mapv(f64::abs).view(),
-        )),
+        images: super::loses_points(spec, value).then(|| {
+            super::error_images(
+                drawn.view(),
+                submitted,
+                (&submitted - &drawn).mapv(f64::abs).view(),
+            )
+        }),
     })
 }
 
@@ -711,11 +714,13 @@ fn tiles_inset(
     Ok(Measurement {
         value,
         summary,
-        images: Some(super::error_images(
-            with.view(),
-            submitted,
-            (&submitted - &with).mapv(f64::abs).view(),
-        )),
+        images: super::loses_points(spec, value).then(|| {
+            super::error_images(
+                with.view(),
+                submitted,
+                (&submitted - &with).mapv(f64::abs).view(),
+            )
+        }),
     })
 }
 
