@@ -295,9 +295,7 @@ fn measure_value(
                 value: dice,
                 summary,
                 // Photo-sized pictures only for a check that loses points (memory).
-                images: super::loses_points(spec, dice).then(|| {
-                    super::error_images(drawn.view(), dots, (&dots - &drawn).mapv(f64::abs).view())
-                }),
+                images: super::difference_images(spec, dice, drawn.view(), dots),
             })
         }
         Metric::TourPermutation => {
@@ -609,13 +607,7 @@ fn own_drawing(
     Ok(Measurement {
         value: r,
         summary,
-        images: super::loses_points(spec, r).then(|| {
-            super::error_images(
-                drawn.view(),
-                submitted,
-                (&submitted - &drawn).mapv(f64::abs).view(),
-            )
-        }),
+        images: super::difference_images(spec, r, drawn.view(), submitted),
     })
 }
 
@@ -662,13 +654,7 @@ fn drawing_holes(
     Ok(Measurement {
         value,
         summary,
-        images: super::loses_points(spec, value).then(|| {
-            super::error_images(
-                drawn.view(),
-                submitted,
-                (&submitted - &drawn).mapv(f64::abs).view(),
-            )
-        }),
+        images: super::difference_images(spec, value, drawn.view(), submitted),
     })
 }
 
@@ -714,13 +700,7 @@ fn tiles_inset(
     Ok(Measurement {
         value,
         summary,
-        images: super::loses_points(spec, value).then(|| {
-            super::error_images(
-                with.view(),
-                submitted,
-                (&submitted - &with).mapv(f64::abs).view(),
-            )
-        }),
+        images: super::difference_images(spec, value, with.view(), submitted),
     })
 }
 

@@ -13,8 +13,8 @@ use npar_ref::line_drawing::{
 };
 
 use super::{
-    array_images, describe_range, error_picture, fmt_num, image, ink_images, numeric, picture3,
-    same_shape, Files, Measurement,
+    array_images, describe_range, error_picture, fmt_num, image, ink_images, numeric, on_frame,
+    picture3, same_shape, Files, Measurement,
 };
 use crate::metrics;
 use crate::report::{CheckImages, Look};
@@ -137,11 +137,6 @@ fn frame_of(h: usize, w: usize) -> usize {
         .rev()
         .find(|&f| 8 * h.saturating_sub(2 * f) * w.saturating_sub(2 * f) >= h * w)
         .unwrap_or(0)
-}
-
-/// Whether (r, c) lies within `frame` px of the border of an `h × w` image.
-fn on_frame(r: usize, c: usize, h: usize, w: usize, frame: usize) -> bool {
-    r < frame || c < frame || r + frame >= h || c + frame >= w
 }
 
 /// What the messages say of the frame, and the padding the handout asks for.
@@ -788,16 +783,7 @@ fn fdog_correlation(
             format!("The canonical ETF is zero at every pixel (a flat photo): no FDoG response to compare, full marks ({range})."),
         ));
     }
-    let n = pairs.len() as f64;
-    let (ms, me) = pairs
-        .iter()
-        .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
-    let (mut sxy, mut sxx, mut syy) = (0.0, 0.0, 0.0);
-    for (x, y) in &pairs {
-        sxy += (x - ms) * (y - me);
-        sxx += (x - ms) * (x - ms);
-        syy += (y - me) * (y - me);
-    }
+    let (sxy, sxx, syy) = co_moments(&pairs);
     if sxx == 0.0 || syy == 0.0 {
         return Err(format!(
             "fdog.npy is constant{} where the canonical ETF is defined, so its correlation with the canonical H is undefined: is your file all one value?",
@@ -886,12 +872,9 @@ fn fdog_flow(
     Ok(Measurement::new(share, summary))
 }
 
-/// Pearson r of the pairs; `None` for fewer than two or a constant side.
-fn pearson(pairs: &[(f64, f64)]) -> Option<f64> {
-    if pairs.len() < 2 {
-        return None;
-    }
-    let n = pairs.len() as f64;
+/// Σ(x − x̄)(y − ȳ), Σ(x − x̄)², Σ(y − ȳ)² of the pairs.
+fn co_moments(pairs: &[(f64, f64)]) -> (f64, f64, f64) {
+    let n = pairs.len().max(1) as f64;
     let (ms, me) = pairs
         .iter()
         .fold((0.0, 0.0), |(a, b), (x, y)| (a + x / n, b + y / n));
@@ -901,7 +884,13 @@ fn pearson(pairs: &[(f64, f64)]) -> Option<f64> {
         sxx += (x - ms) * (x - ms);
         syy += (y - me) * (y - me);
     }
-    (sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
+    (sxy, sxx, syy)
+}
+
+/// Pearson r of the pairs; `None` for fewer than two or a constant side.
+fn pearson(pairs: &[(f64, f64)]) -> Option<f64> {
+    let (sxy, sxx, syy) = co_moments(pairs);
+    (pairs.len() >= 2 && sxx > 0.0 && syy > 0.0).then(|| sxy / (sxx * syy).sqrt())
 }
 
 #[cfg(test)]

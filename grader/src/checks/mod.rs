@@ -475,6 +475,29 @@ pub fn images(
     }
 }
 
+/// Whether (r, c) lies within `frame` px of the border of an `h × w` image (the frame the
+/// checks that leave the border ungraded set apart).
+pub fn on_frame(r: usize, c: usize, h: usize, w: usize, frame: usize) -> bool {
+    r < frame || c < frame || r + frame >= h || c + frame >= w
+}
+
+/// [`error_images`] of `expected`, `submitted` and their absolute difference, drawn only when
+/// the check loses points (photo-sized pictures cost memory).
+pub fn difference_images(
+    spec: &CheckSpec,
+    value: f64,
+    expected: ArrayView2<'_, f64>,
+    submitted: ArrayView2<'_, f64>,
+) -> Option<CheckImages> {
+    loses_points(spec, value).then(|| {
+        error_images(
+            expected,
+            submitted,
+            (&submitted - &expected).mapv(f64::abs).view(),
+        )
+    })
+}
+
 /// The expected and submitted images in gray beside their difference `d` ≥ 0 (0 =
 /// identical) as an error map ([`error_picture`]).
 pub fn error_images(

@@ -12,7 +12,7 @@
 
 use ndarray::{Array2, Array3, ArrayView3, Axis};
 use npar_ref::impressionist::render;
-use npar_ref::oil::{normals, shade, OilParams};
+use npar_ref::oil::{central_normals, normals, shade, OilParams};
 use serde::Deserialize;
 
 use super::impressionist::strokes_of;
@@ -30,17 +30,20 @@ use crate::submission::Loaded;
 /// differences, a loop that leaves it zero), and only the 1-px frame can differ for it.
 const FRAME: usize = 1;
 
-/// Whether (r, c) of an `rows × cols` image lies within [`FRAME`] px of the border.
+/// Whether (r, c) of an `rows × cols` image lies on its frame: within [`FRAME`] px of the
+/// border of an image that has an inside (never on one too small to have one).
 fn on_frame(r: usize, c: usize, rows: usize, cols: usize) -> bool {
-    r < FRAME || c < FRAME || r + FRAME >= rows || c + FRAME >= cols
+    let frame = if rows > 2 * FRAME && cols > 2 * FRAME {
+        FRAME
+    } else {
+        0
+    };
+    super::on_frame(r, c, rows, cols, frame)
 }
 
 /// The mean of `values` inside the frame and on it (the whole image when it has no inside).
 fn inside_and_frame(values: &Array2<f64>) -> (f64, Option<f64>) {
     let (rows, cols) = values.dim();
-    if rows <= 2 * FRAME || cols <= 2 * FRAME {
-        return (values.mean().unwrap_or(0.0), None);
-    }
     let (mut inner, mut ni, mut frame, mut nf) = (0.0, 0usize, 0.0, 0usize);
     for ((r, c), &v) in values.indexed_iter() {
         if on_frame(r, c, rows, cols) {
@@ -51,25 +54,10 @@ fn inside_and_frame(values: &Array2<f64>) -> (f64, Option<f64>) {
             ni += 1;
         }
     }
-    (inner / ni as f64, Some(frame / nf.max(1) as f64))
-}
-
-/// Normals by central differences, `normalize(−∂H/∂x, −∂H/∂y, 1)` with `np.gradient`'s
-/// derivatives (one-sided on the border): the other mesh normal the handout accepts.
-fn central_normals(height: ndarray::ArrayView2<'_, f64>) -> Array3<f64> {
-    let (rows, cols) = height.dim();
-    let derivative = |at: &dyn Fn(usize) -> f64, i: usize, n: usize| match (i, n) {
-        (_, 1) => 0.0,
-        (0, _) => at(1) - at(0),
-        (i, n) if i == n - 1 => at(n - 1) - at(n - 2),
-        (i, _) => 0.5 * (at(i + 1) - at(i - 1)),
-    };
-    Array3::from_shape_fn((rows, cols, 3), |(r, c, k)| {
-        let dx = derivative(&|j| height[(r, j)], c, cols);
-        let dy = derivative(&|j| height[(j, c)], r, rows);
-        let len = (dx * dx + dy * dy + 1.0).sqrt();
-        [-dx, -dy, 1.0][k] / len
-    })
+    (
+        inner / ni.max(1) as f64,
+        (nf > 0).then(|| frame / nf as f64),
+    )
 }
 
 /// The two readings of "the normals of the height field" the grader accepts.
@@ -212,9 +200,7 @@ fn normals_unit(
     let len = lengths(n);
     let (rows, cols) = len.dim();
     let off_by = |l: f64| (l - 1.0).abs() > tolerance;
-    let inside = |(r, c): (usize, usize)| {
-        !on_frame(r, c, rows, cols) || rows <= 2 * FRAME || cols <= 2 * FRAME
-    };
+    let inside = |(r, c): (usize, usize)| !on_frame(r, c, rows, cols);
     let (mut off, mut counted, mut frame_off) = (0usize, 0usize, 0usize);
     for (at, &l) in len.indexed_iter() {
         if inside(at) {
@@ -306,7 +292,7 @@ fn normals_from_height(
     let mean = *mean;
     let (rows, cols) = angle.dim();
     let inner = Array2::from_shape_fn(angle.dim(), |(r, c)| {
-        if on_frame(r, c, rows, cols) && rows > 2 * FRAME && cols > 2 * FRAME {
+        if on_frame(r, c, rows, cols) {
             0.0
         } else {
             angle[(r, c)]

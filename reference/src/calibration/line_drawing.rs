@@ -12,6 +12,8 @@ use ndarray::{Array2, Array3};
 use super::{Case, CaseInput, Kind};
 use crate::filters::{imgradientxy, GradientMethod};
 use crate::formats::{npy, png, FileError};
+use crate::line_drawing::fdog::fdog_with;
+use crate::line_drawing::flow::{bilinear, flat, half_gaussian};
 use crate::line_drawing::{
     self, edge_tangent_flow, fdog, initial_etf, threshold, EtfParams, FdogParams, LinesParams,
 };
@@ -424,67 +426,54 @@ fn sobel_reflect_101(input: &CaseInput<'_>) -> Result<(), FileError> {
     with_pad(input, Pad::Reflect101)
 }
 
-/// Bilinear interpolation at (x, y) (x = column), `None` outside the image; the reference's
-/// rule inside it.
-fn bilinear_inside(img: &Array2<f64>, x: f64, y: f64) -> Option<f64> {
-    let (h, w) = img.dim();
-    if x < 0.0 || y < 0.0 || x > (w - 1) as f64 || y > (h - 1) as f64 {
-        return None;
-    }
-    let (c0, r0) = (x.floor() as usize, y.floor() as usize);
-    let (c1, r1) = ((c0 + 1).min(w - 1), (r0 + 1).min(h - 1));
-    let (fx, fy) = (x - c0 as f64, y - r0 as f64);
-    let top = img[[r0, c0]] * (1.0 - fx) + img[[r0, c1]] * fx;
-    let bottom = img[[r1, c0]] * (1.0 - fx) + img[[r1, c1]] * fx;
-    Some(top * (1.0 - fy) + bottom * fy)
+/// Eq. 6 as [`line_drawing::dog_across`] computes it, but with the samples outside the photo
+/// read as 0 (`map_coordinates`' default) instead of the nearest pixel.
+fn dog_across_zero_outside(
+    image: &Array2<f64>,
+    etf: &Array3<f64>,
+    sigma_c: f64,
+    rho: f64,
+) -> Array2<f64> {
+    let (h, w) = image.dim();
+    let sigma_s = line_drawing::SIGMA_RATIO * sigma_c;
+    let reach = (3.0 * sigma_s).ceil() as usize;
+    let (gc, gs) = (half_gaussian(sigma_c, reach), half_gaussian(sigma_s, reach));
+    let img = flat(image);
+    let sample = |x: f64, y: f64| {
+        let inside = x >= 0.0 && y >= 0.0 && x <= (w - 1) as f64 && y <= (h - 1) as f64;
+        if inside {
+            bilinear(&img, h, w, x, y)
+        } else {
+            0.0
+        }
+    };
+    Array2::from_shape_fn((h, w), |(r, c)| {
+        let (tx, ty) = (etf[[r, c, 0]], etf[[r, c, 1]]);
+        let (nx, ny) = (ty, -tx);
+        let (x, y) = (c as f64, r as f64);
+        let mut sum = (gc[0] - rho * gs[0]) * image[[r, c]];
+        for k in 1..=reach {
+            let d = k as f64;
+            let both = sample(x + d * nx, y + d * ny) + sample(x - d * nx, y - d * ny);
+            sum += (gc[k] - rho * gs[k]) * both;
+        }
+        sum
+    })
 }
 
-/// `exp(−k²/2σ²)`, k = 0..=reach, divided by their sum over −reach..=reach.
-fn gaussian_half(sigma: f64, reach: usize) -> Vec<f64> {
-    let g: Vec<f64> = (0..=reach)
-        .map(|k| (-((k * k) as f64) / (2.0 * sigma * sigma)).exp())
-        .collect();
-    let total = g[0] + 2.0 * g[1..].iter().sum::<f64>();
-    g.iter().map(|v| v / total).collect()
-}
-
-/// Eq. 6 with the samples outside the photo read as 0 (`map_coordinates`' default), then the
-/// reference's Eq. 7.
+/// The reference's FDoG with Eq. 6's outside samples read as 0 ([`dog_across_zero_outside`]).
 fn fdog_zero_outside(input: &CaseInput<'_>) -> Result<(), FileError> {
     let p = params(input)?;
     let gray = png::read_gray(input.photo)?;
     let etf = edge_tangent_flow(&gray, &p.etf);
-    let sigma_s = 1.6 * p.fdog.sigma_c;
-    let reach = (3.0 * sigma_s).ceil() as usize;
-    let (gc, gs) = (
-        gaussian_half(p.fdog.sigma_c, reach),
-        gaussian_half(sigma_s, reach),
+    let d = fdog_with(
+        &gray,
+        &etf,
+        &p.fdog,
+        dog_across_zero_outside,
+        line_drawing::flow_smooth,
     );
-    let mut image = gray.clone();
-    let mut out = None;
-    for _ in 0..p.fdog.iterations.max(1) {
-        let across = Array2::from_shape_fn(gray.dim(), |(r, c)| {
-            let (tx, ty) = (etf[[r, c, 0]], etf[[r, c, 1]]);
-            let (nx, ny) = (ty, -tx);
-            let (x, y) = (c as f64, r as f64);
-            let mut sum = (gc[0] - p.fdog.rho * gs[0]) * image[[r, c]];
-            for k in 1..=reach {
-                let d = k as f64;
-                let plus = bilinear_inside(&image, x + d * nx, y + d * ny).unwrap_or(0.0);
-                let minus = bilinear_inside(&image, x - d * nx, y - d * ny).unwrap_or(0.0);
-                sum += (gc[k] - p.fdog.rho * gs[k]) * (plus + minus);
-            }
-            sum
-        });
-        let response = line_drawing::fdog::flow_smooth(&across, &etf, p.fdog.sigma_m);
-        let lines = threshold(&response, p.fdog.tau);
-        image = ndarray::Zip::from(&gray)
-            .and(&lines)
-            .map_collect(|&i, &l| i.min(l));
-        out = Some((response, lines));
-    }
-    let (response, lines) = out.expect("at least one pass");
-    write(input, &etf, &response, &lines)
+    write(input, &etf, &d.response, &d.lines)
 }
 
 /// Eq. 7 along the straight line through x in the direction t(x)

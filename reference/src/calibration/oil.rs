@@ -10,7 +10,9 @@ use ndarray::{Array2, Array3, Axis};
 use super::{copy_fixture, Case, CaseInput, Kind};
 use crate::formats::{npy, png, FileError};
 use crate::impressionist::StrokeList;
-use crate::oil::{brush_texture, composite_stroke, normals, shade, BrushTexture, OilParams};
+use crate::oil::{
+    brush_texture, central_normals, composite_stroke, normals, shade, BrushTexture, OilParams,
+};
 
 /// Every case, variants first.
 pub fn cases() -> Vec<Case> {
@@ -223,31 +225,6 @@ fn normals_unnormalised(input: &CaseInput<'_>) -> Result<(), FileError> {
     write(input, &h, &(&n / &z), &relief, false)
 }
 
-/// normalize(−∂H/∂x, −∂H/∂y, 1) with `np.gradient`'s derivatives: central differences
-/// inside, one-sided differences on the border; `y_sign` −1 takes y up.
-fn central_difference_field(height: &Array2<f64>, y_sign: f64) -> Array3<f64> {
-    let (rows, cols) = height.dim();
-    let derivative = |at: &dyn Fn(usize) -> f64, i: usize, n: usize| -> f64 {
-        match (i, n) {
-            (_, 1) => 0.0,
-            (0, _) => at(1) - at(0),
-            (i, n) if i == n - 1 => at(n - 1) - at(n - 2),
-            (i, _) => 0.5 * (at(i + 1) - at(i - 1)),
-        }
-    };
-    let mut n = Array3::zeros((rows, cols, 3));
-    for r in 0..rows {
-        for c in 0..cols {
-            let dx = derivative(&|k| height[(r, k)], c, cols);
-            let dy = derivative(&|k| height[(k, c)], r, rows);
-            let v = [-dx, -y_sign * dy, 1.0];
-            let len = (v[0] * v[0] + v[1] * v[1] + 1.0).sqrt();
-            (0..3).for_each(|k| n[(r, c, k)] = v[k] / len);
-        }
-    }
-    n
-}
-
 fn with_normals(
     input: &CaseInput<'_>,
     n: impl Fn(&Array2<f64>) -> Array3<f64>,
@@ -260,11 +237,15 @@ fn with_normals(
 }
 
 fn central_difference_normals(input: &CaseInput<'_>) -> Result<(), FileError> {
-    with_normals(input, |h| central_difference_field(h, 1.0))
+    with_normals(input, |h| central_normals(h.view()))
 }
 
 fn central_difference_y_flipped(input: &CaseInput<'_>) -> Result<(), FileError> {
-    with_normals(input, |h| central_difference_field(h, -1.0))
+    with_normals(input, |h| {
+        let mut n = central_normals(h.view());
+        n.index_axis_mut(Axis(2), 1).mapv_inplace(|v| -v);
+        n
+    })
 }
 
 fn normals_border_zero(input: &CaseInput<'_>) -> Result<(), FileError> {

@@ -135,7 +135,7 @@ pub struct Fdog {
 /// # References
 /// Kang et al. 2007, Eqs. 6–10 and Sec. 3.2.
 pub fn fdog(gray: &Array2<f64>, etf: &Array3<f64>, params: &FdogParams) -> Fdog {
-    fdog_with(gray, etf, params, flow_smooth)
+    fdog_with(gray, etf, params, dog_across, flow_smooth)
 }
 
 /// [`fdog`] with Eq. 7 taken along the straight line through x in the direction t(x)
@@ -143,19 +143,23 @@ pub fn fdog(gray: &Array2<f64>, etf: &Array3<f64>, params: &FdogParams) -> Fdog 
 /// following the flow (the grader compares a student's H with both to tell whether it
 /// follows the flow; the calibration's bug of that name).
 pub fn fdog_straight(gray: &Array2<f64>, etf: &Array3<f64>, params: &FdogParams) -> Fdog {
-    fdog_with(gray, etf, params, straight_smooth)
+    fdog_with(gray, etf, params, dog_across, straight_smooth)
 }
 
-fn fdog_with(
+/// The iterated FDoG of [`fdog`] with Eq. 6 (`across(image, etf, σ_c, ρ)`) and Eq. 7
+/// (`smooth(F, etf, σ_m)`) given: the reference's, or a reading of them (the calibration's
+/// variants and bugs).
+pub(crate) fn fdog_with(
     gray: &Array2<f64>,
     etf: &Array3<f64>,
     params: &FdogParams,
+    across: fn(&Array2<f64>, &Array3<f64>, f64, f64) -> Array2<f64>,
     smooth: fn(&Array2<f64>, &Array3<f64>, f64) -> Array2<f64>,
 ) -> Fdog {
     let mut image = gray.clone();
     let mut result = None;
     for _ in 0..params.iterations.max(1) {
-        let across = dog_across(&image, etf, params.sigma_c, params.rho);
+        let across = across(&image, etf, params.sigma_c, params.rho);
         let response = smooth(&across, etf, params.sigma_m);
         let lines = threshold(&response, params.tau);
         image = ndarray::Zip::from(gray)

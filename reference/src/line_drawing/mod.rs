@@ -18,7 +18,7 @@
 
 pub mod etf;
 pub mod fdog;
-mod flow;
+pub(crate) mod flow;
 pub mod lic;
 
 use std::path::Path;

@@ -22,7 +22,7 @@ use serde::{Deserialize, Serialize};
 
 use crate::formats::{json, npy, png, FileError};
 use crate::impressionist::{self, ImpressionistParams, StrokeList};
-pub use height::{composite_stroke, height_field, normals};
+pub use height::{central_normals, composite_stroke, height_field, normals};
 pub use shading::{shade, unit_light};
 pub use texture::{brush_texture, BrushTexture, TEXTURE_HEIGHT, TEXTURE_WIDTH};
 
