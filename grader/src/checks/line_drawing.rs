@@ -1,10 +1,12 @@
 //! Checks of Assignment 3, coherent line drawing (Kang, Lee, Chui, NPAR 2007): the submitted
 //! edge tangent flow is unit-length where the canonical one is defined and has its
-//! orientation (sign-free, tangents having no direction); the black lines of the drawing match
-//! the canonical lines within a distance tolerance (precision, recall, F-measure). The FDoG
-//! response is checked by the generic `block_correlation` (block 1) and `lines.png` also by
-//! the generic `ssim`; the generic `fmeasure` does not apply: it takes white (> 0.5) as the
-//! line.
+//! orientation (sign-free, tangents having no direction; the `≤ r` disk of Eq. 2 recognised as
+//! a reading); the FDoG response H correlates with the canonical one and follows the flow
+//! curves rather than straight lines (Eq. 7, `fdog_flow`); the black lines of the drawing
+//! match the canonical lines within a distance tolerance (precision, recall, F-measure) and
+//! by SSIM. Pixels within 8 px of the border (`FRAME`) are left out (the paper leaves the border
+//! open) and named; an ETF that is another reading is followed downstream by comparing H and
+//! the lines also with the grader's FDoG of the student's own field.
 
 use ndarray::{Array2, ArrayView2, ArrayViewD, Ix3};
 use npar_ref::line_drawing::{

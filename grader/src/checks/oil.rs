@@ -1,8 +1,10 @@
 //! Assignment 7's checks (Hertzmann, "Fast Paint Texture", NPAR 2002): the student's normals
 //! must be unit vectors and the normals of their own height field (recomputed by the grader
-//! with the reference's four-quad rule, [`npar_ref::oil::normals`]); their height field is
-//! compared with the canonical one made from the same handed-out strokes (the relief's SSIM is
-//! the generic `ssim` metric on RGB images); and their
+//! with the reference's four-quad rule, [`npar_ref::oil::normals`], or by central differences,
+//! [`npar_ref::oil::central_normals`], whichever they follow; the 1-px border not graded);
+//! their height field is
+//! compared with the canonical one made from the same handed-out strokes (the relief's SSIM
+//! against the canonical relief of the normals' reading); and their
 //! relief is re-shaded from their own normals with the canonical light, which catches a wrong
 //! light direction or shading model independently of the height field.
 //!
